@@ -1,0 +1,21 @@
+"""pip install of the ROS-free parts of soilcomp_ros.
+
+The physics core, protocol parsers and offline bag analysis. The ROS 2 package itself is built by
+colcon from package.xml and CMakeLists.txt (colcon ignores this file).
+"""
+from setuptools import find_packages, setup
+
+setup(
+    name="soilcomp_ros",
+    version="0.1.0",
+    description="Soil-compaction physics of soilcomp_ros without ROS: loads, contact, stress, risk",
+    license="Apache-2.0",
+    python_requires=">=3.10",
+    packages=find_packages(include=["soilcomp_ros", "soilcomp_ros.physics*",
+                                    "soilcomp_ros.protocols*", "soilcomp_ros.bag*"]),
+    package_data={"soilcomp_ros.protocols": ["dbc/*.dbc"]},
+    install_requires=["numpy>=1.24", "scipy>=1.10", "PyYAML>=6", "rosbags>=0.11",
+                      "matplotlib>=3.7"],
+    extras_require={"sensors": ["python-can>=4.3", "cantools>=39", "pymodbus==3.16.1",
+                                "pyserial>=3.5", "pynmea2>=1.19"]},
+)
