@@ -1,0 +1,334 @@
+"""Vehicle and soil descriptions from YAML files whose quantities carry units.
+
+Vehicle YAML: positions are given in any convenient reference frame (e.g. x forward from the
+rear axle, y left from the centreline) together with the centre of gravity in that frame; the
+loader moves them to the body frame of docs/design.md (origin below the centre of gravity).
+Every error names the file and the dotted key path, e.g. ``tractor.yaml: gears[0].inflation``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from typing import Any
+
+import yaml
+
+from soilcomp_ros.physics.units import parse_quantity
+from soilcomp_ros.physics.vehicle import Hitch, Implement, Track, Vehicle, Wheel
+
+_MISSING = object()
+
+
+class ConfigError(ValueError):
+    """A description file is invalid; the message names the file and the key path."""
+
+    def __init__(self, path: str | os.PathLike, key: str, problem: str) -> None:
+        self.path = os.fspath(path)
+        self.key = key
+        super().__init__(f"{self.path}: {key or '<top level>'}: {problem}")
+
+
+class _Section:
+    """Reads one YAML mapping, records the keys used and reports errors by key path."""
+
+    def __init__(self, path: str | os.PathLike, data: object, prefix: str) -> None:
+        self.path, self.prefix = path, prefix
+        if not isinstance(data, dict):
+            raise ConfigError(path, prefix, f"expected a mapping, got {type(data).__name__}")
+        self.data, self.used = data, set()
+
+    def key(self, name: str) -> str:
+        """Dotted path of ``name`` inside this section."""
+        return f"{self.prefix}.{name}" if self.prefix else name
+
+    def error(self, name: str, problem: str) -> ConfigError:
+        """Return a ConfigError for key ``name`` of this section."""
+        return ConfigError(self.path, self.key(name), problem)
+
+    def raw(self, name: str, default: object = _MISSING) -> Any:
+        """Return the raw value of ``name``; ConfigError if missing and no default."""
+        self.used.add(name)
+        if name in self.data:
+            return self.data[name]
+        if default is _MISSING:
+            raise self.error(name, "missing required field")
+        return default
+
+    def convert(self, name: str, convert: Callable[[Any], Any], default: object = _MISSING):
+        """``convert(raw value)``, with ValueError turned into ConfigError for ``name``."""
+        value = self.raw(name, default)
+        if value is default and default is not _MISSING:
+            return value
+        try:
+            return convert(value)
+        except ValueError as exc:
+            raise self.error(name, str(exc)) from None
+
+    def quantity(self, name: str, dimension: str, *, low: float | None = None,
+                 high: float | None = None, default: object = _MISSING) -> float:
+        """Return a quantity with a unit in SI; ``low``/``high`` are exclusive bounds."""
+        value = self.convert(name, lambda v: parse_quantity(v, dimension), default)
+        if isinstance(value, float):
+            self._check_range(name, value, low, high)
+        return value
+
+    def number(self, name: str, *, low: float | None = None, high: float | None = None,
+               default: object = _MISSING) -> float:
+        """Return a dimensionless number; ``low``/``high`` are inclusive bounds."""
+        value = self.raw(name, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
+            raise self.error(name, f"expected a finite number, got {value!r}")
+        if (low is not None and value < low) or (high is not None and value > high):
+            raise self.error(name, f"{value!r} outside [{low}, {high}]")
+        return float(value)
+
+    def _check_range(self, name: str, value: float, low: float | None,
+                     high: float | None) -> None:
+        if low is not None and not value > low:
+            raise self.error(name, f"must be > {low:g} (SI), got {value:g}")
+        if high is not None and not value < high:
+            raise self.error(name, f"must be < {high:g} (SI), got {value:g}")
+
+    def text(self, name: str, choices: tuple[str, ...] | None = None,
+             default: object = _MISSING) -> str:
+        """Return a string, optionally one of ``choices``."""
+        value = self.raw(name, default)
+        if not isinstance(value, str) or (choices and value not in choices):
+            raise self.error(name, f"expected one of {choices}" if choices
+                             else f"expected a string, got {value!r}")
+        return value
+
+    def flag(self, name: str, default: bool) -> bool:
+        """Return a boolean."""
+        value = self.raw(name, default)
+        if not isinstance(value, bool):
+            raise self.error(name, f"expected true or false, got {value!r}")
+        return value
+
+    def section(self, name: str, optional: bool = False) -> _Section | None:
+        """Return the sub-mapping ``name``; None if optional and absent."""
+        value = self.raw(name, None if optional else _MISSING)
+        return None if value is None else _Section(self.path, value, self.key(name))
+
+    def sequence(self, name: str) -> list[Any]:
+        """Return a non-empty list."""
+        value = self.raw(name)
+        if not isinstance(value, list) or not value:
+            raise self.error(name, "expected a non-empty list")
+        return value
+
+    def done(self) -> None:
+        """ConfigError for the first key that no reader asked for."""
+        unknown = sorted(set(self.data) - self.used, key=str)
+        if unknown:
+            raise self.error(str(unknown[0]), f"unknown key (known here: {sorted(self.used)})")
+
+
+def _read_yaml(path: str | os.PathLike) -> _Section:
+    try:
+        with open(path, encoding="utf-8") as stream:
+            data = yaml.safe_load(stream)
+    except OSError as exc:
+        raise ConfigError(path, "", f"cannot read: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, "", f"invalid YAML: {exc}") from None
+    return _Section(path, data, "")
+
+
+_YAML_KEYS = {
+    "x_m": "x", "y_m": "y", "height_m": "height", "mass_kg": "mass", "length_m": "length",
+    "width_m": "width", "roller_x_m": "rollers", "frame_height_m": "frame_height",
+    "inflation_pa": "inflation", "recommended_inflation_pa": "recommended_inflation",
+    "carried_fraction": "carried_fraction", "support": "support", "cog_height_m": "cog",
+    "pc_pa": "pc", "depths_m": "depths",
+}
+"""Dataclass field name -> YAML key, to name the key when a dataclass rejects a value."""
+
+
+def _build(section: _Section, factory: Callable[..., Any], *args: Any) -> Any:
+    """``factory(*args)`` with its ValueError reported at the offending YAML key."""
+    try:
+        return factory(*args)
+    except ValueError as exc:
+        message = str(exc)
+        field = message.split(" ")[0].split(".")[-1]
+        raise section.error(_YAML_KEYS.get(field, field), message) from None
+
+
+def _wheel(gear: _Section, name: str, x: float, y: float) -> Wheel:
+    from soilcomp_ros.physics.tires import parse_tire_size
+
+    tire = gear.convert("tire", parse_tire_size)
+    inflation = gear.quantity("inflation", "pressure", low=0.0)
+    recommended = gear.quantity("recommended_inflation", "pressure", low=0.0,
+                                default=inflation)
+    return _build(gear, Wheel, name, x, y, tire, inflation, recommended,
+                  gear.flag("pendulum_axle", default=False))
+
+
+def _track(gear: _Section, name: str, x: float, y: float) -> Track:
+    length = gear.quantity("length", "length", low=0.0)
+    rollers = []
+    for i, text in enumerate(gear.sequence("rollers")):
+        try:
+            rollers.append(parse_quantity(text, "length"))
+        except ValueError as exc:
+            raise gear.error(f"rollers[{i}]", str(exc)) from None
+    return _build(gear, Track, name, x, y, length, gear.quantity("width", "length", low=0.0),
+                  tuple(rollers), gear.text("support", ("flat", "elliptic"), default="flat"),
+                  gear.quantity("frame_height", "length", low=0.0, default=0.5))
+
+
+def _gear(section: _Section, index: int, cog_x: float) -> Wheel | Track:
+    gear = _Section(section.path, section.sequence("gears")[index], f"gears[{index}]")
+    kind = gear.text("type", ("wheel", "track"))
+    name = gear.text("name")
+    x = gear.quantity("x", "length") - cog_x
+    y = gear.quantity("y", "length")
+    result = (_wheel if kind == "wheel" else _track)(gear, name, x, y)
+    gear.done()
+    return result
+
+
+def load_vehicle(path: str | os.PathLike) -> Vehicle:
+    """Read a vehicle description.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        YAML file with ``name``, ``mass``, ``cog`` (x, height), ``gears`` and optional
+        ``hitch`` (x, height) and ``implement`` (mass, x, height, carried_fraction).
+
+    Returns
+    -------
+    Vehicle
+        Vehicle in the body frame, SI units.
+
+    Raises
+    ------
+    ConfigError
+        Unknown key, missing field, wrong unit or impossible value; names file and key path.
+    """
+    top = _read_yaml(path)
+    name = top.text("name")
+    mass = top.quantity("mass", "mass", low=0.0)
+    cog = top.section("cog")
+    cog_x = cog.quantity("x", "length")
+    cog_height = cog.quantity("height", "length", low=0.0)
+    cog.done()
+    hitch = implement = None
+    if (sec := top.section("hitch", optional=True)) is not None:
+        hitch = _build(sec, Hitch, sec.quantity("x", "length") - cog_x,
+                       sec.quantity("height", "length"))
+        sec.done()
+    if (sec := top.section("implement", optional=True)) is not None:
+        implement = _build(sec, Implement, sec.quantity("mass", "mass", low=0.0),
+                           sec.quantity("x", "length") - cog_x,
+                           sec.quantity("height", "length"),
+                           sec.number("carried_fraction", low=0.0, high=1.0, default=1.0))
+        sec.done()
+    gears = tuple(_gear(top, i, cog_x) for i in range(len(top.sequence("gears"))))
+    top.done()
+    return _build(top, Vehicle, name, mass, cog_height, gears, hitch, implement)
+
+
+_SOIL_FIELDS = (
+    # (Soil field, YAML key, dimension or None for a plain number)
+    ("kc", "kc", "stiffness_c"),
+    ("kphi", "kphi", "stiffness_phi"),
+    ("n", "n", None),
+    ("cohesion_pa", "cohesion", "pressure"),
+    ("friction_angle_rad", "friction_angle", "angle"),
+    ("shear_modulus_k_m", "shear_modulus_k", "length"),
+    ("concentration_factor", "concentration_factor", None),
+    ("bulk_density_kg_m3", "bulk_density", "density"),
+    ("clay_fraction", "clay_fraction", None),
+    ("matric_suction_pa", "matric_suction", "pressure"),
+    ("shear_limit_m", "shear_limit", "length"),
+)
+_REQUIRED_SOIL_FIELDS = ("kc", "kphi", "n", "cohesion_pa", "friction_angle_rad")
+
+
+def _quantity_list(section: _Section, name: str, dimension: str) -> tuple[float, ...]:
+    values = []
+    for i, text in enumerate(section.sequence(name)):
+        try:
+            values.append(parse_quantity(text, dimension))
+        except ValueError as exc:
+            raise section.error(f"{name}[{i}]", str(exc)) from None
+    return tuple(values)
+
+
+def _precompression(top: _Section, fields: dict[str, Any]):
+    """Pc profile: a table (depths, pc) or a pedotransfer model over given depths."""
+    from soilcomp_ros.physics.soil import PEDOTRANSFER_MODELS, StrengthProfile
+
+    sec = top.section("precompression", optional=True)
+    if sec is None:
+        return None
+    depths = _quantity_list(sec, "depths", "length")
+    if "pedotransfer" in sec.data:
+        model = sec.text("pedotransfer", PEDOTRANSFER_MODELS)
+        sec.done()
+        return _build(sec, StrengthProfile.from_pedotransfer, depths,
+                      fields.get("clay_fraction"), fields.get("matric_suction_pa"),
+                      fields.get("bulk_density_kg_m3"), model)
+    pc = _quantity_list(sec, "pc", "pressure")
+    sec.done()
+    return _build(sec, StrengthProfile, depths, pc)
+
+
+def load_soil(path: str | os.PathLike):
+    """Read a soil description into ``soil.Soil``.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        YAML file with ``name``, ``kc``, ``kphi``, ``n``, ``cohesion``, ``friction_angle`` and
+        optional ``shear_modulus_k``, ``concentration_factor``, ``bulk_density``,
+        ``clay_fraction``, ``matric_suction``, ``shear_limit`` and ``precompression`` (either
+        ``depths`` + ``pc`` lists or ``depths`` + ``pedotransfer`` model name).
+
+    Returns
+    -------
+    soil.Soil
+        The soil, SI units.
+
+    Raises
+    ------
+    ConfigError
+        Unknown key, missing field, wrong unit or impossible value; names file and key path.
+    """
+    from soilcomp_ros.physics.soil import Soil
+
+    top = _read_yaml(path)
+    fields: dict[str, Any] = {"name": top.text("name")}
+    for field, key, dimension in _SOIL_FIELDS:
+        default = _MISSING if field in _REQUIRED_SOIL_FIELDS else None
+        if dimension is None:
+            value = top.number(key) if key in top.data or default is _MISSING else None
+        else:
+            value = top.quantity(key, dimension, default=default)
+        if value is not None:
+            fields[field] = value
+    fields["precompression"] = _precompression(top, fields)
+    top.done()
+    return _build(top, _soil_factory(Soil), fields)
+
+
+def _soil_factory(soil_class: type) -> Callable[[dict[str, Any]], Any]:
+    """Build a Soil from a field dict, naming YAML keys in its ValueError messages."""
+    keys = {field: key for field, key, _ in _SOIL_FIELDS}
+
+    def build(fields: dict[str, Any]):
+        try:
+            return soil_class(**fields)
+        except ValueError as exc:
+            message = str(exc)
+            field = message.split(" ")[0]
+            raise ValueError(f"{keys.get(field, field)} {message}") from None
+
+    return build

@@ -1,0 +1,523 @@
+"""Contact patches of tires and tracks, discretised on a square-cell lattice.
+
+Three models, all returning a :class:`ContactPatch` whose cell loads sum to the vertical load:
+
+* :func:`paper_contact`: seed 000 eq. 10/19 (departure angle), eq. 11-13 (super-ellipse) and
+  eq. 20 (uniform contact pressure ``F cos(alpha) / ((theta1 + theta2) r b)``).
+* :func:`keller_contact`: Keller (2005) stress distribution as used by SoilFlex and Terranimo
+  (``/work/shared/notes/compaction-models.md``).
+* :func:`track_contact`: a rectangular track patch carrying a normal-stress distribution along
+  its length (from the tracks module, seed 002 eq. 4-8, seed 001 eq. 1-4).
+
+Patch frame (docs/design.md): x forward, y left, origin at the patch centre. Cell centres sit at
+integer multiples of the cell size, so every patch of one cell size embeds in any larger
+:class:`CellLattice` of that size by an index offset (the stress kernel relies on it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+from scipy.special import gamma
+
+from soilcomp_ros.physics.sinkage import BekkerParameters, bekker_sinkage
+from soilcomp_ros.physics.tires import TireSize
+
+DEFAULT_CELL_M = 0.01
+"""Default cell side, m."""
+
+KELLER_ALPHA_RANGE = (1.0, 16.0)
+"""Range of Keller's along-length exponent alpha."""
+
+_Y_SUBSAMPLES = 4
+
+
+@dataclass(frozen=True)
+class CellLattice:
+    """Square cells of side ``cell_m`` centred at ``(i cell_m, j cell_m)``.
+
+    Attributes
+    ----------
+    cell_m : float
+        Cell side, m.
+    half_nx, half_ny : int
+        Cells run over ``|i| <= half_nx`` (x, forward) and ``|j| <= half_ny`` (y, left).
+    """
+
+    cell_m: float
+    half_nx: int
+    half_ny: int
+
+    @classmethod
+    def covering(cls, length_m: float, width_m: float,
+                 cell_m: float = DEFAULT_CELL_M) -> CellLattice:
+        """Return the smallest lattice covering a centred ``length_m x width_m`` rectangle (m)."""
+        for name, value in (("length_m", length_m), ("width_m", width_m), ("cell_m", cell_m)):
+            _check_positive(name, value)
+        return cls(cell_m, _half_count(length_m, cell_m), _half_count(width_m, cell_m))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Cell counts (n_x, n_y)."""
+        return 2 * self.half_nx + 1, 2 * self.half_ny + 1
+
+    @property
+    def x_m(self) -> np.ndarray:
+        """Cell-centre x coordinates, m, shape (n_x,)."""
+        return np.arange(-self.half_nx, self.half_nx + 1) * self.cell_m
+
+    @property
+    def y_m(self) -> np.ndarray:
+        """Cell-centre y coordinates, m, shape (n_y,)."""
+        return np.arange(-self.half_ny, self.half_ny + 1) * self.cell_m
+
+    def contains(self, other: CellLattice) -> bool:
+        """Return True if ``other`` has the same cell size and fits inside this lattice."""
+        return (math.isclose(other.cell_m, self.cell_m, rel_tol=1e-12)
+                and other.half_nx <= self.half_nx and other.half_ny <= self.half_ny)
+
+
+@dataclass(frozen=True, eq=False)
+class ContactPatch:
+    """A contact patch and its discretised vertical load.
+
+    Attributes
+    ----------
+    area_m2 : float
+        Contact area of the model, m^2.
+    length_m, width_m : float
+        Extent along x (travel) and y, m.
+    mean_stress_pa : float
+        Vertical load over ``area_m2``, Pa.
+    peak_stress_pa : float
+        Largest cell stress, Pa.
+    sinkage_m : float
+        Bekker sinkage at the mean stress, m (NaN when no soil constants were given).
+    model : str
+        ``"paper"``, ``"keller"`` or ``"track"``.
+    lattice : CellLattice
+        Cell lattice of ``cell_load_n``.
+    cell_load_n : ndarray
+        Vertical load per cell, N, shape ``lattice.shape`` (x, y); zero outside the patch.
+    """
+
+    area_m2: float
+    length_m: float
+    width_m: float
+    mean_stress_pa: float
+    peak_stress_pa: float
+    sinkage_m: float
+    model: str
+    lattice: CellLattice
+    cell_load_n: np.ndarray
+
+    @property
+    def cell_x_m(self) -> np.ndarray:
+        """Cell-centre x (forward), m, shape of ``cell_load_n``."""
+        return np.broadcast_to(self.lattice.x_m[:, None], self.lattice.shape)
+
+    @property
+    def cell_y_m(self) -> np.ndarray:
+        """Cell-centre y (left), m, shape of ``cell_load_n``."""
+        return np.broadcast_to(self.lattice.y_m[None, :], self.lattice.shape)
+
+    @property
+    def load_n(self) -> float:
+        """Total vertical load, N."""
+        return float(self.cell_load_n.sum())
+
+    @property
+    def centroid_y_m(self) -> float:
+        """Lateral position of the load resultant, m (+ left)."""
+        return float(self.cell_load_n.sum(axis=0) @ self.lattice.y_m / self.load_n)
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+
+
+def _check_finite(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+
+
+def _half_count(extent_m: float, cell_m: float) -> int:
+    """Half count m of cells at k cell_m, |k| <= m, whose span covers ``extent_m``."""
+    return max(0, math.ceil(extent_m / (2.0 * cell_m) - 0.5 - 1e-9))
+
+
+def _lattice_for(length_m: float, width_m: float, cells: float | CellLattice) -> CellLattice:
+    """Return ``cells`` if it is a lattice (checked to fit the patch), else a new lattice."""
+    if not isinstance(cells, CellLattice):
+        return CellLattice.covering(length_m, width_m, cells)
+    needed = CellLattice.covering(length_m, width_m, cells.cell_m)
+    if not cells.contains(needed):
+        raise ValueError(f"a {length_m:.3f} m x {width_m:.3f} m patch does not fit the lattice "
+                         f"{cells} (needs half counts {needed.half_nx}, {needed.half_ny})")
+    return cells
+
+
+def superellipse_area(half_length_m: float, half_width_m: float, n: float) -> float:
+    """Area of the super-ellipse ``|x/a|^n + |y/c|^n <= 1``, seed 000 eq. 12-13 in closed form.
+
+    ``A = 4 a c Gamma(1 + 1/n)^2 / Gamma(1 + 2/n)`` (pi a c for n = 2, 4 a c as n -> inf).
+
+    Parameters
+    ----------
+    half_length_m, half_width_m : float
+        Half axes a (along x) and c (along y), m.
+    n : float
+        Super-ellipse exponent (> 0).
+
+    Returns
+    -------
+    float
+        Area, m^2.
+    """
+    return 4.0 * half_length_m * half_width_m * gamma(1.0 + 1.0 / n) ** 2 / gamma(1.0 + 2.0 / n)
+
+
+def _half_length_at(y_m: np.ndarray, half_length_m: float, half_width_m: float,
+                    n: float) -> np.ndarray:
+    """Super-ellipse half-length l(y) = a (1 - |y/c|^n)^(1/n), zero beyond |y| >= c."""
+    ratio = np.minimum(np.abs(y_m) / half_width_m, 1.0)
+    return half_length_m * (1.0 - ratio**n) ** (1.0 / n)
+
+
+def _shift_laterally(cell_load_n: np.ndarray, y_m: np.ndarray, shift_m: float) -> np.ndarray:
+    """Tilt the loads by exp(k y) across the width so the centroid moves by ``shift_m``.
+
+    k is found by a safeguarded Newton iteration on the lateral column loads (the centroid is
+    monotone in k, its derivative the variance of y); total load is kept.
+    """
+    _check_finite("lateral_shift_m", shift_m)
+    if shift_m == 0.0:
+        return cell_load_n
+    column = cell_load_n.sum(axis=0)
+    y_loaded = y_m[column > 0.0]
+    target = column @ y_m / column.sum() + shift_m
+    if not y_loaded.min() < target < y_loaded.max():
+        raise ValueError(f"lateral_shift_m {shift_m!r} moves the load resultant outside the "
+                         f"loaded width ({y_loaded.min():.3f} m to {y_loaded.max():.3f} m)")
+    k, low, high = 0.0, -math.inf, math.inf
+    tolerance = 1e-9 * (y_loaded.max() - y_loaded.min())
+    for _ in range(100):
+        exponent = k * y_m
+        weight = column * np.exp(exponent - exponent[column > 0.0].max())
+        total = weight.sum()
+        mean = weight @ y_m / total
+        error = mean - target
+        if abs(error) <= tolerance:
+            break
+        low, high = (low, k) if error > 0.0 else (k, high)
+        k_next = k - error / (weight @ (y_m - mean) ** 2 / total)
+        k = k_next if low < k_next < high else 0.5 * (low + high)
+    exponent = k * y_m
+    tilt = np.exp(exponent - exponent.max())
+    tilted = cell_load_n * tilt[None, :]
+    return tilted * (cell_load_n.sum() / tilted.sum())
+
+
+def _patch(model: str, load_n: float, area_m2: float, length_m: float, width_m: float,
+           lattice: CellLattice, shape_weight: np.ndarray, lateral_shift_m: float,
+           soil: BekkerParameters | None, sinkage_width_m: float) -> ContactPatch:
+    """Normalise cell weights to ``load_n``, apply the lateral shift, fill a ContactPatch."""
+    cell_load = shape_weight * (load_n / shape_weight.sum())
+    cell_load = _shift_laterally(cell_load, lattice.y_m, lateral_shift_m)
+    mean = load_n / area_m2
+    sinkage = math.nan if soil is None else float(bekker_sinkage(mean, sinkage_width_m, soil))
+    return ContactPatch(area_m2, length_m, width_m, mean,
+                        float(cell_load.max() / lattice.cell_m**2), sinkage, model, lattice,
+                        cell_load)
+
+
+def _superellipse_quadrant(lattice: CellLattice, half_length_m: float, half_width_m: float,
+                           n: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return (x, l(y), covered fraction) on the lattice quadrant x >= 0, y >= 0.
+
+    The fraction of each cell inside the super-ellipse is exact along x and averaged over
+    ``_Y_SUBSAMPLES`` positions across the cell in y (the boundary is steep at y = +-c).
+    """
+    h = lattice.cell_m
+    x = lattice.x_m[lattice.half_nx:]
+    y = lattice.y_m[lattice.half_ny:]
+    offsets = h * ((np.arange(_Y_SUBSAMPLES) + 0.5) / _Y_SUBSAMPLES - 0.5)
+    sub_half = _half_length_at(y[None, :] + offsets[:, None], half_length_m, half_width_m, n)
+    cover = _covered_fraction(x[None, :, None], sub_half[:, None, :], h).mean(axis=0)
+    if not cover.any():
+        raise ValueError(f"the patch ({2 * half_length_m:.4f} m x {2 * half_width_m:.4f} m) "
+                         f"is smaller than one cell of {lattice.cell_m} m")
+    return x[:, None], _half_length_at(y, half_length_m, half_width_m, n)[None, :], cover
+
+
+def _mirror_quadrant(quadrant: np.ndarray) -> np.ndarray:
+    """Full lattice array from its x >= 0, y >= 0 quadrant, symmetric in x and y."""
+    half = np.concatenate([quadrant[:0:-1], quadrant], axis=0)
+    return np.concatenate([half[:, :0:-1], half], axis=1)
+
+
+def keller_superellipse_n(tire: TireSize) -> float:
+    """Keller (2005) super-ellipse exponent ``n = 2.1 (b D)^2 + 2`` (b, D in m)."""
+    return 2.1 * (tire.width_m * tire.diameter_m) ** 2 + 2.0
+
+
+def _departure_angle(theta_m: float, inflation_pa: float, carcass_stiffness_pa: float,
+                     cone_index_pa: float, departure_exponent: float) -> float:
+    """Seed 000 eq. 10/19 in the paper's units (kPa); the bracket is clipped to [0, 1]."""
+    denominator_kpa = 0.7 * cone_index_pa / 1e3 - 0.6
+    if denominator_kpa <= 0.0:
+        raise ValueError(f"cone_index_pa {cone_index_pa!r} gives 0.7 CI - 0.6 <= 0 (kPa) "
+                         "in seed 000 eq. 10")
+    ratio = (inflation_pa + carcass_stiffness_pa) / 1e3 / denominator_kpa
+    return theta_m / 2.0 * (1.0 - min(max(ratio, 0.0), 1.0)) ** departure_exponent
+
+
+def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
+                  soil: BekkerParameters, *, cone_index_pa: float,
+                  carcass_stiffness_pa: float = 0.0, departure_exponent: float = 1.0,
+                  hard_road_angle_rad: float | None = None,
+                  superellipse_n: float | None = None, lateral_shift_m: float = 0.0,
+                  cells: float | CellLattice = DEFAULT_CELL_M) -> ContactPatch:
+    """Contact patch of seed 000 (eq. 10/19, 11-13, 20) with a uniform contact pressure.
+
+    * Departure angle (eq. 10/19): ``theta2 = theta_m / 2 [1 - (p_i + p_c) / (0.7 CI - 0.6)]^
+      lambda`` in kPa as printed (the bracket is clipped to [0, 1]).
+    * Approach angle: the paper only states vertical equilibrium; here theta1 closes it with
+      the soil: the pressure of eq. 20 sinks the tire by the Bekker sinkage z (seed 004 eq. 3,
+      b = tire width), and the tire circle, flattened over theta_m as on a hard road, meets
+      the soil surface at ``cos(theta1) = cos(theta_m / 2) - z / r`` (theta1 = theta_m / 2
+      without sinkage). Solved by a bracketed scalar root search.
+    * Pressure (eq. 20): ``p = F cos(alpha) / ((theta1 + theta2) r b)``.
+    * Shape (eq. 11-13): a super-ellipse of half-width b / 2 whose area equals the eq. 20
+      surface ``(theta1 + theta2) r b``; the load is spread uniformly over its cells.
+
+    Parameters
+    ----------
+    vertical_load_n : float
+        Vertical load ``F cos(alpha)``, N (> 0).
+    tire : TireSize
+        Tire geometry (width b, radius r).
+    inflation_pa : float
+        Inflation pressure p_i, Pa (> 0).
+    soil : BekkerParameters
+        Bekker constants for the sinkage (``soil.Soil`` works too).
+    cone_index_pa : float
+        Soil cone index CI, Pa (eq. 10).
+    carcass_stiffness_pa : float
+        Tire sidewall (carcass) stiffness p_c expressed as a pressure, Pa (>= 0; the paper
+        states N/mm and adds it to p_i; it prints no value).
+    departure_exponent : float
+        Test constant lambda of eq. 10 (> 0; the paper prints no value).
+    hard_road_angle_rad : float, optional
+        Centre angle theta_m of the contact length on a hard road, rad. Default: from the
+        hard-road contact length ``F / ((p_i + p_c) b)`` (load over inflation plus carcass
+        pressure), ``theta_m = 2 asin(l / (2 r))``.
+    superellipse_n : float, optional
+        Super-ellipse exponent n (eq. 11); default Keller's ``2.1 (b D)^2 + 2`` (the paper gives
+        none).
+    lateral_shift_m : float
+        Shift of the load resultant across the tire, m (+ left); see :func:`keller_contact`.
+    cells : float or CellLattice
+        Cell side in m, or the lattice to place the patch on.
+
+    Returns
+    -------
+    ContactPatch
+        ``mean_stress_pa`` is the eq. 20 pressure; ``model == "paper"``.
+
+    Raises
+    ------
+    ValueError
+        On invalid inputs, or if the tire would sink to its axle.
+    """
+    for name, value in (("vertical_load_n", vertical_load_n), ("inflation_pa", inflation_pa),
+                        ("cone_index_pa", cone_index_pa),
+                        ("departure_exponent", departure_exponent)):
+        _check_positive(name, value)
+    if not (math.isfinite(carcass_stiffness_pa) and carcass_stiffness_pa >= 0.0):
+        raise ValueError(f"carcass_stiffness_pa must be finite and >= 0, "
+                         f"got {carcass_stiffness_pa!r}")
+    radius, width = tire.radius_m, tire.width_m
+    if hard_road_angle_rad is None:
+        hard_length = vertical_load_n / ((inflation_pa + carcass_stiffness_pa) * width)
+        if hard_length >= 2.0 * radius:
+            raise ValueError(f"inflation_pa {inflation_pa!r} is too low for vertical_load_n "
+                             f"{vertical_load_n!r}: hard-road contact longer than the tire")
+        hard_road_angle_rad = 2.0 * math.asin(hard_length / (2.0 * radius))
+    if not (math.isfinite(hard_road_angle_rad) and 0.0 < hard_road_angle_rad < math.pi):
+        raise ValueError(f"hard_road_angle_rad must be in (0, pi), got {hard_road_angle_rad!r}")
+    theta2 = _departure_angle(hard_road_angle_rad, inflation_pa, carcass_stiffness_pa,
+                              cone_index_pa, departure_exponent)
+    cos_half = math.cos(hard_road_angle_rad / 2.0)
+
+    def sinkage(theta1: float) -> float:
+        pressure = vertical_load_n / ((theta1 + theta2) * radius * width)
+        return float(bekker_sinkage(pressure, width, soil))
+
+    def equilibrium(theta1: float) -> float:
+        return cos_half - sinkage(theta1) / radius - math.cos(theta1)
+
+    if equilibrium(math.pi / 2.0) <= 0.0:
+        raise ValueError(f"vertical_load_n {vertical_load_n!r} sinks the tire to its axle")
+    theta1 = brentq(equilibrium, hard_road_angle_rad / 2.0, math.pi / 2.0, xtol=1e-10)
+    area = (theta1 + theta2) * radius * width
+    n = keller_superellipse_n(tire) if superellipse_n is None else superellipse_n
+    _check_positive("superellipse_n", n)
+    half_length = area / superellipse_area(1.0, width / 2.0, n)
+    lattice = _lattice_for(2.0 * half_length, width, cells)
+    _, _, cover = _superellipse_quadrant(lattice, half_length, width / 2.0, n)
+    return _patch("paper", vertical_load_n, area, 2.0 * half_length, width, lattice,
+                  _mirror_quadrant(cover), lateral_shift_m, soil, width)
+
+
+def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
+                   recommended_inflation_pa: float, *, soil: BekkerParameters | None = None,
+                   lateral_shift_m: float = 0.0,
+                   cells: float | CellLattice = DEFAULT_CELL_M) -> ContactPatch:
+    """Keller (2005) contact-stress distribution on a cell lattice (SoilFlex, Terranimo).
+
+    In Keller's units (kPa, kN, m), with ``q = ln(p / p_rec)``:
+    peak ``sigma_max = 34.4 + 1.13 p + 0.72 F - 33.4 q``; length ``L = 0.47 + 0.11 D^2 - 0.16 q``;
+    super-ellipse exponent ``n = 2.1 (b D)^2 + 2`` with half-length at y
+    ``l(y) = L/2 (1 - |2y/b|^n)^(1/n)``. Across the width the stress follows
+    ``u exp(-delta u)``, ``u = b/2 - |y|``, ``delta = 9.3 - 7.3 b``, scaled to peak 1; along the
+    length ``1 - (|x| / l(y))^alpha``. The integral of the latter over the length is
+    ``2 l(y) alpha / (alpha + 1)``, so alpha follows in closed form from
+    ``F = sigma_max sum_y g(y) 2 l(y) dy alpha / (alpha + 1)``; it is clipped to [1, 16] and the
+    cell loads are then scaled to sum to F exactly (the peak then departs from sigma_max).
+
+    A lateral shift tilts the distribution by ``exp(k y)`` across the width, k chosen so the
+    load resultant moves by ``lateral_shift_m`` (seed 000 section 4.3.3: inner and outer
+    stresses change in opposite directions under lateral acceleration).
+
+    Parameters
+    ----------
+    load_n : float
+        Vertical wheel load F, N (> 0).
+    tire : TireSize
+        Tire geometry (width b, diameter D).
+    inflation_pa : float
+        Inflation pressure p, Pa (> 0).
+    recommended_inflation_pa : float
+        Recommended inflation pressure for the load p_rec, Pa (> 0), see
+        ``tires.recommended_inflation_pa``.
+    soil : BekkerParameters, optional
+        Bekker constants for ``sinkage_m`` (NaN without).
+    lateral_shift_m : float
+        Shift of the load resultant across the tire, m (+ left).
+    cells : float or CellLattice
+        Cell side in m, or the lattice to place the patch on.
+
+    Returns
+    -------
+    ContactPatch
+        ``model == "keller"``; ``area_m2`` is the exact super-ellipse area.
+
+    Raises
+    ------
+    ValueError
+        On invalid inputs or a pressure ratio that makes sigma_max or L non-positive.
+    """
+    for name, value in (("load_n", load_n), ("inflation_pa", inflation_pa),
+                        ("recommended_inflation_pa", recommended_inflation_pa)):
+        _check_positive(name, value)
+    p_kpa, load_kn = inflation_pa / 1e3, load_n / 1e3
+    log_ratio = math.log(inflation_pa / recommended_inflation_pa)
+    width, diameter = tire.width_m, tire.diameter_m
+    sigma_max = (34.4 + 1.13 * p_kpa + 0.72 * load_kn - 33.4 * log_ratio) * 1e3
+    length = 0.47 + 0.11 * diameter**2 - 0.16 * log_ratio
+    if sigma_max <= 0.0 or length <= 0.0:
+        raise ValueError(f"inflation_pa / recommended_inflation_pa = "
+                         f"{inflation_pa / recommended_inflation_pa:.3g} is outside Keller's "
+                         "model (non-positive peak stress or contact length)")
+    n = keller_superellipse_n(tire)
+    half_width = width / 2.0
+    lattice = _lattice_for(length, width, cells)
+    x, half_length, cover = _superellipse_quadrant(lattice, length / 2.0, half_width, n)
+    y_all = lattice.y_m
+    column_integral = float(_keller_across_width(y_all, half_width) @ _half_length_at(
+        y_all, length / 2.0, half_width, n)) * 2.0 * lattice.cell_m
+    fraction = min(load_n / (sigma_max * column_integral), 1.0 - 1e-12)
+    alpha = min(max(fraction / (1.0 - fraction), KELLER_ALPHA_RANGE[0]), KELLER_ALPHA_RANGE[1])
+    across = _keller_across_width(y_all[lattice.half_ny:], half_width)[None, :]
+    ratio = np.minimum(x / np.maximum(half_length, lattice.cell_m * 1e-9), 1.0)
+    weight = _mirror_quadrant(across * (1.0 - ratio**alpha) * cover)
+    area = superellipse_area(length / 2.0, half_width, n)
+    return _patch("keller", load_n, area, length, width, lattice, weight, lateral_shift_m,
+                  soil, min(width, length))
+
+
+def _keller_across_width(y_m: np.ndarray, half_width_m: float) -> np.ndarray:
+    """Keller's across-width factor u exp(-delta u), u = b/2 - |y|, scaled to peak 1."""
+    delta = 9.3 - 7.3 * 2.0 * half_width_m
+    u = np.clip(half_width_m - np.abs(y_m), 0.0, None)
+    u_peak = half_width_m if delta <= 0.0 else min(1.0 / delta, half_width_m)
+    return u * np.exp(-delta * u) / (u_peak * math.exp(-delta * u_peak))
+
+
+def track_contact(x_m, normal_stress_pa, width_m: float, *,
+                  soil: BekkerParameters | None = None, lateral_shift_m: float = 0.0,
+                  cells: float | CellLattice = DEFAULT_CELL_M) -> ContactPatch:
+    """Rectangular track patch carrying a normal-stress distribution along its length.
+
+    The stress (e.g. seed 002 eq. 4-8 or seed 001 eq. 1-4 from the tracks module) is
+    interpolated linearly at the cell centres and taken uniform across the width; edge cells
+    carry their covered fraction. The cell loads are scaled to ``width * trapz(stress, x)``.
+
+    Parameters
+    ----------
+    x_m : array_like
+        Positions along the track, m, strictly increasing (at least 2); the patch centre is
+        their midpoint.
+    normal_stress_pa : array_like
+        Normal stress at ``x_m``, Pa (>= 0, not all zero).
+    width_m : float
+        Track (shoe) width, m (> 0).
+    soil : BekkerParameters, optional
+        Bekker constants for ``sinkage_m`` at the mean stress (NaN without).
+    lateral_shift_m : float
+        Shift of the load resultant across the track, m (+ left).
+    cells : float or CellLattice
+        Cell side in m, or the lattice to place the patch on.
+
+    Returns
+    -------
+    ContactPatch
+        ``model == "track"``.
+
+    Raises
+    ------
+    ValueError
+        On invalid inputs.
+    """
+    x = np.asarray(x_m, dtype=float)
+    stress = np.asarray(normal_stress_pa, dtype=float)
+    if x.ndim != 1 or x.size < 2 or stress.shape != x.shape:
+        raise ValueError(f"x_m and normal_stress_pa must be 1-D of equal length >= 2, got "
+                         f"shapes {x.shape} and {stress.shape}")
+    if not (np.all(np.isfinite(x)) and np.all(np.diff(x) > 0.0)):
+        raise ValueError(f"x_m must be finite and strictly increasing, got {x_m!r}")
+    if not (np.all(np.isfinite(stress)) and np.all(stress >= 0.0) and stress.max() > 0.0):
+        raise ValueError(f"normal_stress_pa must be finite, >= 0 and not all zero, "
+                         f"got {normal_stress_pa!r}")
+    _check_positive("width_m", width_m)
+    length = float(x[-1] - x[0])
+    lattice = _lattice_for(length, width_m, cells)
+    centre = 0.5 * (x[0] + x[-1])
+    cover_x = _covered_fraction(lattice.x_m, length / 2.0, lattice.cell_m)
+    cover_y = _covered_fraction(lattice.y_m, width_m / 2.0, lattice.cell_m)
+    along = np.interp(lattice.x_m + centre, x, stress) * cover_x
+    load = width_m * float(np.trapezoid(stress, x))
+    return _patch("track", load, length * width_m, length, width_m, lattice,
+                  along[:, None] * cover_y[None, :], lateral_shift_m, soil, width_m)
+
+
+def _covered_fraction(centres_m: np.ndarray, half_extent_m, cell_m: float) -> np.ndarray:
+    """Fraction of each cell [c - h/2, c + h/2] inside [-half, half] (broadcasting)."""
+    low = np.maximum(centres_m - cell_m / 2.0, -half_extent_m)
+    high = np.minimum(centres_m + cell_m / 2.0, half_extent_m)
+    return np.clip(high - low, 0.0, None) / cell_m

@@ -1,0 +1,426 @@
+"""The facade the nodes call: readings -> loads, contact patches, stress profiles and risk.
+
+:class:`CompactionModel` precomputes everything that does not change per sample: the load
+split of the vehicle, one fine Frohlich influence kernel per gear (its own planes, its lateral
+grid with the inner/mid/outer lines, seed 000 sec. 4.3.2) and one coarse kernel per gear for
+the vehicle profile (all gears superposed on one soil volume).
+:meth:`CompactionModel.evaluate` is then two matrix-vector products per gear.
+
+Planes are vertical sections across the travel direction: one through each wheel axle and,
+for a track, ``TRACK_PLANES`` along its length (seed 001: the peaks sit under the end
+rollers). A gear's profile is the envelope (maximum) over its own planes. The vehicle profile
+combines, in every plane, the fine stress of each gear over its own span with the coarse
+(``vehicle_cell_m`` blocks) stress of the gears farther away, whose distance keeps the coarse
+error small (test_model checks it against fine summation).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from soilcomp_ros.physics import tracks
+from soilcomp_ros.physics.contact import (
+    CellLattice,
+    ContactPatch,
+    keller_contact,
+    paper_contact,
+    track_contact,
+)
+from soilcomp_ros.physics.loads import GearLoads, LoadDistribution, Readings
+from soilcomp_ros.physics.risk import TERRANIMO, RiskAssessment, RiskClasses, classify
+from soilcomp_ros.physics.sinkage import BekkerParameters
+from soilcomp_ros.physics.soil import Soil
+from soilcomp_ros.physics.stress import InfluenceKernel, StressProfile
+from soilcomp_ros.physics.tires import recommended_inflation_pa
+from soilcomp_ros.physics.vehicle import Track, Vehicle, Wheel
+
+CONTACT_MODELS = ("keller", "paper")
+LINES = ("inner", "mid", "outer")
+LINE_FRACTION = 1.0 / 3.0
+"""Inner and outer lines at -+ b/3 from the centreline: the middles of the outer thirds."""
+
+DEFAULT_DEPTHS_M = np.arange(0.0, 1.0001, 0.025)
+"""Default depth grid: 0 to 1 m every 2.5 cm."""
+WHEEL_CELL_M = 0.01
+TRACK_CELL_M = 0.04
+VEHICLE_CELL_M = 0.1
+LATERAL_MARGIN_M = 0.25
+TRACK_PLANES = (-0.45, -0.25, 0.0, 0.25, 0.45)
+"""Plane positions along a track, fractions of its length from its centre."""
+LATERAL_STEP_M = 0.1
+"""Lateral grid step; gears at the same y share their grid points."""
+TRACK_SAMPLE_M = 0.01
+MIN_PRESSURE_RATIO = 0.5
+"""Smallest p / p_rec the precomputed Keller lattice covers (larger patches rebuild it)."""
+COARSE_MARGIN = 1.25
+"""Coarse vehicle lattice extent relative to the precomputed fine lattice."""
+
+
+@dataclass(frozen=True, eq=False)
+class Risk:
+    """Compaction risk of one sample (risk.classify on the vertical stress).
+
+    Attributes
+    ----------
+    overall : RiskAssessment
+        Against the vehicle profile (all gears superposed, worst axle plane).
+    per_gear : dict of str to RiskAssessment
+        Against each gear's own profile.
+    """
+
+    overall: RiskAssessment
+    per_gear: dict[str, RiskAssessment]
+
+
+@dataclass(frozen=True, eq=False)
+class Profiles:
+    """Stress profiles of one set of patches (:meth:`CompactionModel.profiles`).
+
+    Attributes
+    ----------
+    per_gear : list of StressProfile
+        Per gear, in its own plane, lateral offsets relative to its centreline.
+    planes : list of StressProfile
+        All gears superposed in each plane, lateral offsets in the body frame.
+    vehicle : StressProfile
+        Element-wise maximum of ``planes``.
+    """
+
+    per_gear: list[StressProfile]
+    planes: list[StressProfile]
+    vehicle: StressProfile
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Result of :meth:`CompactionModel.evaluate`.
+
+    Attributes
+    ----------
+    loads : GearLoads
+        Loads per gear, N.
+    patches : list of ContactPatch
+        One per gear, gear order.
+    profiles : list of StressProfile
+        Per gear, envelope over its own planes, lateral offsets relative to its centreline.
+    plane_profiles : list of StressProfile
+        All gears superposed in each plane (through every axle, along every track), lateral
+        offsets in the body frame (y left of the vehicle centreline).
+    vehicle_profile : StressProfile
+        Element-wise maximum of ``plane_profiles``: the largest stress a soil point sees as
+        the vehicle passes.
+    line_columns : dict of str to dict of str to int
+        Column of ``profiles[i]`` under the inner/mid/outer line of each gear.
+    risk : Risk or None
+        None when the soil has no precompression-stress profile.
+    """
+
+    loads: GearLoads
+    patches: list[ContactPatch]
+    profiles: list[StressProfile]
+    plane_profiles: list[StressProfile]
+    vehicle_profile: StressProfile
+    line_columns: dict[str, dict[str, int]]
+    risk: Risk | None
+
+    def line_stress(self, gear: str, line: str, depth_m: float) -> float:
+        """Return the vertical stress, Pa, under a gear's line at a depth (m), linear in depth.
+
+        Parameters
+        ----------
+        gear : str
+            Gear name.
+        line : {"inner", "mid", "outer"}
+            Line across the gear; "outer" is the side away from the vehicle centreline.
+        depth_m : float
+            Depth within the model's depth grid, m.
+        """
+        names = self.loads.names
+        if gear not in names:
+            raise ValueError(f"gear {gear!r} not in {names}")
+        if line not in LINES:
+            raise ValueError(f"line must be one of {LINES}, got {line!r}")
+        profile = self.profiles[names.index(gear)]
+        depths = profile.depths_m
+        if not depths[0] <= depth_m <= depths[-1]:
+            raise ValueError(f"depth_m {depth_m!r} outside [{depths[0]}, {depths[-1]}] m")
+        column = profile.vertical_pa[:, self.line_columns[gear][line]]
+        return float(np.interp(depth_m, depths, column))
+
+
+def _lateral_grid(width_m: float, outward: float) -> tuple[np.ndarray, dict[str, int]]:
+    """Lateral offsets across a gear and the columns of its inner/mid/outer lines."""
+    half = width_m / 2.0 + LATERAL_MARGIN_M
+    lines = {"inner": -outward * LINE_FRACTION * width_m, "mid": 0.0,
+             "outer": outward * LINE_FRACTION * width_m}
+    steps = math.floor(half / LATERAL_STEP_M + 1e-9)
+    grid = np.unique(np.round(np.concatenate(
+        [np.arange(-steps, steps + 1) * LATERAL_STEP_M, list(lines.values())]), 9))
+    return grid, {name: int(np.argmin(np.abs(grid - y))) for name, y in lines.items()}
+
+
+def _patch_size(gear: Wheel | Track) -> tuple[float, float]:
+    """Largest patch (length, width) the precomputed fine lattice of a gear covers, m."""
+    if isinstance(gear, Track):
+        return gear.length_m, gear.width_m
+    keller_length = 0.47 + 0.11 * gear.tire.diameter_m**2 - 0.16 * math.log(MIN_PRESSURE_RATIO)
+    return keller_length, gear.tire.width_m
+
+
+class _GearStress:
+    """Fine kernel over the gear's own planes and span, coarse kernel for the vehicle."""
+
+    def __init__(self, gear: Wheel | Track, depths_m: np.ndarray, v: float, cell_m: float,
+                 vehicle_cell_m: float, plane_x_m: np.ndarray, vehicle_y_m: np.ndarray) -> None:
+        self.gear = gear
+        nominal, lines = _lateral_grid(gear.width_m, 1.0 if gear.y_m >= 0 else -1.0)
+        # every vehicle-grid point within the gear's span gets the fine kernel
+        local = np.round(vehicle_y_m - gear.y_m, 9)
+        inside = (local >= nominal[0]) & (local <= nominal[-1])
+        self.columns = np.flatnonzero(inside)
+        self.lateral_m = local[inside]
+        self.lines = {name: int(np.searchsorted(self.lateral_m, nominal[i]))
+                      for name, i in lines.items()}
+        half_length = gear.length_m / 2.0 if isinstance(gear, Track) else 0.0
+        self.planes = np.flatnonzero(np.abs(plane_x_m - gear.x_m) <= half_length + 1e-9)
+        self._own_x = plane_x_m[self.planes] - gear.x_m
+        self._depths, self._v, self.cell_m = depths_m, v, cell_m
+        self.fine = self._fine_kernel(CellLattice.covering(*_patch_size(gear), cell_m))
+        fine = self.fine.lattice
+        half = (math.ceil(COARSE_MARGIN * fine.half_nx * cell_m / vehicle_cell_m + 0.5),
+                math.ceil(COARSE_MARGIN * fine.half_ny * cell_m / vehicle_cell_m + 0.5))
+        self.coarse = InfluenceKernel(CellLattice(vehicle_cell_m, *half), depths_m,
+                                      vehicle_y_m - gear.y_m, v, plane_x_m - gear.x_m,
+                                      dtype=np.float32)
+        self._blocks: dict[tuple[int, int], np.ndarray] = {}
+
+    def _fine_kernel(self, lattice: CellLattice) -> InfluenceKernel:
+        return InfluenceKernel(lattice, self._depths, self.lateral_m, self._v, self._own_x,
+                               dtype=np.float32)
+
+    def own(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
+        """Vertical and mean normal stress in the own planes, Pa, (n_own, n_depth, n_lateral)."""
+        if not self.fine.lattice.contains(patch.lattice):
+            self.fine = self._fine_kernel(patch.lattice)   # extreme readings: rebuild once
+        return self.fine.stresses(patch)
+
+    def vehicle(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
+        """Stress of the patch aggregated to coarse blocks, Pa, (n_plane, n_depth, n_y)."""
+        sub = patch.lattice
+        index = self._blocks.get((sub.half_nx, sub.half_ny))
+        coarse = self.coarse.lattice
+        if index is None:
+            ix = np.rint(sub.x_m * (1.0 / coarse.cell_m)).astype(int) + coarse.half_nx
+            iy = np.rint(sub.y_m * (1.0 / coarse.cell_m)).astype(int) + coarse.half_ny
+            if ix.min() < 0 or ix.max() >= coarse.shape[0] or iy.min() < 0 \
+                    or iy.max() >= coarse.shape[1]:
+                raise ValueError(f"patch of gear {self.gear.name!r} exceeds the coarse lattice")
+            index = (ix[:, None] * coarse.shape[1] + iy[None, :]).ravel()
+            self._blocks[(sub.half_nx, sub.half_ny)] = index
+        blocks = np.bincount(index, patch.cell_load_n.ravel(),
+                             minlength=coarse.shape[0] * coarse.shape[1]).reshape(coarse.shape)
+        return self.coarse.stresses(dataclasses.replace(patch, lattice=coarse,
+                                                        cell_load_n=blocks))
+
+
+class CompactionModel:
+    """Loads, contact, stress and risk of one vehicle on one soil, per sample of readings.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    soil : Soil
+        The soil (Bekker constants for sinkage, concentration factor, precompression stress).
+    depths_m : array_like
+        Depth grid, m (>= 0).
+    contact_model : {"keller", "paper"}
+        Tire contact model (contact.keller_contact or contact.paper_contact); tracks always use
+        seed 001 eq. 2 (flat) or eq. 3 (elliptic support).
+    concentration_factor : float, optional
+        Frohlich v; None takes the soil's.
+    cone_index_pa : float, optional
+        Soil cone index, Pa, required by the "paper" contact model (seed 000 eq. 10).
+    risk_classes : RiskClasses or str
+        Risk classes for risk.classify (default Terranimo 0.5 / 1.1 Pc).
+    risk_min_depth_m : float
+        Risk is assessed at depths >= this, m (e.g. the subsoil below the plough layer, which
+        tillage loosens each season); 0 assesses the whole profile.
+    cell_m : float, optional
+        Contact cell side, m; default 0.01 m for wheels and 0.025 m for tracks.
+    vehicle_cell_m : float
+        Block size of the coarse vehicle-profile kernels, m.
+    """
+
+    def __init__(self, vehicle: Vehicle, soil: Soil, depths_m=DEFAULT_DEPTHS_M,
+                 contact_model: str = "keller", concentration_factor: float | None = None,
+                 cone_index_pa: float | None = None,
+                 risk_classes: RiskClasses | str = TERRANIMO, cell_m: float | None = None,
+                 vehicle_cell_m: float = VEHICLE_CELL_M, risk_min_depth_m: float = 0.0) -> None:
+        if contact_model not in CONTACT_MODELS:
+            raise ValueError(f"contact_model must be one of {CONTACT_MODELS}, "
+                             f"got {contact_model!r}")
+        if contact_model == "paper" and cone_index_pa is None:
+            raise ValueError("contact_model 'paper' needs cone_index_pa (seed 000 eq. 10)")
+        v = soil.concentration_factor if concentration_factor is None else concentration_factor
+        if v is None:
+            raise ValueError(f"soil {soil.name!r} has no concentration_factor; pass one")
+        self.vehicle, self.soil, self.contact_model = vehicle, soil, contact_model
+        self.cone_index_pa, self.risk_classes = cone_index_pa, risk_classes
+        self.depths_m = np.asarray(depths_m, dtype=float)
+        self._risk_rows = self.depths_m >= risk_min_depth_m
+        if not self._risk_rows.any():
+            raise ValueError(f"risk_min_depth_m {risk_min_depth_m!r} is below the deepest "
+                             f"depth of the grid ({self.depths_m.max()} m)")
+        self._depth_index = np.arange(self.depths_m.size)
+        self._bekker = BekkerParameters(soil.kc, soil.kphi, soil.n)
+        self._split = LoadDistribution(vehicle)
+        self._static_n = self._split(Readings()).total_n
+        self.plane_x_m = np.unique(np.round(np.concatenate(
+            [g.x_m + np.array(TRACK_PLANES) * g.length_m if isinstance(g, Track) else [g.x_m]
+             for g in vehicle.gears]), 9))
+        lateral = [_lateral_grid(g.width_m, 1.0 if g.y_m >= 0 else -1.0)[0] + g.y_m
+                   for g in vehicle.gears]
+        self.vehicle_y_m = np.unique(np.round(np.concatenate(lateral), 9))
+        self._gears = [
+            _GearStress(g, self.depths_m, v, cell_m or (TRACK_CELL_M if isinstance(g, Track)
+                                                        else WHEEL_CELL_M),
+                        vehicle_cell_m, self.plane_x_m, self.vehicle_y_m)
+            for g in vehicle.gears]
+        self.concentration_factor = self._gears[0].fine.concentration_factor
+        self.line_columns = {s.gear.name: s.lines for s in self._gears}
+        self._track_x = {g.name: np.linspace(-g.length_m / 2, g.length_m / 2,
+                                             int(round(g.length_m / TRACK_SAMPLE_M)) + 1)
+                         for g in vehicle.gears if isinstance(g, Track)}
+        try:
+            self.strength = soil.strength_profile()
+        except ValueError:
+            self.strength = None
+
+    def loads(self, readings: Readings) -> GearLoads:
+        """Return the loads per gear for one instant of readings (seed 000 eq. 5, 16)."""
+        return self._split(readings)
+
+    def patches(self, total_n, lateral_shift_m, longitudinal_shift_m,
+                inflation_pa: Mapping[str, float]) -> list[ContactPatch]:
+        """Return the contact patch of every gear, gear order.
+
+        Parameters
+        ----------
+        total_n, lateral_shift_m, longitudinal_shift_m : array_like
+            Per gear: vertical load (N), shift of its resultant across (+ left) and along
+            (+ forward, tracks) the gear (m), as in `GearLoads`.
+        inflation_pa : Mapping[str, float]
+            Inflation pressure per tire name, Pa; tires missing here use their nominal.
+
+        Returns
+        -------
+        list of ContactPatch
+            Keller (2005) or seed 000 eq. 20 patches for wheels, seed 001 eq. 2/3 for tracks.
+        """
+        return [self._patch(i, float(total_n[i]), float(lateral_shift_m[i]),
+                            float(longitudinal_shift_m[i]), inflation_pa)
+                for i in range(len(self._gears))]
+
+    def _patch(self, index: int, load: float, shift: float, offset: float,
+               inflation: Mapping[str, float]) -> ContactPatch:
+        gear = self.vehicle.gears[index]
+        cell_m = self._gears[index].cell_m
+        if isinstance(gear, Track):
+            x = self._track_x[gear.name]
+            half = gear.length_m / 2.0
+            if gear.support == "flat":
+                stress = tracks.flat_track_pressure(x, load, gear.width_m, half, offset)
+            else:
+                stress = tracks.elliptic_track_pressure(x, load, gear.width_m, half, offset)
+            # eq. 2 leaves 18 % of P beyond the rollers and a large offset lifts one end:
+            # clip and rescale so the patch carries the gear load
+            stress = np.clip(stress, 0.0, None)
+            stress *= load / (gear.width_m * np.trapezoid(stress, x))
+            return track_contact(x, stress, gear.width_m, soil=self._bekker,
+                                 lateral_shift_m=shift, cells=cell_m)
+        pressure = inflation.get(gear.name, gear.inflation_pa)
+        if self.contact_model == "paper":
+            return paper_contact(load, gear.tire, pressure, self._bekker,
+                                 cone_index_pa=self.cone_index_pa, lateral_shift_m=shift,
+                                 cells=cell_m)
+        p_rec = recommended_inflation_pa(load, float(self._static_n[index]),
+                                         gear.recommended_inflation_pa)
+        return keller_contact(load, gear.tire, pressure, p_rec, soil=self._bekker,
+                              lateral_shift_m=shift, cells=cell_m)
+
+    def profiles(self, patches: list[ContactPatch]) -> Profiles:
+        """Return the stress profiles of patches: per gear, per plane, and the vehicle envelope.
+
+        Parameters
+        ----------
+        patches : list of ContactPatch
+            One per gear, gear order (from :meth:`patches`).
+
+        Returns
+        -------
+        Profiles
+            Vertical and mean normal stress, Pa (seed 000 eq. 14, 21).
+        """
+        shape = (self.plane_x_m.size, self.depths_m.size, self.vehicle_y_m.size)
+        vehicle_vertical, vehicle_mean = np.zeros(shape), np.zeros(shape)
+        per_gear = []
+        for gear, patch in zip(self._gears, patches, strict=True):
+            vertical, mean = gear.own(patch)
+            coarse_vertical, coarse_mean = gear.vehicle(patch)
+            own = np.ix_(gear.planes, self._depth_index, gear.columns)
+            coarse_vertical[own] = vertical
+            coarse_mean[own] = mean
+            vehicle_vertical += coarse_vertical
+            vehicle_mean += coarse_mean
+            per_gear.append(StressProfile(gear.gear.name, self.depths_m, gear.lateral_m,
+                                          vertical.max(axis=0), mean.max(axis=0),
+                                          self.concentration_factor))
+        planes = [StressProfile(f"plane at x={x:+.3f} m", self.depths_m, self.vehicle_y_m,
+                                vehicle_vertical[i], vehicle_mean[i], self.concentration_factor,
+                                float(x))
+                  for i, x in enumerate(self.plane_x_m)]
+        envelope = StressProfile("vehicle", self.depths_m, self.vehicle_y_m,
+                                 vehicle_vertical.max(axis=0), vehicle_mean.max(axis=0),
+                                 self.concentration_factor)
+        return Profiles(per_gear, planes, envelope)
+
+    def risk(self, profiles: Profiles) -> Risk | None:
+        """Return the risk of each gear's profile and of the envelope; None without strength."""
+        return self._risk(profiles.per_gear, profiles.vehicle)
+
+    def evaluate(self, readings: Readings) -> Evaluation:
+        """Evaluate one sample of readings: loads, patches, profiles and risk in turn.
+
+        Parameters
+        ----------
+        readings : Readings
+            Speed, accelerations (m/s2), hitch forces (N), inflation pressures (Pa).
+
+        Returns
+        -------
+        Evaluation
+            Loads, patches, per-gear, per-axle and vehicle stress profiles (Pa), risk.
+        """
+        loads = self.loads(readings)
+        patches = self.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
+                               readings.inflation_pa)
+        profiles = self.profiles(patches)
+        return Evaluation(loads, patches, profiles.per_gear, profiles.planes, profiles.vehicle,
+                          self.line_columns, self.risk(profiles))
+
+    def _risk(self, profiles: list[StressProfile], envelope: StressProfile) -> Risk | None:
+        if self.strength is None:
+            return None
+
+        def assess(profile: StressProfile) -> RiskAssessment:
+            rows = self._risk_rows
+            return classify(self.depths_m[rows], profile.vertical_pa[rows], self.strength,
+                            self.risk_classes)
+
+        return Risk(assess(envelope), {p.name: assess(p) for p in profiles})

@@ -1,0 +1,330 @@
+"""Stress in the soil below contact patches: Frohlich/Sohne point-load summation.
+
+Each contact cell carries a vertical point load P (seed 000 eq. 14 and 21). With R the
+distance from the cell to the point, ``cos(theta) = z / R`` and concentration factor v:
+
+* radial stress ``sigma_R = v P cos^(v-2)(theta) / (2 pi R^2)``;
+* vertical stress ``sigma_z = sigma_R cos^2(theta) = v P z^v / (2 pi R^(v+2))`` (eq. 21);
+* mean normal stress ``p = (sigma_x + sigma_y + sigma_z) / 3 = sigma_R / 3`` (the radial stress
+  is the only non-zero principal stress, so the trace equals sigma_R).
+
+v = 3 is Boussinesq; seed 000 Table 1 uses v = 2. At the surface (z = 0) the point-load sum is
+singular, so there both stresses are the contact stress itself (bilinear interpolation of the
+cell stresses); the Frohlich limit of the mean normal stress would be ``q v / (3 (v - 2))``,
+unbounded for v <= 2. Depths between 0 and about two cell sides are dominated by the
+discretisation.
+
+The fast path is :class:`InfluenceKernel`: for a fixed cell lattice and a fixed set of points,
+``stresses = K @ cell_loads`` is one matrix-vector product per sample.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from soilcomp_ros.physics.contact import CellLattice, ContactPatch
+
+CONCENTRATION_RANGE = (1.0, 10.0)
+"""Accepted concentration factors: 1 < v <= 10."""
+
+_BUILD_ELEMENTS = 1 << 20
+
+
+def _check_concentration(v: float) -> float:
+    low, high = CONCENTRATION_RANGE
+    if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and low < v <= high):
+        raise ValueError(f"concentration_factor must be in ({low}, {high}], got {v!r}")
+    return float(v)
+
+
+def _as_grid(name: str, values, minimum: float | None = None) -> np.ndarray:
+    array = np.atleast_1d(np.asarray(values, dtype=float))
+    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be a non-empty 1-D array of finite numbers, got {values!r}")
+    if minimum is not None and np.any(array < minimum):
+        raise ValueError(f"{name} must be >= {minimum}, got {values!r}")
+    return array
+
+
+def circular_axis_stress(q_pa: float, radius_m: float, z_m, concentration_factor: float):
+    """Vertical stress on the axis of a uniform circular load, seed 000 eq. 15.
+
+    ``sigma_z = q [1 - (z / sqrt(R^2 + z^2))^v]``.
+
+    Parameters
+    ----------
+    q_pa : float
+        Uniform contact stress sigma_0, Pa (>= 0).
+    radius_m : float
+        Radius R of the loaded circle, m (> 0).
+    z_m : float or array_like
+        Depth, m (>= 0).
+    concentration_factor : float
+        Frohlich concentration factor v, in (1, 10].
+
+    Returns
+    -------
+    float or ndarray
+        Vertical stress, Pa.
+    """
+    v = _check_concentration(concentration_factor)
+    if not (math.isfinite(q_pa) and q_pa >= 0.0):
+        raise ValueError(f"q_pa must be finite and >= 0, got {q_pa!r}")
+    if not (math.isfinite(radius_m) and radius_m > 0.0):
+        raise ValueError(f"radius_m must be finite and > 0, got {radius_m!r}")
+    z = np.asarray(z_m, dtype=float)
+    if not np.all(np.isfinite(z) & (z >= 0.0)):
+        raise ValueError(f"z_m must be finite and >= 0, got {z_m!r}")
+    return q_pa * (1.0 - (z / np.sqrt(radius_m**2 + z**2)) ** v)
+
+
+def _unit_influence(dx: np.ndarray, dy: np.ndarray, z: np.ndarray, v: float,
+                    cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Vertical and mean normal stress per newton of cell load (seed 000 eq. 21), 1/m^2.
+
+    Rows with z = 0 hold bilinear interpolation weights of the cell stress (1/cell_m^2 scale).
+    """
+    r2 = dx * dx + dy * dy + z * z
+    surface = z == 0.0
+    r2_safe = np.where(surface, 1.0, r2)
+    cos2 = np.where(surface, 1.0, z * z / r2_safe)
+    radial = v / (2.0 * math.pi * r2_safe) * cos2 ** (0.5 * v - 1.0)
+    tent = (np.clip(1.0 - np.abs(dx) / cell_m, 0.0, None)
+            * np.clip(1.0 - np.abs(dy) / cell_m, 0.0, None) / cell_m**2)
+    return np.where(surface, tent, radial * cos2), np.where(surface, tent, radial / 3.0)
+
+
+@dataclass(frozen=True, eq=False)
+class StressProfile:
+    """Stress on a depth x lateral grid in one vertical plane across the travel direction.
+
+    Attributes
+    ----------
+    name : str
+        Label (gear or vehicle).
+    depths_m : ndarray
+        Depths z, m (>= 0, positive down), shape (n_depth,).
+    lateral_m : ndarray
+        Lateral offsets y, m (+ left), shape (n_lateral,).
+    vertical_pa : ndarray
+        Vertical stress sigma_z, Pa, shape (n_depth, n_lateral).
+    mean_normal_pa : ndarray
+        Mean normal stress (sigma_x + sigma_y + sigma_z) / 3, Pa, shape (n_depth, n_lateral).
+    concentration_factor : float
+        Frohlich v used.
+    plane_x_m : float
+        Position of the plane along x relative to the origin of ``lateral_m``'s frame, m.
+    """
+
+    name: str
+    depths_m: np.ndarray
+    lateral_m: np.ndarray
+    vertical_pa: np.ndarray
+    mean_normal_pa: np.ndarray
+    concentration_factor: float
+    plane_x_m: float = 0.0
+
+
+def superpose(name: str, profiles: Sequence[StressProfile]) -> StressProfile:
+    """Sum profiles of several gears on one soil volume (same grid and v).
+
+    Parameters
+    ----------
+    name : str
+        Label of the result.
+    profiles : sequence of StressProfile
+        Profiles on identical depth, lateral and plane grids with the same v.
+
+    Returns
+    -------
+    StressProfile
+        Element-wise sums of vertical and mean normal stress.
+    """
+    if not profiles:
+        raise ValueError("profiles must not be empty")
+    first = profiles[0]
+    for other in profiles[1:]:
+        if not (np.array_equal(other.depths_m, first.depths_m)
+                and np.array_equal(other.lateral_m, first.lateral_m)
+                and other.concentration_factor == first.concentration_factor
+                and other.plane_x_m == first.plane_x_m):
+            raise ValueError(f"profile {other.name!r} has a different grid or v than "
+                             f"{first.name!r}")
+    return StressProfile(name, first.depths_m, first.lateral_m,
+                         sum(p.vertical_pa for p in profiles),
+                         sum(p.mean_normal_pa for p in profiles),
+                         first.concentration_factor, first.plane_x_m)
+
+
+class InfluenceKernel:
+    """Precomputed Frohlich influence of every lattice cell on a fixed set of points.
+
+    The points are ``planes x depths x lateral``: vertical planes across the travel direction
+    at ``x_planes_m``, depths z and lateral offsets ``lateral_m``, all in a profile frame in
+    which the patch centre sits at (``gear_x_m``, ``gear_y_m``): the patch's own frame by
+    default, or e.g. the vehicle body frame, so that the profiles of all gears share one grid
+    and :func:`superpose` adds them (front and rear axle on one soil volume). Building costs
+    O(points x cells) once; :meth:`stresses` is then one matrix-vector product over half the
+    lattice for patches symmetric in x (all tire models; see ``_split_even_odd``), and two for
+    others (tracks) unless every plane passes through the patch centre, where K(x) = K(-x).
+    Not thread-safe (one load buffer per kernel).
+
+    Parameters
+    ----------
+    lattice : CellLattice
+        Lattice of the largest patch to evaluate (e.g. ``CellLattice.covering(L, b)``); smaller
+        patches of the same cell size embed in it.
+    depths_m : array_like
+        Depths z, m (>= 0).
+    lateral_m : array_like
+        Lateral offsets y, m (+ left).
+    concentration_factor : float
+        Frohlich v, in (1, 10].
+    x_planes_m : array_like
+        Plane positions along x, m.
+    gear_x_m, gear_y_m : float
+        Position of the patch centre in the profile frame, m.
+    dtype : numpy dtype
+        Storage type of K. The default float32 halves the memory traffic of the product (the
+        hot path); its relative rounding, ~1e-6, is far below the model's uncertainty. Use
+        float64 for reference computations.
+    """
+
+    def __init__(self, lattice: CellLattice, depths_m, lateral_m, concentration_factor: float,
+                 x_planes_m=(0.0,), gear_x_m: float = 0.0, gear_y_m: float = 0.0,
+                 dtype=np.float32) -> None:
+        self.lattice = lattice
+        self.concentration_factor = _check_concentration(concentration_factor)
+        self.depths_m = _as_grid("depths_m", depths_m, minimum=0.0)
+        self.lateral_m = _as_grid("lateral_m", lateral_m)
+        self.x_planes_m = _as_grid("x_planes_m", x_planes_m)
+        for name, value in (("gear_x_m", gear_x_m), ("gear_y_m", gear_y_m)):
+            if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value)):
+                raise ValueError(f"{name} must be finite, got {value!r}")
+        self.shape = (self.x_planes_m.size, self.depths_m.size, self.lateral_m.size)
+        centred = bool(np.all(self.x_planes_m == gear_x_m))
+        x_cells = lattice.x_m[lattice.half_nx:] if centred else lattice.x_m
+        px, pz, py = (a.reshape(-1, 1) for a in
+                      np.meshgrid(self.x_planes_m - gear_x_m, self.depths_m,
+                                  self.lateral_m - gear_y_m, indexing="ij"))
+        cx = np.repeat(x_cells, lattice.y_m.size)[None, :]
+        cy = np.tile(lattice.y_m, x_cells.size)[None, :]
+        parts = []
+        chunk = max(1, _BUILD_ELEMENTS // cx.size)  # bounds the temporaries of the build
+        for start in range(0, px.size, chunk):
+            rows = slice(start, start + chunk)
+            vertical, mean = _unit_influence(cx - px[rows], cy - py[rows], pz[rows],
+                                             self.concentration_factor, lattice.cell_m)
+            both = np.stack([vertical, mean]).reshape(-1, x_cells.size, lattice.y_m.size)
+            parts.append([None if part is None else part.reshape(2, vertical.shape[0], -1)
+                          for part in _split_even_odd(both, None if centred
+                                                      else lattice.half_nx)])
+        even, odd = zip(*parts, strict=True)
+        self._even = np.concatenate(even, axis=1).reshape(2 * px.size, -1).astype(dtype)
+        self._odd = (None if odd[0] is None else
+                     np.concatenate(odd, axis=1).reshape(2 * px.size, -1).astype(dtype))
+        self._loads = np.zeros(lattice.shape)
+
+    def _lattice_loads(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
+        """Embed the patch loads in the kernel lattice; return their even and odd parts in x."""
+        own, sub = self.lattice, patch.lattice
+        if not own.contains(sub):
+            raise ValueError(f"patch lattice {sub} does not fit the kernel lattice {own}")
+        loads = self._loads
+        loads[:] = 0.0
+        ox, oy = own.half_nx - sub.half_nx, own.half_ny - sub.half_ny
+        loads[ox:ox + sub.shape[0], oy:oy + sub.shape[1]] = patch.cell_load_n
+        ahead, behind = loads[own.half_nx + 1:], loads[own.half_nx - 1::-1]
+        even = loads[own.half_nx:].copy()
+        even[1:] += behind
+        return even.ravel(), (ahead - behind).ravel()
+
+    def stresses(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
+        """Vertical and mean normal stress of a patch at the kernel's points.
+
+        Parameters
+        ----------
+        patch : ContactPatch
+            Patch on a lattice of the kernel's cell size that fits the kernel lattice.
+
+        Returns
+        -------
+        vertical_pa, mean_normal_pa : ndarray
+            Stresses, Pa, each of shape (n_planes, n_depth, n_lateral).
+        """
+        even, odd = self._lattice_loads(patch)
+        both = self._even @ even.astype(self._even.dtype, copy=False)
+        if self._odd is not None and odd.any():
+            both += self._odd @ odd.astype(self._odd.dtype, copy=False)
+        both = both.astype(float).reshape((2, *self.shape))
+        return both[0], both[1]
+
+    def profile(self, patch: ContactPatch, name: str, plane: int = 0) -> StressProfile:
+        """Stress profile of a patch in one of the kernel's planes.
+
+        Parameters
+        ----------
+        patch : ContactPatch
+            The patch (see :meth:`stresses`).
+        name : str
+            Label of the profile.
+        plane : int
+            Index into ``x_planes_m``.
+
+        Returns
+        -------
+        StressProfile
+            Vertical and mean normal stress, Pa.
+        """
+        vertical, mean = self.stresses(patch)
+        return StressProfile(name, self.depths_m, self.lateral_m, vertical[plane], mean[plane],
+                             self.concentration_factor, float(self.x_planes_m[plane]))
+
+
+def _split_even_odd(matrix: np.ndarray,
+                    half_nx: int | None) -> tuple[np.ndarray, np.ndarray | None]:
+    """Split K over x cells into parts acting on the even and odd halves of the loads.
+
+    With cells at x_i, i = -m..m, ``K_i L_i + K_-i L_-i = E_i (L_i + L_-i) + O_i (L_i - L_-i)``
+    for ``E_i = (K_i + K_-i) / 2`` and ``O_i = (K_i - K_-i) / 2`` (i >= 1; E_0 = K_0). An
+    x-symmetric patch (every tire model) needs E only, half the product. ``half_nx`` None
+    means ``matrix`` already holds only i >= 0 of a kernel symmetric in x (O = 0).
+    """
+    if half_nx is None:
+        return matrix, None
+    ahead, behind = matrix[:, half_nx + 1:], matrix[:, half_nx - 1::-1]
+    even = np.concatenate([matrix[:, half_nx:half_nx + 1], 0.5 * (ahead + behind)], axis=1)
+    return even, 0.5 * (ahead - behind)
+
+
+def patch_profile(patch: ContactPatch, depths_m, lateral_m, concentration_factor: float,
+                  name: str, plane_x_m: float = 0.0) -> StressProfile:
+    """One-off stress profile of a patch (a throw-away float64 :class:`InfluenceKernel`).
+
+    Parameters
+    ----------
+    patch : ContactPatch
+        The contact patch.
+    depths_m : array_like
+        Depths z, m (>= 0).
+    lateral_m : array_like
+        Lateral offsets y, m (+ left), relative to the patch centreline.
+    concentration_factor : float
+        Frohlich v, in (1, 10].
+    name : str
+        Label of the profile.
+    plane_x_m : float
+        Plane position along x relative to the patch centre, m.
+
+    Returns
+    -------
+    StressProfile
+        Vertical and mean normal stress, Pa.
+    """
+    kernel = InfluenceKernel(patch.lattice, depths_m, lateral_m, concentration_factor,
+                             x_planes_m=(plane_x_m,), dtype=np.float64)
+    return kernel.profile(patch, name)

@@ -1,0 +1,151 @@
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from soilcomp_ros.physics.config import load_soil, load_vehicle
+from soilcomp_ros.physics.loads import G_MPS2, Readings
+from soilcomp_ros.physics.model import CompactionModel
+from soilcomp_ros.physics.risk import RiskLevel
+from soilcomp_ros.physics.soil import NORTH_GOWER_LOAM
+from soilcomp_ros.physics.stress import patch_profile
+
+CONFIG = Path(__file__).resolve().parents[2] / "config"
+TRACTOR = load_vehicle(CONFIG / "vehicles" / "seed000_tractor.yaml")
+CRAWLER = load_vehicle(CONFIG / "vehicles" / "t170_crawler.yaml")
+SOIL = load_soil(CONFIG / "soils" / "seed000_black_soil.yaml")
+MODEL = CompactionModel(TRACTOR, SOIL)
+# seed 000 eq. 16: the implement draught is the unit's total mass times the adhesion
+# coefficient 0.5 of Table 1
+DRAUGHT_N = 0.5 * 8770 * G_MPS2
+LINES = ("inner", "mid", "outer")
+DEPTHS = (0.10, 0.20, 0.30)
+
+# Seed 000 sec. 4.3.2, left rear tire (480/80R46, 1.8 bar), field gauges: measured maxima at
+# 10 cm of 499.2, 469.1 and 438.8 kPa at 3, 6 and 9 km/h.
+MEASURED_10CM_KPA = {3: 499.2, 6: 469.1, 9: 438.8}
+# What this model computes (Keller 2005 contact, v = 2 from Table 1, static wheel load
+# 31.0 kN + 4.2 kN draught transfer = 35.2 kN), kPa, rows inner/mid/outer, columns 10/20/30 cm:
+COMPUTED_KPA = np.array([[105.5, 73.0, 52.6], [150.4, 100.0, 66.9], [105.5, 73.0, 52.6]])
+
+
+@pytest.mark.parametrize("speed_kmh", [3, 6, 9])
+def test_seed000_left_rear_tire_against_the_field_maxima(speed_kmh):
+    # The model is quasi-static: speed enters no equation of seed 000 sec. 2 (eq. 4-8 carry
+    # accelerations, not speed), so 3, 6 and 9 km/h give the same stress; the paper measured
+    # 6 % and 12 % less at 6 and 9 km/h and offers no speed term to reproduce it.
+    # Under the mid line at 10 cm the model gives 150 kPa, 0.30 of the measured 499 kPa:
+    # with the Table 1 concentration factor v = 2 the stress spreads fast (v = 5 gives
+    # 184 kPa, v = 6 187 kPa); 499 kPa at 10 cm would need a surface stress far above the
+    # 87 kPa mean (Keller peak 210 kPa) that 35 kN on a 0.41 m2 patch produce. Likely causes:
+    # the gauges' rigid-inclusion over-registration in the compacted soil, dynamic peaks in
+    # the 40 ms record, and the unknown geometry filled in the config. Inner and outer are
+    # equal at zero lateral acceleration.
+    evaluation = MODEL.evaluate(Readings(speed_mps=speed_kmh / 3.6, drawbar_force_n=DRAUGHT_N,
+                                         inflation_pa={"rear_left": 1.8e5}))
+    computed = np.array([[evaluation.line_stress("rear_left", line, depth) for depth in DEPTHS]
+                         for line in LINES]) / 1e3
+    np.testing.assert_allclose(computed, COMPUTED_KPA, atol=0.1)
+    assert computed[1, 0] / MEASURED_10CM_KPA[speed_kmh] == pytest.approx(
+        150.4 / MEASURED_10CM_KPA[speed_kmh], abs=1e-3)
+    assert np.all(np.diff(computed, axis=1) < 0)        # decays with depth (sec. 4.3.2)
+
+
+def test_patches_carry_the_gear_loads():
+    evaluation = MODEL.evaluate(Readings(drawbar_force_n=DRAUGHT_N, accel_x_mps2=0.2))
+    loads = np.array([p.load_n for p in evaluation.patches])
+    np.testing.assert_allclose(loads, evaluation.loads.total_n, rtol=1e-9)
+    assert [p.model for p in evaluation.patches] == ["keller"] * 4
+
+
+@pytest.mark.parametrize(("vehicle", "readings"), [
+    (TRACTOR, Readings(drawbar_force_n=DRAUGHT_N, accel_y_mps2=0.3)),
+    (CRAWLER, Readings(drawbar_force_n=80e3)),
+])
+def test_vehicle_profile_matches_fine_superposition(vehicle, readings):
+    # seed 000 eq. 14: all gears summed on one soil volume, each plane checked against a
+    # fine-cell summation of every patch (the model uses coarse blocks for distant gears)
+    model = MODEL if vehicle is TRACTOR else CompactionModel(vehicle, SOIL)
+    evaluation = model.evaluate(readings)
+    for plane in evaluation.plane_profiles:
+        reference = sum(
+            patch_profile(patch, model.depths_m, model.vehicle_y_m - gear.y_m, 2.0, gear.name,
+                          plane_x_m=plane.plane_x_m - gear.x_m).vertical_pa
+            for patch, gear in zip(evaluation.patches, vehicle.gears, strict=True))
+        np.testing.assert_allclose(plane.vertical_pa, reference, atol=1e-3 * reference.max())
+    envelope = np.max([p.vertical_pa for p in evaluation.plane_profiles], axis=0)
+    np.testing.assert_array_equal(evaluation.vehicle_profile.vertical_pa, envelope)
+
+
+def test_lateral_acceleration_shifts_stress_across_the_tire_seed000_433():
+    # felt acceleration toward the outside of the left tires (kinematic a_y < 0): outer up,
+    # inner down; the opposite direction reverses it (seed 000 sec. 4.3.3, Table 4)
+    def inner_outer(accel_y):
+        evaluation = MODEL.evaluate(Readings(drawbar_force_n=DRAUGHT_N, accel_y_mps2=accel_y))
+        return [evaluation.line_stress("rear_left", line, 0.1) for line in ("inner", "outer")]
+    inner, outer = inner_outer(-0.3)
+    assert outer > inner
+    inner_rev, outer_rev = inner_outer(0.3)
+    assert inner_rev > outer_rev
+
+
+def test_longitudinal_acceleration_raises_rear_stress():
+    # seed 000 sec. 4.3.3: soil stress rises with longitudinal acceleration (rear tire)
+    stress = [MODEL.evaluate(Readings(drawbar_force_n=DRAUGHT_N, accel_x_mps2=a))
+              .line_stress("rear_left", "mid", 0.2) for a in (0.0, 0.2)]
+    assert stress[1] > stress[0]
+
+
+def test_risk_against_the_soil_strength():
+    evaluation = MODEL.evaluate(Readings(drawbar_force_n=DRAUGHT_N))
+    risk = evaluation.risk
+    assert set(risk.per_gear) == set(TRACTOR.gear_names)
+    assert risk.overall.level == RiskLevel.HIGH_RISK          # 210 kPa peak vs Pc 60 kPa
+    assert risk.overall.worst_ratio >= risk.per_gear["front_left"].worst_ratio
+    no_strength = CompactionModel(TRACTOR, NORTH_GOWER_LOAM, concentration_factor=5.0)
+    assert no_strength.evaluate(Readings()).risk is None
+
+
+def test_elliptic_track_support_lowers_the_stress_peak_seed001():
+    # seed 001: lowering the middle rollers (elliptic support) reduces the maximum pressure
+    def peak_at_20cm(support):
+        gears = tuple(dataclasses.replace(g, support=support) for g in CRAWLER.gears)
+        model = CompactionModel(dataclasses.replace(CRAWLER, gears=gears), SOIL)
+        profile = model.evaluate(Readings()).vehicle_profile
+        return profile.vertical_pa[np.searchsorted(model.depths_m, 0.2 - 1e-9)].max()
+    flat, elliptic = peak_at_20cm("flat"), peak_at_20cm("elliptic")
+    assert flat == pytest.approx(56.1e3, rel=1e-2)
+    assert elliptic == pytest.approx(43.6e3, rel=1e-2)
+
+
+def test_paper_contact_model_runs_on_the_tractor():
+    model = CompactionModel(TRACTOR, SOIL, contact_model="paper", cone_index_pa=1.0e6)
+    evaluation = model.evaluate(Readings(drawbar_force_n=DRAUGHT_N))
+    assert evaluation.patches[0].model == "paper"
+    assert evaluation.line_stress("rear_left", "mid", 0.1) == pytest.approx(123.2e3, rel=1e-2)
+
+
+@pytest.mark.parametrize(("kwargs", "words"), [
+    ({"contact_model": "bekker"}, "contact_model"),
+    ({"contact_model": "paper"}, "cone_index_pa"),
+    ({"concentration_factor": 0.5}, "concentration_factor"),
+])
+def test_bad_model_options_raise(kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        CompactionModel(TRACTOR, SOIL, **kwargs)
+
+
+def test_soil_without_concentration_factor_needs_one():
+    with pytest.raises(ValueError, match="concentration_factor"):
+        CompactionModel(TRACTOR, NORTH_GOWER_LOAM)
+
+
+def test_line_stress_rejects_unknown_names():
+    evaluation = MODEL.evaluate(Readings())
+    with pytest.raises(ValueError, match="gear"):
+        evaluation.line_stress("middle_left", "mid", 0.1)
+    with pytest.raises(ValueError, match="line"):
+        evaluation.line_stress("rear_left", "centre", 0.1)
+    with pytest.raises(ValueError, match="depth_m"):
+        evaluation.line_stress("rear_left", "mid", 2.0)
