@@ -23,3 +23,16 @@ float64 peak_stress
 
 # Sinkage of the running gear into the soil (m, positive down).
 float64 sinkage
+
+# Vertical load carried by the patch (N).
+float64 load
+
+# Shift of the load resultant across the patch width (m, positive toward the vehicle's left).
+float64 lateral_shift
+
+# Tire inflation pressure the patch was computed with (Pa); NaN for tracks.
+float64 inflation_pressure
+
+# Shift of the load resultant along the patch from its centre (m, positive forward): the
+# eccentricity of a crawler track under hook pull; 0 for wheels.
+float64 longitudinal_shift

@@ -41,11 +41,18 @@ if [ $force = 1 ] || [ "$(cat .venv/.deps 2>/dev/null)" != "$deps_hash" ]; then
   fi
   touch "$venv_dir/COLCON_IGNORE"
   ln -s "$venv_dir" .venv
-  pip=(.venv/bin/python -m pip install --quiet --disable-pip-version-check -c requirements/constraints.txt)
+  pip=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
+  if [ $mode = wheels ]; then
+    pip+=(-c requirements/constraints.txt)
+  fi
+  # With a sourced ROS 2 install, packages it already provides (numpy, yaml, ... from apt) are
+  # kept: the ROS extension modules were built against them.
   # (this machine's pip configuration may name local indexes that do not exist: hide that noise)
   "${pip[@]}" -r requirements/python.txt 2> >(grep -v "is ignored: it is neither" >&2)
   if [ $mode = wheels ]; then
     "${pip[@]}" -r requirements/ros-wheels.txt 2> >(grep -v "is ignored: it is neither" >&2)
+  elif ! command -v colcon >/dev/null; then
+    "${pip[@]}" colcon-common-extensions
   fi
   rm -f .venv/.build
   echo "$deps_hash" > .venv/.deps

@@ -251,8 +251,9 @@ class CompactionModel:
     risk_min_depth_m : float
         Risk is assessed at depths >= this, m (e.g. the subsoil below the plough layer, which
         tillage loosens each season); 0 assesses the whole profile.
-    cell_m : float, optional
-        Contact cell side, m; default 0.01 m for wheels and 0.025 m for tracks.
+    wheel_cell_m : float
+        Contact cell side of tires, m (tracks use TRACK_CELL_M). 0.02 m changes the stress
+        below 5 cm depth by less than 0.1 % against 0.01 m and costs a third of the time.
     vehicle_cell_m : float
         Block size of the coarse vehicle-profile kernels, m.
     """
@@ -260,7 +261,7 @@ class CompactionModel:
     def __init__(self, vehicle: Vehicle, soil: Soil, depths_m=DEFAULT_DEPTHS_M,
                  contact_model: str = "keller", concentration_factor: float | None = None,
                  cone_index_pa: float | None = None,
-                 risk_classes: RiskClasses | str = TERRANIMO, cell_m: float | None = None,
+                 risk_classes: RiskClasses | str = TERRANIMO, wheel_cell_m: float = WHEEL_CELL_M,
                  vehicle_cell_m: float = VEHICLE_CELL_M, risk_min_depth_m: float = 0.0) -> None:
         if contact_model not in CONTACT_MODELS:
             raise ValueError(f"contact_model must be one of {CONTACT_MODELS}, "
@@ -288,8 +289,8 @@ class CompactionModel:
                    for g in vehicle.gears]
         self.vehicle_y_m = np.unique(np.round(np.concatenate(lateral), 9))
         self._gears = [
-            _GearStress(g, self.depths_m, v, cell_m or (TRACK_CELL_M if isinstance(g, Track)
-                                                        else WHEEL_CELL_M),
+            _GearStress(g, self.depths_m, v, TRACK_CELL_M if isinstance(g, Track)
+                        else wheel_cell_m,
                         vehicle_cell_m, self.plane_x_m, self.vehicle_y_m)
             for g in vehicle.gears]
         self.concentration_factor = self._gears[0].fine.concentration_factor

@@ -1,0 +1,26 @@
+# The soilcomp_ros node graph: which nodes run with which parameter files (relative to config/).
+# One description for both starters: launch/monitor.launch.py (ros2 launch) and
+# `soilcomp monitor` (where ros2 launch is not installed), so the two cannot drift apart.
+monitor:              # the estimation chain: sensor topics in, loads / stress / risk out
+  - name: dynamics
+    executable: dynamics_node
+    parameters: [params/monitor.yaml]
+  - name: stress
+    executable: stress_node
+    parameters: [params/monitor.yaml]
+  - name: comparator
+    executable: comparator_node
+    parameters: [params/monitor.yaml]
+bridges:              # live hardware: started with `soilcomp monitor --bridges` / bridges:=true
+  - name: vbox_bridge
+    executable: vbox_bridge
+    parameters: [params/vbox_bridge.yaml]
+  - name: tpms_bridge
+    executable: tpms_bridge
+    parameters: [params/tpms_bridge.yaml]
+  - name: hitch_bridge
+    executable: hitch_bridge
+    parameters: [params/hitch_bridge.yaml]
+  - name: gauge_bridge
+    executable: gauge_bridge
+    parameters: [params/gauge_bridge.yaml]

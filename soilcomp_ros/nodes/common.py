@@ -1,0 +1,175 @@
+"""What every soilcomp_ros node shares: parameter specs, diagnostics, QoS, time and main()."""
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
+
+from soilcomp_ros.graph import interrupt_on_signals
+
+#: QoS of subscriptions to sensor topics (REP 2003: best effort accepts reliable publishers).
+SENSOR_QOS = qos_profile_sensor_data
+#: Depth of the reliable publishers and subscriptions between the package's own nodes.
+GRAPH_QOS_DEPTH = 50
+
+#: Diagnostic levels as ints (the message constants are bytes in Python; publish() encodes).
+OK, WARN, ERROR, STALE = (int.from_bytes(level, "little") for level in (
+    DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR, DiagnosticStatus.STALE))
+
+
+@dataclass(frozen=True)
+class Param:
+    """A node parameter: name, default, description, unit and optional range."""
+
+    name: str
+    default: object
+    description: str
+    unit: str = ""
+    range: tuple | None = None
+
+    def descriptor(self) -> ParameterDescriptor:
+        """Return the rclpy descriptor (description with unit, range, read-only)."""
+        text = f"{self.description} [{self.unit}]" if self.unit else self.description
+        descriptor = ParameterDescriptor(description=text, read_only=True)
+        if self.range is not None:
+            low, high = self.range
+            if isinstance(self.default, float):
+                descriptor.floating_point_range = [
+                    FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+            elif isinstance(self.default, int):
+                descriptor.integer_range = [
+                    IntegerRange(from_value=int(low), to_value=int(high), step=0)]
+        return descriptor
+
+    def help_line(self) -> str:
+        """Return one line for ``--help``."""
+        unit = f" [{self.unit}]" if self.unit else ""
+        bounds = f" range {self.range[0]}..{self.range[1]}" if self.range else ""
+        return f"  {self.name} (default {self.default!r}){unit}{bounds}: {self.description}"
+
+
+def declare(node, params) -> dict:
+    """Declare ``params`` (sequence of Param) on ``node``; return their values by name."""
+    values = {}
+    for param in params:
+        values[param.name] = node.declare_parameter(
+            param.name, param.default, param.descriptor()).value
+    return values
+
+
+def stamp_seconds(stamp) -> float:
+    """Return a builtin_interfaces/Time as seconds (float)."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+class Diagnostics:
+    """Publishes the node's checks on /diagnostics, once a second and on every escalation.
+
+    Each check reports the worst status it had since the last publication, so that a bad
+    sample followed by good ones is still seen; a rise in level is published at once.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node reporting.
+    hardware_id : str
+        Hardware or data source the checks are about.
+    """
+
+    def __init__(self, node, hardware_id: str = "soilcomp_ros"):
+        self._node = node
+        self._hardware_id = hardware_id
+        self._current = {}
+        self._latched = {}
+        self._publisher = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        node.create_timer(1.0, self.publish)
+
+    def set(self, check: str, level: int, message: str, **values) -> None:
+        """Set the status of ``check`` (level OK/WARN/ERROR/STALE, message, key values)."""
+        status = (level, message, values)
+        self._current[check] = status
+        latched = self._latched.get(check)
+        if latched is None or level >= latched[0]:
+            self._latched[check] = status
+        if latched is None or level > latched[0]:
+            self.publish()
+            # one call site per severity: rclpy refuses two severities from one line
+            if level == WARN:
+                self._node.get_logger().warning(f"{check}: {message}")
+            elif level > WARN:
+                self._node.get_logger().error(f"{check}: {message}")
+
+    def level(self) -> int:
+        """Return the worst current level of all checks."""
+        return max((level for level, _, _ in self._current.values()), default=OK)
+
+    def publish(self) -> None:
+        """Publish every check as one DiagnosticStatus, then start a new period."""
+        array = DiagnosticArray()
+        array.header.stamp = self._node.get_clock().now().to_msg()
+        prefix = self._node.get_fully_qualified_name().lstrip("/")
+        for check, (level, message, values) in self._latched.items():
+            status = DiagnosticStatus(level=bytes([level]), name=f"{prefix}: {check}",
+                                      message=message, hardware_id=self._hardware_id)
+            status.values = [KeyValue(key=k, value=_format(v)) for k, v in values.items()]
+            array.status.append(status)
+        self._publisher.publish(array)
+        self._latched = dict(self._current)
+
+
+def _format(value) -> str:
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.6g}"
+    return str(value)
+
+
+def node_main(node_factory, description: str, params=(), topics=(), argv=None) -> int:
+    """Run a node: ``--help`` lists its topics and parameters; otherwise spin until shut down.
+
+    Parameters
+    ----------
+    node_factory : callable
+        Builds the node once rclpy is initialised.
+    description : str
+        What the node does, for ``--help``.
+    params : sequence of Param
+        The node's parameters, listed by ``--help``.
+    topics : sequence of str
+        Lines describing subscribed and published topics, for ``--help``.
+    argv : list of str, optional
+        Command line (default ``sys.argv``), ROS arguments after ``--ros-args``.
+    """
+    argv = sys.argv if argv is None else argv
+    epilog = "topics:\n" + "\n".join(f"  {t}" for t in topics)
+    epilog += "\n\nparameters (set with --ros-args -p name:=value or --params-file FILE):\n"
+    epilog += "\n".join(p.help_line() for p in params)
+    parser = argparse.ArgumentParser(description=description, epilog=epilog,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.parse_args(remove_ros_args(argv)[1:])
+    # SIGINT and SIGTERM end the spin as KeyboardInterrupt, so that a callback in progress is
+    # not cut off by a context shut down under it (set explicitly: a process started in the
+    # background inherits SIGINT ignored).
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    interrupt_on_signals()
+    node = None
+    try:
+        node = node_factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, ParameterException, OSError) as err:   # config and parameters
+        print(f"{parser.prog}: cannot start: {err}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

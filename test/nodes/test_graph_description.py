@@ -1,0 +1,59 @@
+"""The graph description, its launch file and the `soilcomp monitor` command agree."""
+import ast
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+from soilcomp_ros.graph import GROUPS, load_graph, node_command
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def executables():
+    lines = (ROOT / "scripts" / "executables.txt").read_text().splitlines()
+    return {line.split()[0] for line in lines if re.match(r"^[a-z]", line)}
+
+
+def test_every_node_of_every_group_is_an_installed_executable_with_existing_params():
+    specs = load_graph(GROUPS, ROOT / "config" / "graph.yaml")
+    assert {s.name for s in specs} >= {"dynamics", "stress", "comparator"}
+    for spec in specs:
+        assert spec.executable in executables(), spec
+        assert all(Path(p).is_file() for p in spec.parameters), spec
+        command = node_command(spec, use_sim_time=True)
+        assert command[-1] == "use_sim_time:=true"
+        assert f"__node:={spec.name}" in command
+
+
+def test_parameter_files_are_ros_parameter_yaml():
+    for spec in load_graph(GROUPS, ROOT / "config" / "graph.yaml"):
+        for path in spec.parameters:
+            data = yaml.safe_load(Path(path).read_text())
+            for key, section in data.items():
+                assert set(section) == {"ros__parameters"}, (path, key)
+
+
+def test_launch_file_builds_its_nodes_from_the_graph_description():
+    source = (ROOT / "launch" / "monitor.launch.py").read_text()
+    tree = ast.parse(source)          # launch/launch_ros have no wheels: parse, do not run
+    imports = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert imports == {"launch", "launch.actions", "launch.substitutions", "launch_ros.actions",
+                       "soilcomp_ros.graph"}
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert "generate_launch_description" in functions
+    assert "load_graph" in source
+    compile(source, "monitor.launch.py", "exec")
+
+
+@pytest.mark.parametrize("bad, message", [
+    ("monitor: [{name: a, executable: b}]\n", "needs exactly name, executable, parameters"),
+    ("monitor: [{name: a, executable: b, parameters: [nope.yaml]}]\n", "does not exist"),
+    ("other: []\n", "no node group 'monitor'"),
+])
+def test_malformed_graph_description_names_the_problem(tmp_path, bad, message):
+    path = tmp_path / "graph.yaml"
+    path.write_text(bad)
+    with pytest.raises(ValueError, match=message):
+        load_graph(("monitor",), path)
