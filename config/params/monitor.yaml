@@ -11,9 +11,11 @@
     risk_classes: terranimo                         # terranimo | horn_fleige
     contact_cell: 0.02      # m: tire contact cells (0.01 gives the same stress below 5 cm)
     risk_min_depth: 0.3     # m: the subsoil below the plough layer, which tillage loosens
+    lossless: false         # true for replay as fast as possible: reliable keep-all QoS
 dynamics:
   ros__parameters:
     frame_id: base_link
+    publish_rate: 10.0          # Hz of sample time; 0: on every IMU sample
     imu_timeout: 0.5            # s
     speed_timeout: 1.0          # s
     hitch_timeout: 1.0          # s

@@ -9,7 +9,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
@@ -19,6 +19,8 @@ from soilcomp_ros.graph import interrupt_on_signals
 SENSOR_QOS = qos_profile_sensor_data
 #: Depth of the reliable publishers and subscriptions between the package's own nodes.
 GRAPH_QOS_DEPTH = 50
+#: Replay without loss: reliable, keep-all; a slow node holds the graph back, drops nothing.
+LOSSLESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
 #: Diagnostic levels as ints (the message constants are bytes in Python; publish() encodes).
 OK, WARN, ERROR, STALE = (int.from_bytes(level, "little") for level in (
@@ -54,6 +56,16 @@ class Param:
         unit = f" [{self.unit}]" if self.unit else ""
         bounds = f" range {self.range[0]}..{self.range[1]}" if self.range else ""
         return f"  {self.name} (default {self.default!r}){unit}{bounds}: {self.description}"
+
+
+LOSSLESS = Param("lossless", False,
+                 "reliable keep-all QoS on every topic (bag replay as fast as possible): a slow "
+                 "node then delays the graph instead of losing messages")
+
+
+def qos_profiles(lossless: bool) -> tuple:
+    """Return the (sensor subscription, graph topic) QoS for live use or lossless replay."""
+    return (LOSSLESS_QOS, LOSSLESS_QOS) if lossless else (SENSOR_QOS, GRAPH_QOS_DEPTH)
 
 
 def declare(node, params) -> dict:

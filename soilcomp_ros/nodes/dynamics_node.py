@@ -3,8 +3,9 @@
 On every IMU sample it combines the latest ground speed, hitch force and tire pressures into
 one instant of readings, and publishes the loads (seed 000 eq. 5-8, 16-17) and contact patches
 (Keller 2005 or seed 000 eq. 10-13, 19-20) computed by ``soilcomp_ros.physics.model``.
-A stale input falls back to its nominal value and marks the outputs degraded; an unusable IMU
-sample (NaN, out of range, out of order) is dropped. Both are reported on /diagnostics.
+The input handling is ``soilcomp_ros.pipeline.readings``: a stale input falls back to its
+nominal value and marks the outputs degraded; an unusable sample (NaN, out of range, out of
+order) is dropped. Both are reported on /diagnostics, and so is a silent IMU.
 """
 import sys
 
@@ -16,22 +17,25 @@ from soilcomp_ros.msg import ContactPatches, VehicleLoads
 from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import (
     ERROR,
-    GRAPH_QOS_DEPTH,
+    LOSSLESS,
     OK,
-    SENSOR_QOS,
+    STALE,
     WARN,
     Diagnostics,
     Param,
     declare,
     node_main,
+    qos_profiles,
     stamp_seconds,
 )
-from soilcomp_ros.nodes.guards import InputGuard, Limits
 from soilcomp_ros.nodes.model_params import MODEL_PARAMS, build_model
-from soilcomp_ros.physics.loads import G_MPS2, Readings
+from soilcomp_ros.pipeline.readings import InputLimits, RateLimiter, ReadingsAssembler, Rejected
 
-PARAMS = (*MODEL_PARAMS,
+PARAMS = (*MODEL_PARAMS, LOSSLESS,
           Param("frame_id", "base_link", "frame_id of the published loads and patches"),
+          Param("publish_rate", 10.0,
+                "largest rate of loads and patches, in sample time (0: every IMU sample); "
+                "each output is computed from the IMU sample that is due", "Hz", (0.0, 1000.0)),
           Param("imu_timeout", 0.5, "IMU older than this is stale", "s", (0.01, 60.0)),
           Param("speed_timeout", 1.0, "ground speed older than this is stale", "s", (0.01, 60.0)),
           Param("hitch_timeout", 1.0, "hitch force older than this is stale", "s", (0.01, 60.0)),
@@ -65,118 +69,84 @@ class DynamicsNode(Node):
     def __init__(self):
         super().__init__("dynamics")
         p = declare(self, PARAMS)
+        sensor_qos, graph_qos = qos_profiles(p["lossless"])
+        self.rate = RateLimiter(p["publish_rate"])
         self.model = build_model(p)
         self.vehicle = self.model.vehicle
         self.frame_id = p["frame_id"]
-        acc, force = Limits(-p["max_acceleration"], p["max_acceleration"]), \
-            Limits(-p["max_hitch_force"], p["max_hitch_force"])
-        self.input_guards = {
-            "imu": InputGuard("imu", {"ax": acc, "ay": acc, "az": Limits(
-                G_MPS2 - p["max_acceleration"], G_MPS2 + p["max_acceleration"])},
-                p["imu_timeout"]),
-            "speed": InputGuard("ground_speed", {"speed": Limits(-p["max_speed"], p["max_speed"])},
-                                p["speed_timeout"]),
-            "hitch": InputGuard("hitch_force", {"fx": force, "fz": force}, p["hitch_timeout"]),
-        }
-        pressure = Limits(p["min_tire_pressure"], p["max_tire_pressure"])
-        self.tire_guards = {g.name: InputGuard(f"tire_pressure[{g.name}]", {"p": pressure},
-                                               p["tire_pressure_timeout"])
-                            for g in self.vehicle.gears if hasattr(g, "tire")}
-        self.ambient_pa = p["ambient_pressure"]
-        self.nominal_pa = {g.name: g.inflation_pa for g in self.vehicle.gears if hasattr(g, "tire")}
-        self.speed_mps = 0.0
-        self.hitch_n = (0.0, 0.0)
-        self.inflation_pa = dict(self.nominal_pa)
+        self.inputs = ReadingsAssembler(self.vehicle, InputLimits(
+            imu_timeout_s=p["imu_timeout"], speed_timeout_s=p["speed_timeout"],
+            hitch_timeout_s=p["hitch_timeout"], tire_pressure_timeout_s=p["tire_pressure_timeout"],
+            max_acceleration_mps2=p["max_acceleration"], max_speed_mps=p["max_speed"],
+            max_hitch_force_n=p["max_hitch_force"], ambient_pressure_pa=p["ambient_pressure"],
+            min_tire_pressure_pa=p["min_tire_pressure"],
+            max_tire_pressure_pa=p["max_tire_pressure"]))
         self.diagnostics = Diagnostics(self, self.vehicle.name)
-        self.loads_pub = self.create_publisher(VehicleLoads, "/soilcomp/loads", GRAPH_QOS_DEPTH)
+        self.loads_pub = self.create_publisher(VehicleLoads, "/soilcomp/loads", graph_qos)
         self.patches_pub = self.create_publisher(ContactPatches, "/soilcomp/contact_patches",
-                                                 GRAPH_QOS_DEPTH)
-        self.create_subscription(Imu, "/vehicle/imu", self.on_imu, SENSOR_QOS)
-        self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, SENSOR_QOS)
-        self.create_subscription(WrenchStamped, "/vehicle/hitch_force", self.on_hitch, SENSOR_QOS)
+                                                 graph_qos)
+        self.create_subscription(Imu, "/vehicle/imu", self.on_imu, sensor_qos)
+        self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos)
+        self.create_subscription(WrenchStamped, "/vehicle/hitch_force", self.on_hitch, sensor_qos)
         self.create_subscription(FluidPressure, "/vehicle/tire_pressure", self.on_tire_pressure,
-                                 SENSOR_QOS)
+                                 sensor_qos)
+        self.create_timer(1.0, self.check_imu)
         self.published = 0
 
-    def _accept(self, check: str, guard: InputGuard, stamp, values: dict) -> bool:
-        reason = guard.check(stamp_seconds(stamp), values)
-        if reason is not None:
-            self.diagnostics.set(check, ERROR, f"sample dropped: {reason}",
-                                 rejected=guard.rejected)
-            return False
-        return True
+    def _report(self, rejected: Rejected | None) -> None:
+        if rejected is not None:
+            guard = self.inputs.guards.get(rejected.input)
+            self.diagnostics.set(rejected.input, ERROR, f"sample dropped: {rejected.reason}",
+                                 rejected=guard.rejected if guard else "")
 
     def on_speed(self, msg: TwistStamped) -> None:
-        """Keep the latest valid forward ground speed (m/s)."""
-        speed = msg.twist.linear.x
-        if self._accept("ground_speed", self.input_guards["speed"], msg.header.stamp,
-                        {"speed": speed}):
-            self.speed_mps = abs(speed)
+        """Take a ground-speed sample (twist.linear.x, m/s)."""
+        self._report(self.inputs.speed(stamp_seconds(msg.header.stamp), msg.twist.linear.x))
 
     def on_hitch(self, msg: WrenchStamped) -> None:
-        """Keep the latest valid hitch force: (rearward pull, downward push) on the tractor (N)."""
-        fx, fz = msg.wrench.force.x, msg.wrench.force.z
-        if self._accept("hitch_force", self.input_guards["hitch"], msg.header.stamp,
-                        {"fx": fx, "fz": fz}):
-            self.hitch_n = (-fx, -fz)
+        """Take a hitch-force sample (the implement's force on the tractor, N)."""
+        force = msg.wrench.force
+        self._report(self.inputs.hitch(stamp_seconds(msg.header.stamp), force.x, force.z))
 
     def on_tire_pressure(self, msg: FluidPressure) -> None:
-        """Keep the latest valid inflation (gauge) pressure of the gear named by frame_id."""
-        guard = self.tire_guards.get(msg.header.frame_id)
-        if guard is None:
-            self.diagnostics.set("tire_pressure", WARN,
-                                 f"frame_id {msg.header.frame_id!r} names no tire of "
-                                 f"{self.vehicle.name!r} ({', '.join(self.tire_guards)})")
-            return
-        inflation = msg.fluid_pressure - self.ambient_pa
-        if self._accept("tire_pressure", guard, msg.header.stamp, {"p": inflation}):
-            self.inflation_pa[msg.header.frame_id] = inflation
+        """Take the absolute pressure of the tire named by header.frame_id (Pa)."""
+        self._report(self.inputs.tire_pressure(stamp_seconds(msg.header.stamp),
+                                               msg.header.frame_id, msg.fluid_pressure))
 
-    def _fallbacks(self, now_s: float) -> list:
-        """Replace stale inputs by their nominal values; return the reasons."""
-        reasons = []
-        if (r := self.input_guards["speed"].staleness(now_s)) is not None:
-            self.speed_mps = 0.0
-            reasons.append(r + ": speed taken as 0")
-        if (r := self.input_guards["hitch"].staleness(now_s)) is not None:
-            self.hitch_n = (0.0, 0.0)
-            reasons.append(r + ": no hitch force")
-        for name, guard in self.tire_guards.items():
-            if (r := guard.staleness(now_s)) is not None:
-                self.inflation_pa[name] = self.nominal_pa[name]
-                reasons.append(r + ": nominal inflation")
-        return reasons
+    def check_imu(self) -> None:
+        """Report a silent IMU (no outputs are published without it)."""
+        now_s = self.get_clock().now().nanoseconds * 1e-9
+        reason = self.inputs.guards["imu"].staleness(now_s)
+        if reason is not None:
+            self.diagnostics.set("imu", STALE, f"{reason}: no loads published")
 
     def on_imu(self, msg: Imu) -> None:
         """Estimate and publish loads and patches for this IMU sample."""
         a = msg.linear_acceleration
-        if not self._accept("imu", self.input_guards["imu"], msg.header.stamp,
-                            {"ax": a.x, "ay": a.y, "az": a.z}):
+        result = self.inputs.imu(stamp_seconds(msg.header.stamp), a.x, a.y, a.z)
+        if isinstance(result, Rejected):
+            self._report(result)
             return
-        now_s = self.get_clock().now().nanoseconds * 1e-9
-        reasons = self._fallbacks(now_s)
-        degraded = "; ".join(reasons)
+        readings, degraded = result
+        if not self.rate.due(stamp_seconds(msg.header.stamp)):
+            return
         try:
-            readings = Readings(speed_mps=self.speed_mps, accel_x_mps2=a.x, accel_y_mps2=a.y,
-                                accel_z_mps2=a.z - G_MPS2, drawbar_force_n=self.hitch_n[0],
-                                drawbar_vertical_n=self.hitch_n[1],
-                                inflation_pa=self.inflation_pa)
             loads = self.model.loads(readings)
             patches = self.model.patches(loads.total_n, loads.lateral_shift_m,
-                                         loads.longitudinal_shift_m, self.inflation_pa)
+                                         loads.longitudinal_shift_m, readings.inflation_pa)
         except ValueError as err:
             self.diagnostics.set("estimate", ERROR, f"no estimate for this sample: {err}")
             return
         msg.header.frame_id = self.frame_id
         self.loads_pub.publish(convert.loads_msg(msg.header, self.vehicle, loads, degraded))
         self.patches_pub.publish(convert.patches_msg(msg.header, self.vehicle, loads, patches,
-                                                     self.inflation_pa, degraded))
+                                                     readings.inflation_pa, degraded))
         self.published += 1
         self.diagnostics.set("estimate", WARN if degraded else OK,
                              degraded or "loads and patches from fresh inputs",
                              published=self.published,
                              total_load_n=float(loads.total_n.sum()))
-        imu = self.input_guards["imu"]
+        imu = self.inputs.guards["imu"]
         self.diagnostics.set("imu", OK, "receiving", rejected=imu.rejected,
                              clock_jumps=imu.clock_jumps)
 

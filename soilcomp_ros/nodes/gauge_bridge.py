@@ -29,8 +29,8 @@ from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.msg import EarthPressure
 from soilcomp_ros.nodes.bridge import BRIDGE_PARAMS, SensorBridge
 from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, WARN, Param, node_main
-from soilcomp_ros.nodes.guards import Limits
 from soilcomp_ros.physics.gauge import gauge_stress, load_gauge_layout
+from soilcomp_ros.pipeline.guards import Limits
 from soilcomp_ros.protocols.vtn416 import ChannelStatus, Vtn416Reader, Vtn416RegisterMap
 
 TRANSPORTS = ("tcp", "rtu")

@@ -13,16 +13,17 @@ from soilcomp_ros.msg import ContactPatches, StressProfiles
 from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import (
     ERROR,
-    GRAPH_QOS_DEPTH,
+    LOSSLESS,
     OK,
     WARN,
     Diagnostics,
     declare,
     node_main,
+    qos_profiles,
 )
 from soilcomp_ros.nodes.model_params import MODEL_PARAMS, build_model
 
-PARAMS = MODEL_PARAMS
+PARAMS = (*MODEL_PARAMS, LOSSLESS)
 TOPICS = ("in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",
           "out /soilcomp/stress_profiles soilcomp_ros/StressProfiles (per gear, then 'vehicle')",
           "out /diagnostics diagnostic_msgs/DiagnosticArray")
@@ -33,12 +34,14 @@ class StressNode(Node):
 
     def __init__(self):
         super().__init__("stress")
-        self.model = build_model(declare(self, PARAMS))
+        p = declare(self, PARAMS)
+        self.model = build_model(p)
+        _, graph_qos = qos_profiles(p["lossless"])
         self.diagnostics = Diagnostics(self, self.model.vehicle.name)
         self.publisher = self.create_publisher(StressProfiles, "/soilcomp/stress_profiles",
-                                               GRAPH_QOS_DEPTH)
+                                               graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
-                                 GRAPH_QOS_DEPTH)
+                                 graph_qos)
         self.published = 0
 
     def on_patches(self, msg: ContactPatches) -> None:

@@ -20,7 +20,7 @@ from sensor_msgs.msg import FluidPressure
 
 from soilcomp_ros.nodes.bridge import BRIDGE_PARAMS, CAN_PARAMS, SensorBridge, open_can_bus
 from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, OK, WARN, Param, node_main
-from soilcomp_ros.nodes.guards import Limits
+from soilcomp_ros.pipeline.guards import Limits
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.tpms import TpmsDecoder
 

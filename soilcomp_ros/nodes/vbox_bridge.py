@@ -27,7 +27,7 @@ from soilcomp_ros.nodes.bridge import (
     symmetric_limits,
 )
 from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, Param, node_main
-from soilcomp_ros.nodes.guards import Limits
+from soilcomp_ros.pipeline.guards import Limits
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.nmea import NmeaDecoder, NmeaSerialReader
 from soilcomp_ros.protocols.records import GnssMotion, ImuSample

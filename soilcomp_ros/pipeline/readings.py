@@ -1,0 +1,159 @@
+"""One instant of readings from the latest sensor samples, guarded (no ROS).
+
+The dynamics node and the offline analysis feed samples in as they arrive; every IMU sample
+yields the Readings for the physics core, with stale inputs replaced by nominal values and the
+reason recorded. Conventions are those of the sensor topics: IMU acceleration includes gravity
+(REP 145), the hitch force is the implement's force on the tractor (x forward, z up), tire
+pressure is absolute (sensor_msgs/FluidPressure).
+"""
+import math
+from dataclasses import dataclass
+
+from soilcomp_ros.physics.loads import G_MPS2, Readings
+from soilcomp_ros.physics.vehicle import Wheel
+from soilcomp_ros.pipeline.guards import InputGuard, Limits
+
+
+@dataclass(frozen=True)
+class InputLimits:
+    """Plausible ranges and timeouts of the inputs (SI)."""
+
+    imu_timeout_s: float = 0.5
+    speed_timeout_s: float = 1.0
+    hitch_timeout_s: float = 1.0
+    tire_pressure_timeout_s: float = 5.0
+    max_acceleration_mps2: float = 20.0
+    max_speed_mps: float = 15.0
+    max_hitch_force_n: float = 300e3
+    ambient_pressure_pa: float = 101325.0
+    min_tire_pressure_pa: float = 20e3
+    max_tire_pressure_pa: float = 1e6
+
+
+@dataclass(frozen=True)
+class Rejected:
+    """A sample that was dropped, and why."""
+
+    input: str
+    reason: str
+
+
+class ReadingsAssembler:
+    """Latest valid value of every input; :meth:`imu` turns an IMU sample into Readings.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Names the tires whose pressure is expected and their nominal inflation.
+    limits : InputLimits
+        Plausible ranges and timeouts.
+    """
+
+    def __init__(self, vehicle, limits: InputLimits = InputLimits()):
+        self.limits = limits
+        acc = Limits(-limits.max_acceleration_mps2, limits.max_acceleration_mps2)
+        force = Limits(-limits.max_hitch_force_n, limits.max_hitch_force_n)
+        self.guards = {
+            "imu": InputGuard("imu", {"ax": acc, "ay": acc, "az": Limits(
+                G_MPS2 - limits.max_acceleration_mps2, G_MPS2 + limits.max_acceleration_mps2)},
+                limits.imu_timeout_s),
+            "ground_speed": InputGuard("ground_speed", {"speed": Limits(
+                -limits.max_speed_mps, limits.max_speed_mps)}, limits.speed_timeout_s),
+            "hitch_force": InputGuard("hitch_force", {"fx": force, "fz": force},
+                                      limits.hitch_timeout_s),
+        }
+        pressure = Limits(limits.min_tire_pressure_pa, limits.max_tire_pressure_pa)
+        self.nominal_pa = {g.name: g.inflation_pa for g in vehicle.gears if isinstance(g, Wheel)}
+        self.tire_guards = {name: InputGuard(f"tire_pressure[{name}]", {"p": pressure},
+                                             limits.tire_pressure_timeout_s)
+                            for name in self.nominal_pa}
+        self.speed_mps = 0.0
+        self.hitch_n = (0.0, 0.0)
+        self.inflation_pa = dict(self.nominal_pa)
+
+    def speed(self, stamp_s: float, forward_mps: float) -> Rejected | None:
+        """Take a ground-speed sample (m/s); return why it was dropped, or None."""
+        reason = self.guards["ground_speed"].check(stamp_s, {"speed": forward_mps})
+        if reason is None:
+            self.speed_mps = abs(forward_mps)
+            return None
+        return Rejected("ground_speed", reason)
+
+    def hitch(self, stamp_s: float, force_x_n: float, force_z_n: float) -> Rejected | None:
+        """Take a hitch-force sample: the implement's force on the tractor (N, x fwd, z up)."""
+        reason = self.guards["hitch_force"].check(stamp_s, {"fx": force_x_n, "fz": force_z_n})
+        if reason is None:
+            self.hitch_n = (-force_x_n, -force_z_n)   # rearward pull, downward push
+            return None
+        return Rejected("hitch_force", reason)
+
+    def tire_pressure(self, stamp_s: float, gear: str, absolute_pa: float) -> Rejected | None:
+        """Take a tire's absolute pressure (Pa); inflation is that minus ambient pressure."""
+        guard = self.tire_guards.get(gear)
+        if guard is None:
+            return Rejected("tire_pressure", f"frame_id {gear!r} names no tire "
+                                             f"({', '.join(self.tire_guards)})")
+        inflation = absolute_pa - self.limits.ambient_pressure_pa
+        reason = guard.check(stamp_s, {"p": inflation})
+        if reason is None:
+            self.inflation_pa[gear] = inflation
+            return None
+        return Rejected("tire_pressure", reason)
+
+    def imu(self, stamp_s: float, ax: float, ay: float, az: float):
+        """Return the Readings for an IMU sample (m/s2, gravity included), or a Rejected.
+
+        Returns
+        -------
+        (Readings, str) or Rejected
+            The readings and why they are degraded ("" when every input is fresh).
+        """
+        reason = self.guards["imu"].check(stamp_s, {"ax": ax, "ay": ay, "az": az})
+        if reason is not None:
+            return Rejected("imu", reason)
+        degraded = self._fallbacks(stamp_s)
+        readings = Readings(speed_mps=self.speed_mps, accel_x_mps2=ax, accel_y_mps2=ay,
+                            accel_z_mps2=az - G_MPS2, drawbar_force_n=self.hitch_n[0],
+                            drawbar_vertical_n=self.hitch_n[1], inflation_pa=self.inflation_pa)
+        return readings, "; ".join(degraded)
+
+    def _fallbacks(self, now_s: float) -> list:
+        """Replace stale inputs by their nominal values; return the reasons."""
+        reasons = []
+        if (r := self.guards["ground_speed"].staleness(now_s)) is not None:
+            self.speed_mps = 0.0
+            reasons.append(r + ": speed taken as 0")
+        if (r := self.guards["hitch_force"].staleness(now_s)) is not None:
+            self.hitch_n = (0.0, 0.0)
+            reasons.append(r + ": no hitch force")
+        for name, guard in self.tire_guards.items():
+            if (r := guard.staleness(now_s)) is not None:
+                self.inflation_pa[name] = self.nominal_pa[name]
+                reasons.append(r + ": nominal inflation")
+        return reasons
+
+
+class RateLimiter:
+    """Lets through at most ``rate_hz`` events per second of sample time (0: every event).
+
+    Sample time, not wall time, so that a replay at any speed and the offline analysis see
+    the same events; a step back in time (a replay looping) starts afresh.
+    """
+
+    def __init__(self, rate_hz: float):
+        if not (rate_hz >= 0 and math.isfinite(rate_hz)):
+            raise ValueError(f"rate_hz must be finite and >= 0, got {rate_hz!r}")
+        self.period_s = 1.0 / rate_hz if rate_hz else 0.0
+        self.next_s = -math.inf
+
+    def due(self, stamp_s: float) -> bool:
+        """Return True when the event at ``stamp_s`` (s) is let through."""
+        if stamp_s < self.next_s - 2.0 * self.period_s:      # clock jumped back
+            self.next_s = -math.inf
+        if stamp_s < self.next_s:
+            return False
+        if stamp_s >= self.next_s + self.period_s:           # first event, or after a gap
+            self.next_s = stamp_s + self.period_s
+        else:                                                 # stay on the period grid
+            self.next_s += self.period_s
+        return True
