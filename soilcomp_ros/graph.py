@@ -74,20 +74,35 @@ def executable_path(executable: str) -> Path:
     return path
 
 
-def node_command(spec: NodeSpec, use_sim_time: bool = False, extra_args=()) -> list:
-    """Return the command line that starts ``spec`` as ``ros2 run`` would, with its params."""
-    command = [str(executable_path(spec.executable)), *extra_args, "--ros-args",
-               "-r", f"__node:={spec.name}"]
+def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None) -> list:
+    """Return the command line that starts ``spec`` as ``ros2 run`` would.
+
+    Parameters
+    ----------
+    spec : NodeSpec
+        The node.
+    use_sim_time : bool
+        Follow /clock.
+    overrides : dict, optional
+        Parameters set after the parameter files (``-p name:=value``), for every node.
+    """
+    command = [str(executable_path(spec.executable)), "--ros-args", "-r", f"__node:={spec.name}"]
     for file in spec.parameters:
         command += ["--params-file", file]
-    return command + ["-p", f"use_sim_time:={str(use_sim_time).lower()}"]
+    settings = {"use_sim_time": use_sim_time, **(overrides or {})}
+    for name, value in settings.items():
+        text = str(value).lower() if isinstance(value, bool) else str(value)
+        command += ["-p", f"{name}:={text}"]
+    return command
 
 
-def start_nodes(specs, use_sim_time: bool = False, env=None, stdout=None) -> list:
+def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,
+                stdout=None) -> list:
     """Start every node of ``specs`` as its own process; return the Popen objects."""
     import subprocess
 
-    return [subprocess.Popen(node_command(spec, use_sim_time), env=env, stdout=stdout,
+    return [subprocess.Popen(node_command(spec, use_sim_time, overrides), env=env,
+                             stdout=stdout,
                              stderr=subprocess.STDOUT if stdout is not None else None)
             for spec in specs]
 

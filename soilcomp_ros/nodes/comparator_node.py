@@ -46,6 +46,7 @@ TOPICS = ("in  /soilcomp/stress_profiles soilcomp_ros/StressProfiles",
           "in  /vehicle/ground_speed geometry_msgs/TwistStamped",
           "in  /soil/earth_pressure soilcomp_ros/EarthPressure",
           "out /soilcomp/risk soilcomp_ros/CompactionRisk",
+          "out /soilcomp/gauge_prediction soilcomp_ros/EarthPressure (predicted, per reading)",
           "out /diagnostics diagnostic_msgs/DiagnosticArray (risk, gauge r and bias)")
 
 
@@ -72,6 +73,8 @@ class ComparatorNode(Node):
             return
         self.predictor = GaugePredictor(self.model, self.layout, p["agreement_window"])
         self.agreement = {gauge_id: RunningAgreement() for gauge_id in self.predictor.sites}
+        self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
+                                                    graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
                                  graph_qos)
         self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos)
@@ -124,6 +127,10 @@ class ComparatorNode(Node):
             return
         if math.isnan(predicted):
             return
+        self.prediction_pub.publish(EarthPressure(
+            header=msg.header, gauge_id=msg.gauge_id, depth=msg.depth,
+            lateral_offset=msg.lateral_offset, stress=predicted, frequency=math.nan,
+            temperature=math.nan))
         agreement = self.agreement[msg.gauge_id]
         agreement.add(predicted, msg.stress)
         values = {}
