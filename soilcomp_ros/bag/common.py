@@ -1,0 +1,346 @@
+"""What the bag player and recorder share: errors and exit codes, typestore, QoS, bag opening.
+
+No rclpy here: the QoS helpers work on plain values so the offline tools can use them too.
+"""
+from __future__ import annotations
+
+import importlib
+import logging
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2.errors import ReaderError
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+LOG = logging.getLogger("soilcomp_ros.bag")
+
+EXIT_OK = 0
+EXIT_ERROR = 1
+EXIT_USAGE = 2
+EXIT_BAG_UNREADABLE = 3
+EXIT_NOTHING_TO_PLAY = 4
+EXIT_UNKNOWN_TYPES = 5
+EXIT_SUBSCRIBERS_MISSING = 6
+EXIT_INTERRUPTED = 130
+
+RELIABLE_QOS = Qos(
+    QosHistory.KEEP_LAST, 1000, QosReliability.RELIABLE, QosDurability.VOLATILE,
+    QosTime(0, 0), QosTime(0, 0), QosLiveliness.AUTOMATIC, QosTime(0, 0), False,
+)
+
+_NS = 1_000_000_000
+_HEADER_STAMP = struct.Struct("<iI")
+
+
+class BagError(ValueError):
+    """A bag cannot be used as asked; ``exit_code`` is what a command returns for it."""
+
+    exit_code = EXIT_ERROR
+
+
+class BagReadError(BagError):
+    """A bag is missing, truncated or corrupt (names the path)."""
+
+    exit_code = EXIT_BAG_UNREADABLE
+
+
+class NothingToPlayError(BagError):
+    """A bag holds no message on the selected topics (empty bag, bad offset or topic list)."""
+
+    exit_code = EXIT_NOTHING_TO_PLAY
+
+
+class UnknownTypesError(BagError):
+    """No selected topic has a message type that can be imported or defined."""
+
+    exit_code = EXIT_UNKNOWN_TYPES
+
+
+class SubscribersMissingError(BagError):
+    """The expected subscribers did not match the player's publishers in time."""
+
+    exit_code = EXIT_SUBSCRIBERS_MISSING
+
+
+def open_bag(path: Path | str) -> AnyReader:
+    """Open a rosbag2 (directory with metadata.yaml, or one .mcap/.db3 file) for reading.
+
+    Parameters
+    ----------
+    path : Path or str
+        Bag directory or storage file.
+
+    Returns
+    -------
+    AnyReader
+        The open reader (close it, or use it as a context manager).
+
+    Raises
+    ------
+    BagReadError
+        The path is missing, or rosbags cannot read it (message names the path and the cause).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagReadError(f"bag {path} does not exist")
+    reader = AnyReader([path])
+    try:
+        reader.open()
+    except (AnyReaderError, ReaderError, OSError, KeyError, ValueError) as err:
+        raise BagReadError(f"bag {path} is unreadable (truncated or corrupt?): {err}") from err
+    return reader
+
+
+def message_class(msgtype: str):
+    """Import the rclpy class of ``msgtype`` ("pkg/msg/Name").
+
+    Raises
+    ------
+    ValueError
+        The type name is malformed, or its package or class cannot be imported.
+    """
+    parts = msgtype.split("/")
+    if len(parts) != 3 or not all(parts):
+        raise ValueError(f"message type {msgtype!r} is not of the form pkg/msg/Name")
+    try:
+        return getattr(importlib.import_module(f"{parts[0]}.{parts[1]}"), parts[2])
+    except (ImportError, AttributeError) as err:
+        raise ValueError(f"message type {msgtype!r} cannot be imported: {err}") from err
+
+
+def build_typestore(msgtypes=()) -> Typestore:
+    """Return the ROS 2 Jazzy typestore plus soilcomp_ros's messages and ``msgtypes``.
+
+    Parameters
+    ----------
+    msgtypes : iterable of str
+        Further type names ("pkg/msg/Name") to define from their installed .msg files; types
+        that cannot be found are left out (``has_type`` tells).
+
+    Returns
+    -------
+    Typestore
+        A rosbags typestore.
+    """
+    store = get_typestore(Stores.ROS2_JAZZY)
+    msg_dir = Path(__file__).resolve().parents[2] / "msg"  # a source checkout
+    if not msg_dir.is_dir() and (share := _share_dir("soilcomp_ros")):
+        msg_dir = share / "msg"  # installed: rosidl puts the .msg files in share/
+    _register_msg_files(store, "soilcomp_ros", sorted(msg_dir.glob("*.msg")))
+    for msgtype in msgtypes:
+        define_type(store, msgtype)
+    return store
+
+
+def define_type(store: Typestore, msgtype: str) -> bool:
+    """Define ``msgtype`` (and the types it uses) in ``store`` from installed .msg files.
+
+    Parameters
+    ----------
+    store : Typestore
+        Typestore to extend.
+    msgtype : str
+        Type name, "pkg/msg/Name".
+
+    Returns
+    -------
+    bool
+        True when the type is (now) in the store.
+    """
+    if msgtype in store.fielddefs:
+        return True
+    package, kind, name = (msgtype.split("/") + ["", ""])[:3]
+    if kind != "msg" or not name:
+        return False
+    share = _share_dir(package)
+    path = share / "msg" / f"{name}.msg" if share else None
+    if path is None or not path.exists():
+        return False
+    types = get_types_from_msg(path.read_text(), msgtype)
+    for fields in types[msgtype][1]:
+        nested = _nested_type_names(fields[1])
+        if any(not define_type(store, dep) for dep in nested if dep not in types):
+            return False
+    store.register(types)
+    return True
+
+
+def _share_dir(package: str) -> Path | None:
+    try:
+        from ament_index_python.packages import (
+            PackageNotFoundError,
+            get_package_share_directory,
+        )
+
+        return Path(get_package_share_directory(package))
+    except (ImportError, PackageNotFoundError, ValueError):
+        return None
+
+
+def _nested_type_names(fieldtype) -> list[str]:
+    kind, detail = fieldtype
+    if kind.name == "NAME":
+        return [detail]
+    if kind.name in ("ARRAY", "SEQUENCE") and detail[0][0].name == "NAME":
+        return [detail[0][1]]
+    return []
+
+
+def _register_msg_files(store: Typestore, package: str, paths) -> None:
+    types = {}
+    for path in paths:
+        types.update(get_types_from_msg(path.read_text(), f"{package}/msg/{path.stem}"))
+    store.register(types)
+
+
+def message_definition(store: Typestore, msgtype: str) -> tuple[str, str]:
+    """Return the full ROS 2 message definition (nested types included) and its RIHS01 hash.
+
+    Parameters
+    ----------
+    store : Typestore
+        Typestore that defines ``msgtype``.
+    msgtype : str
+        Type name, "pkg/msg/Name".
+
+    Returns
+    -------
+    tuple of str
+        (definition text with ``MSG:`` separators, "RIHS01_..." hash).
+    """
+    text, _ = store.generate_msgdef(msgtype, ros_version=2)
+    return text, store.hash_rihs01(msgtype)
+
+
+def qos_time(nanoseconds: int) -> QosTime:
+    """Split ``nanoseconds`` (ns, >= 0) into a rosbags QosTime (s, ns)."""
+    return QosTime(int(nanoseconds) // _NS, int(nanoseconds) % _NS)
+
+
+def qos_from_values(history: int, depth: int, reliability: int, durability: int,
+                    deadline_ns: int, lifespan_ns: int, liveliness: int,
+                    lease_ns: int) -> Qos:
+    """Build a rosbags Qos from the numeric policy values rmw and rclpy use.
+
+    The enum values of rmw (history, reliability, durability, liveliness) equal those of
+    rosbags.interfaces; durations are in ns.
+    """
+    return Qos(QosHistory(history), int(depth), QosReliability(reliability),
+               QosDurability(durability), qos_time(deadline_ns), qos_time(lifespan_ns),
+               QosLiveliness(liveliness), qos_time(lease_ns), False)
+
+
+def playback_qos(offered: list[Qos], lossless: bool) -> Qos:
+    """Choose the QoS a player offers for a topic from the QoS recorded in the bag.
+
+    Parameters
+    ----------
+    offered : list of Qos
+        Offered QoS profiles recorded for the topic (may be empty).
+    lossless : bool
+        As-fast-as-possible mode: reliable, keep-all history, whatever was recorded.
+
+    Returns
+    -------
+    Qos
+        Reliability and durability as recorded (reliable when unknown or mixed), keep-last
+        history at least 1000 deep, or keep-all when ``lossless``.
+    """
+    reliability = QosReliability.RELIABLE
+    durability = QosDurability.VOLATILE
+    depth = RELIABLE_QOS.depth
+    if offered:
+        if all(q.reliability == QosReliability.BEST_EFFORT for q in offered):
+            reliability = QosReliability.BEST_EFFORT
+        if all(q.durability == QosDurability.TRANSIENT_LOCAL for q in offered):
+            durability = QosDurability.TRANSIENT_LOCAL
+        depth = max([depth] + [q.depth for q in offered])
+    history = QosHistory.KEEP_LAST
+    if lossless:
+        reliability, history = QosReliability.RELIABLE, QosHistory.KEEP_ALL
+    return RELIABLE_QOS._replace(history=history, depth=depth, reliability=reliability,
+                                 durability=durability)
+
+
+def header_stamp_ns(raw: bytes | memoryview) -> int:
+    """Return header.stamp (ns) of a little-endian CDR message that starts with std_msgs/Header.
+
+    Parameters
+    ----------
+    raw : bytes
+        Serialized message: 4-byte encapsulation header, then stamp.sec (int32),
+        stamp.nanosec (uint32).
+
+    Returns
+    -------
+    int
+        The stamp in ns.
+    """
+    sec, nanosec = _HEADER_STAMP.unpack_from(raw, 4)
+    return sec * _NS + nanosec
+
+
+def starts_with_header(store: Typestore, msgtype: str) -> bool:
+    """Tell whether the first field of ``msgtype`` in ``store`` is a std_msgs/msg/Header."""
+    fields = store.fielddefs.get(msgtype, ((), ()))[1]
+    return bool(fields) and _nested_type_names(fields[0][1]) == ["std_msgs/msg/Header"] \
+        and fields[0][1][0].name == "NAME"
+
+
+@dataclass
+class ClockJumpDetector:
+    """Warns where a bag's time jumps: recording-time gaps and header stamps going backwards.
+
+    Parameters
+    ----------
+    bag : str
+        Bag name used in the warnings.
+    max_gap_ns : int
+        Gap (ns) between consecutive messages, or between consecutive header stamps of a topic,
+        above which a jump is reported.
+    """
+
+    bag: str
+    max_gap_ns: int
+    gaps: int = 0
+    backwards: dict[str, int] = field(default_factory=dict)
+    _last_log: int | None = None
+    _last_stamp: dict[str, int] = field(default_factory=dict)
+
+    def recording_gap(self, topic: str, log_time_ns: int) -> bool:
+        """Record a message's recording time (ns); True (and a warning) after a long gap."""
+        last, self._last_log = self._last_log, log_time_ns
+        if last is None or log_time_ns - last <= self.max_gap_ns:
+            return False
+        self.gaps += 1
+        LOG.warning("bag %s: clock jumps %.3f s forward before %s at t=%.3f s (gap limit %.3f s)",
+                    self.bag, (log_time_ns - last) / _NS, topic, log_time_ns / _NS,
+                    self.max_gap_ns / _NS)
+        return True
+
+    def header_stamp(self, topic: str, stamp_ns: int) -> None:
+        """Record a topic's header stamp (ns); warn the first time it goes backwards or jumps."""
+        last = self._last_stamp.get(topic)
+        self._last_stamp[topic] = stamp_ns
+        if last is None:
+            return
+        if stamp_ns < last:
+            count = self.backwards.get(topic, 0) + 1
+            self.backwards[topic] = count
+            if count == 1:
+                LOG.warning("bag %s: header.stamp of %s goes backwards by %.3f s at %.3f s",
+                            self.bag, topic, (last - stamp_ns) / _NS, stamp_ns / _NS)
+        elif stamp_ns - last > self.max_gap_ns:
+            LOG.warning("bag %s: header.stamp of %s jumps %.3f s forward at %.3f s",
+                        self.bag, topic, (stamp_ns - last) / _NS, stamp_ns / _NS)

@@ -1,0 +1,138 @@
+"""Recorder in another process: zero loss at speed, namespaces, SIGKILL, repair."""
+import time
+
+import pytest
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rosbags.highlevel import AnyReader
+
+import soilcomp_ros.msg as soilcomp_msg
+from soilcomp_ros.bag.common import BagError, message_definition
+from soilcomp_ros.bag.player import Player, PlayOptions
+from soilcomp_ros.bag.recorder import BagWriter, TopicInfo, reindex
+
+from .bags import START_NS, STORE, write_bag
+from .conftest import stop_recorder
+
+NS = 1_000_000_000
+
+
+def read_counts(bag):
+    with AnyReader([bag]) as reader:
+        counts = {}
+        for conn, _, _ in reader.messages():
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    return counts
+
+
+def test_thousands_of_messages_as_fast_as_possible_lose_none(node, recorder, tmp_path):
+    source = tmp_path / "many"
+    streams = {"/imu": ("sensor_msgs/msg/Imu", 800.0),
+               "/gauge": ("soilcomp_ros/msg/EarthPressure", 100.0)}
+    written = write_bag(source, duration_s=5.0, streams=streams)
+    out = tmp_path / "recorded"
+    proc = recorder(out, "--topics", *streams)
+    with Player(node, source, PlayOptions(fast=True, wait_for_subscribers=1)) as player:
+        result = player.play()
+    code, counts, err = stop_recorder(proc)
+    print(f"as fast as possible: {result.total} messages in {result.wall_s:.3f} s, "
+          f"{result.total / result.wall_s:.0f} msg/s, "
+          f"{5.0 / result.wall_s:.0f} times real time")
+    assert code == 0, err
+    assert written == result.counts == counts == read_counts(out) == {"/imu": 4000,
+                                                                     "/gauge": 500}
+    assert result.wall_s < 5.0 / 5, "as-fast-as-possible must beat 5 times real time"
+
+
+def publish_gauges(node, topic, seconds, rate_hz):
+    """Publish EarthPressure (stress = index) at ``rate_hz``; return the publish times (s)."""
+    pub = node.create_publisher(soilcomp_msg.EarthPressure, topic, QoSProfile(
+        depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
+    end = time.monotonic() + 20
+    while pub.get_subscription_count() < 1 and time.monotonic() < end:
+        time.sleep(0.02)
+    time.sleep(0.5)
+    times = []
+    start = time.monotonic()
+    for i in range(round(seconds * rate_hz)):
+        delay = start + i / rate_hz - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        pub.publish(soilcomp_msg.EarthPressure(gauge_id="g", stress=float(i)))
+        times.append(time.monotonic())
+    node.destroy_publisher(pub)
+    return times
+
+
+def gauge_stresses(bag):
+    with AnyReader([bag]) as reader:
+        return [deserialize_message(bytes(raw), soilcomp_msg.EarthPressure).stress
+                for _, _, raw in reader.messages()]
+
+
+def test_killed_recorder_loses_at_most_the_last_second(node, recorder, tmp_path):
+    out = tmp_path / "killed"
+    proc = recorder(out, "--topics", "/kill/gauge")
+    times = publish_gauges(node, "/kill/gauge", seconds=3.5, rate_hz=50.0)
+    proc.kill()
+    killed_at = time.monotonic()
+    proc.wait(timeout=10)
+    stresses = gauge_stresses(out)  # no repair needed: metadata.yaml lists the closed files
+    kept = len(stresses)
+    assert stresses == [float(i) for i in range(kept)]
+    lost_s = killed_at - times[kept] if kept < len(times) else 0.0
+    print(f"SIGKILL lost {len(times) - kept} of {len(times)} messages, the last {lost_s:.2f} s")
+    assert lost_s <= 1.3, "at most the last second (plus scheduling slack) may be lost"
+    assert kept > 0
+    counts = reindex(out)  # salvages the file being written, rebuilds metadata.yaml
+    assert counts["/kill/gauge"] >= kept
+    assert gauge_stresses(out)[:kept] == stresses
+
+
+def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
+    out = tmp_path / "namespace"
+    proc = recorder(out, "--namespace", "/soil")
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    inside = node.create_publisher(soilcomp_msg.EarthPressure, "/soil/gauge", qos)
+    outside = node.create_publisher(soilcomp_msg.EarthPressure, "/other/gauge", qos)
+    end = time.monotonic() + 20
+    while inside.get_subscription_count() < 1 and time.monotonic() < end:
+        time.sleep(0.02)
+    time.sleep(0.5)
+    for i in range(5):
+        inside.publish(soilcomp_msg.EarthPressure(stress=float(i)))
+        outside.publish(soilcomp_msg.EarthPressure(stress=float(i)))
+    inside.wait_for_all_acked()
+    code, counts, err = stop_recorder(proc)
+    node.destroy_publisher(inside)
+    node.destroy_publisher(outside)
+    assert code == 0, err
+    assert counts == {"/soil/gauge": 5} == read_counts(out)
+
+
+def test_bag_writer_splits_files_and_keeps_metadata_current(tmp_path):
+    msgtype = "soilcomp_ros/msg/EarthPressure"
+    msgdef, rihs01 = message_definition(STORE, msgtype)
+    writer = BagWriter(tmp_path / "split")
+    writer.add_topic(TopicInfo("/g", msgtype, msgdef, rihs01, []))
+    data = bytes(STORE.serialize_cdr(STORE.types[msgtype](
+        header=STORE.types["std_msgs/msg/Header"](
+            stamp=STORE.types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id=""),
+        gauge_id="g", depth=0.2, lateral_offset=0.0, stress=1.0, frequency=0.0,
+        temperature=0.0), msgtype))
+    for second in range(3):
+        for i in range(4):
+            writer.write("/g", START_NS + second * NS + i, data)
+        writer.roll()
+        assert read_counts(tmp_path / "split") == {"/g": 4 * (second + 1)}
+    writer.write("/g", START_NS + 9 * NS, data)  # in the open file: not yet in metadata.yaml
+    assert read_counts(tmp_path / "split") == {"/g": 12}
+    assert writer.counts == {"/g": 13}
+    writer.close()
+    assert sorted(p.name for p in (tmp_path / "split").glob("*.mcap")) == [
+        "split_0.mcap", "split_1.mcap", "split_2.mcap", "split_3.mcap"]
+    (tmp_path / "split" / "metadata.yaml").unlink()
+    assert reindex(tmp_path / "split") == {"/g": 13}
+    assert read_counts(tmp_path / "split") == {"/g": 13}
+    with pytest.raises(BagError, match="exists"):
+        BagWriter(tmp_path / "split")
