@@ -8,5 +8,7 @@ if [ "${ROS_DISTRO:-}" != jazzy ]; then
 fi
 # shellcheck disable=SC1091
 source "$_soilcomp_root/install/local_setup.bash"
+# The package's executables (soilcomp, the nodes) by name, as `ros2 run soilcomp_ros X` would run.
+export PATH="$_soilcomp_root/install/soilcomp_ros/lib/soilcomp_ros:$PATH"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 unset _soilcomp_root

@@ -29,6 +29,12 @@ def _monitor(args) -> int:
     return 1 if failed else 0
 
 
+def _replay(args) -> int:
+    from soilcomp_ros.bag.replay import run
+
+    return run(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``soilcomp``."""
     parser = argparse.ArgumentParser(
@@ -45,6 +51,25 @@ def build_parser() -> argparse.ArgumentParser:
     monitor.add_argument("--use-sim-time", action="store_true",
                          help="nodes follow /clock (for bag replay)")
     monitor.set_defaults(run=_monitor)
+
+    replay = commands.add_parser(
+        "replay", help="replay a bag through the live graph, print the summary, write plots",
+        description="Start the graph, play a bag into it (with /clock), record its outputs, "
+                    "then print a summary per running gear and write PNG plots and an HTML "
+                    "page. Exit codes: 0 ok, 2 bad arguments, 3 unreadable bag, 4 nothing to "
+                    "play, 5 no known message type, 6/7 the graph did not come up or failed.")
+    replay.add_argument("bag", nargs="?", default=None,
+                        help="bag directory or name of a bundled bag (default: seed000_6kmh)")
+    replay.add_argument("-r", "--rate", type=float, default=1.0,
+                        help="playback speed factor (default 1: recorded timing)")
+    replay.add_argument("--fast", action="store_true",
+                        help="as fast as possible without losing a message")
+    replay.add_argument("-s", "--start-offset", type=float, default=0.0, metavar="S",
+                        help="skip the first S seconds of the bag")
+    replay.add_argument("-o", "--out", default="out", help="output directory (default out/)")
+    replay.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="progress bar on stderr (default: when stderr is a terminal)")
+    replay.set_defaults(run=_replay)
     return parser
 
 

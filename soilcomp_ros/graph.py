@@ -23,14 +23,24 @@ class NodeSpec:
     parameters: tuple
 
 
-def config_dir() -> Path:
-    """Return the package's config directory (installed share, else the source tree)."""
+def share_dir() -> Path:
+    """Return the package's share directory (installed, else the source tree)."""
     try:
         from ament_index_python.packages import get_package_share_directory
 
-        return Path(get_package_share_directory(PACKAGE)) / "config"
+        return Path(get_package_share_directory(PACKAGE))
     except (ImportError, LookupError):
-        return Path(__file__).resolve().parents[1] / "config"
+        return Path(__file__).resolve().parents[1]
+
+
+def config_dir() -> Path:
+    """Return the package's config directory."""
+    return share_dir() / "config"
+
+
+def bags_dir() -> Path:
+    """Return the directory of the bundled bags."""
+    return share_dir() / "bags"
 
 
 def resolve_config(path: str) -> Path:

@@ -1,19 +1,19 @@
 """What every soilcomp_ros node shares: parameter specs, diagnostics, QoS, time and main()."""
 import argparse
 import math
+import signal
 import sys
-from dataclasses import dataclass
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from soilcomp_ros.graph import interrupt_on_signals
+from soilcomp_ros.pipeline.params import Param
 
 #: QoS of subscriptions to sensor topics (REP 2003: best effort accepts reliable publishers).
 SENSOR_QOS = qos_profile_sensor_data
@@ -25,37 +25,6 @@ LOSSLESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=Reliabilit
 #: Diagnostic levels as ints (the message constants are bytes in Python; publish() encodes).
 OK, WARN, ERROR, STALE = (int.from_bytes(level, "little") for level in (
     DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR, DiagnosticStatus.STALE))
-
-
-@dataclass(frozen=True)
-class Param:
-    """A node parameter: name, default, description, unit and optional range."""
-
-    name: str
-    default: object
-    description: str
-    unit: str = ""
-    range: tuple | None = None
-
-    def descriptor(self) -> ParameterDescriptor:
-        """Return the rclpy descriptor (description with unit, range, read-only)."""
-        text = f"{self.description} [{self.unit}]" if self.unit else self.description
-        descriptor = ParameterDescriptor(description=text, read_only=True)
-        if self.range is not None:
-            low, high = self.range
-            if isinstance(self.default, float):
-                descriptor.floating_point_range = [
-                    FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
-            elif isinstance(self.default, int):
-                descriptor.integer_range = [
-                    IntegerRange(from_value=int(low), to_value=int(high), step=0)]
-        return descriptor
-
-    def help_line(self) -> str:
-        """Return one line for ``--help``."""
-        unit = f" [{self.unit}]" if self.unit else ""
-        bounds = f" range {self.range[0]}..{self.range[1]}" if self.range else ""
-        return f"  {self.name} (default {self.default!r}){unit}{bounds}: {self.description}"
 
 
 LOSSLESS = Param("lossless", False,
@@ -166,18 +135,19 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
     parser = argparse.ArgumentParser(description=description, epilog=epilog,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.parse_args(remove_ros_args(argv)[1:])
-    # SIGINT and SIGTERM end the spin as KeyboardInterrupt, so that a callback in progress is
-    # not cut off by a context shut down under it (set explicitly: a process started in the
-    # background inherits SIGINT ignored).
+    # SIGINT and SIGTERM interrupt the start as KeyboardInterrupt (set explicitly: a process
+    # started in the background inherits SIGINT ignored), then end the spin between callbacks.
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     interrupt_on_signals()
     node = None
     try:
         node = node_factory()
-        rclpy.spin(node)
+        _spin_until_signalled(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException, OSError) as err:   # config and parameters
+        if node is not None:
+            raise
         print(f"{parser.prog}: cannot start: {err}", file=sys.stderr)
         return 2
     finally:
@@ -185,3 +155,30 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _spin_until_signalled(node) -> None:
+    """Spin ``node`` until SIGINT or SIGTERM.
+
+    The signal only sets a flag and wakes the executor: an exception raised by the handler in
+    the middle of taking a message comes out of rclpy as a RuntimeError (pybind11 cannot
+    convert the message) and would crash the node on a plain Ctrl-C.
+    """
+    signalled = []
+    wake = node.create_guard_condition(lambda: None)
+
+    def request_stop(signum, frame):
+        signalled.append(signum)
+        wake.trigger()
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, request_stop)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while not signalled and rclpy.ok():
+            # with a timeout: Python runs the handler only once the wait returns, and under
+            # use_sim_time with /clock stopped no timer would ever end the wait
+            executor.spin_once(timeout_sec=0.2)
+    finally:
+        executor.shutdown()

@@ -28,11 +28,11 @@ from soilcomp_ros.nodes.common import (
     qos_profiles,
     stamp_seconds,
 )
-from soilcomp_ros.nodes.model_params import MODEL_PARAMS, build_model
 from soilcomp_ros.physics.agreement import RunningAgreement
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.physics.model import Profiles
 from soilcomp_ros.pipeline.gauges import GaugePredictor
+from soilcomp_ros.pipeline.params import MODEL_PARAMS, build_model
 
 PARAMS = (*MODEL_PARAMS, LOSSLESS,
           Param("gauge_layout", "fields/seed000_gauges.yaml",
@@ -73,6 +73,7 @@ class ComparatorNode(Node):
             return
         self.predictor = GaugePredictor(self.model, self.layout, p["agreement_window"])
         self.agreement = {gauge_id: RunningAgreement() for gauge_id in self.predictor.sites}
+        self.headers = {}            # header of each reading waiting for its comparison
         self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
                                                     graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
@@ -100,18 +101,19 @@ class ComparatorNode(Node):
     def on_patches(self, msg: ContactPatches) -> None:
         """Hand the latest loads to the gauge predictor."""
         try:
-            self.predictor.set_loads(*convert.patch_inputs(msg, self.model.vehicle))
+            self.predictor.set_loads(*convert.patch_inputs(msg, self.model.vehicle),
+                                     stamp_s=stamp_seconds(msg.header.stamp))
         except ValueError as err:
             self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
 
     def on_speed(self, msg: TwistStamped) -> None:
-        """Integrate the ground speed into the distance travelled."""
+        """Integrate the ground speed; compare the gauge readings it completes."""
         speed = msg.twist.linear.x
         if math.isfinite(speed):
-            self.predictor.odometer.add(stamp_seconds(msg.header.stamp), abs(speed))
+            self._compare(self.predictor.speed, stamp_seconds(msg.header.stamp), abs(speed))
 
     def on_gauge(self, msg: EarthPressure) -> None:
-        """Compare one gauge reading with the prediction at the gauge."""
+        """Take one gauge reading; it is compared once the ground speed has caught up."""
         if msg.gauge_id not in self.predictor.sites:
             self.diagnostics.set("gauges", WARN, f"gauge {msg.gauge_id!r} is not in the layout "
                                  f"{self.layout.name!r}")
@@ -119,26 +121,33 @@ class ComparatorNode(Node):
         if not math.isfinite(msg.stress):
             self.diagnostics.set("gauges", WARN, f"gauge {msg.gauge_id}: stress {msg.stress}")
             return
+        self.headers[(msg.gauge_id, stamp_seconds(msg.header.stamp))] = msg.header
+        self._compare(self.predictor.reading, msg.gauge_id, stamp_seconds(msg.header.stamp),
+                      msg.depth, msg.lateral_offset, msg.stress)
+
+    def _compare(self, take, *sample) -> None:
+        """Hand a sample to the predictor; publish and score the comparisons it completes."""
         try:
-            predicted = self.predictor.predict(msg.gauge_id, stamp_seconds(msg.header.stamp),
-                                               msg.depth, msg.lateral_offset)
+            comparisons = take(*sample)
         except ValueError as err:
-            self.diagnostics.set("gauges", ERROR, f"no prediction at {msg.gauge_id}: {err}")
+            self.diagnostics.set("gauges", ERROR, f"no prediction at the gauges: {err}")
             return
-        if math.isnan(predicted):
-            return
-        self.prediction_pub.publish(EarthPressure(
-            header=msg.header, gauge_id=msg.gauge_id, depth=msg.depth,
-            lateral_offset=msg.lateral_offset, stress=predicted, frequency=math.nan,
-            temperature=math.nan))
-        agreement = self.agreement[msg.gauge_id]
-        agreement.add(predicted, msg.stress)
-        values = {}
-        for gauge_id, a in self.agreement.items():
-            values[f"{gauge_id}.r"] = a.r
-            values[f"{gauge_id}.bias_pa"] = a.bias
-            values[f"{gauge_id}.n"] = a.n
-        self.diagnostics.set("gauges", OK, f"{len(self.agreement)} gauges compared", **values)
+        for c in comparisons:
+            header = self.headers.pop((c.gauge_id, c.stamp_s))
+            if math.isnan(c.predicted_pa):
+                continue
+            self.prediction_pub.publish(EarthPressure(
+                header=header, gauge_id=c.gauge_id, depth=c.depth_m, lateral_offset=c.lateral_m,
+                stress=c.predicted_pa, frequency=math.nan, temperature=math.nan))
+            self.agreement[c.gauge_id].add(c.predicted_pa, c.measured_pa)
+        if comparisons:
+            values = {}
+            for gauge_id, a in self.agreement.items():
+                values[f"{gauge_id}.r"] = a.r
+                values[f"{gauge_id}.bias_pa"] = a.bias
+                values[f"{gauge_id}.n"] = a.n
+            self.diagnostics.set("gauges", OK, f"{len(self.agreement)} gauges compared",
+                                 **values)
 
 
 def main(argv=None) -> int:

@@ -28,31 +28,11 @@ from soilcomp_ros.nodes.common import (
     qos_profiles,
     stamp_seconds,
 )
-from soilcomp_ros.nodes.model_params import MODEL_PARAMS, build_model
-from soilcomp_ros.pipeline.readings import InputLimits, RateLimiter, ReadingsAssembler, Rejected
+from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, build_model, input_limits
+from soilcomp_ros.pipeline.readings import RateLimiter, ReadingsAssembler, Rejected
 
-PARAMS = (*MODEL_PARAMS, LOSSLESS,
-          Param("frame_id", "base_link", "frame_id of the published loads and patches"),
-          Param("publish_rate", 10.0,
-                "largest rate of loads and patches, in sample time (0: every IMU sample); "
-                "each output is computed from the IMU sample that is due", "Hz", (0.0, 1000.0)),
-          Param("imu_timeout", 0.5, "IMU older than this is stale", "s", (0.01, 60.0)),
-          Param("speed_timeout", 1.0, "ground speed older than this is stale", "s", (0.01, 60.0)),
-          Param("hitch_timeout", 1.0, "hitch force older than this is stale", "s", (0.01, 60.0)),
-          Param("tire_pressure_timeout", 5.0, "tire pressure older than this is stale", "s",
-                (0.1, 600.0)),
-          Param("max_acceleration", 20.0, "largest plausible |acceleration| per axis", "m/s^2",
-                (1.0, 200.0)),
-          Param("max_speed", 15.0, "largest plausible ground speed", "m/s", (0.1, 100.0)),
-          Param("max_hitch_force", 300e3, "largest plausible |hitch force| per axis", "N",
-                (1e3, 1e7)),
-          Param("ambient_pressure", 101325.0,
-                "atmospheric pressure subtracted from FluidPressure (absolute) to get the "
-                "inflation (gauge) pressure", "Pa", (50e3, 110e3)),
-          Param("min_tire_pressure", 20e3, "smallest plausible inflation pressure", "Pa",
-                (0.0, 1e6)),
-          Param("max_tire_pressure", 1e6, "largest plausible inflation pressure", "Pa",
-                (1e4, 1e7)))
+PARAMS = (*MODEL_PARAMS, *INPUT_PARAMS, LOSSLESS,
+          Param("frame_id", "base_link", "frame_id of the published loads and patches"))
 
 TOPICS = ("in  /vehicle/imu sensor_msgs/Imu (accelerations incl. gravity, REP 145): triggers",
           "in  /vehicle/ground_speed geometry_msgs/TwistStamped",
@@ -74,13 +54,7 @@ class DynamicsNode(Node):
         self.model = build_model(p)
         self.vehicle = self.model.vehicle
         self.frame_id = p["frame_id"]
-        self.inputs = ReadingsAssembler(self.vehicle, InputLimits(
-            imu_timeout_s=p["imu_timeout"], speed_timeout_s=p["speed_timeout"],
-            hitch_timeout_s=p["hitch_timeout"], tire_pressure_timeout_s=p["tire_pressure_timeout"],
-            max_acceleration_mps2=p["max_acceleration"], max_speed_mps=p["max_speed"],
-            max_hitch_force_n=p["max_hitch_force"], ambient_pressure_pa=p["ambient_pressure"],
-            min_tire_pressure_pa=p["min_tire_pressure"],
-            max_tire_pressure_pa=p["max_tire_pressure"]))
+        self.inputs = ReadingsAssembler(self.vehicle, input_limits(p))
         self.diagnostics = Diagnostics(self, self.vehicle.name)
         self.loads_pub = self.create_publisher(VehicleLoads, "/soilcomp/loads", graph_qos)
         self.patches_pub = self.create_publisher(ContactPatches, "/soilcomp/contact_patches",

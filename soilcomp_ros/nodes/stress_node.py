@@ -21,7 +21,7 @@ from soilcomp_ros.nodes.common import (
     node_main,
     qos_profiles,
 )
-from soilcomp_ros.nodes.model_params import MODEL_PARAMS, build_model
+from soilcomp_ros.pipeline.params import MODEL_PARAMS, build_model
 
 PARAMS = (*MODEL_PARAMS, LOSSLESS)
 TOPICS = ("in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",

@@ -59,6 +59,8 @@ MIN_PRESSURE_RATIO = 0.5
 """Smallest p / p_rec the precomputed Keller lattice covers (larger patches rebuild it)."""
 COARSE_MARGIN = 1.25
 """Coarse vehicle lattice extent relative to the precomputed fine lattice."""
+GROWTH = 1.2
+"""Margin a fine kernel grows by when a patch outgrows it."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,8 +207,13 @@ class _GearStress:
 
     def own(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
         """Vertical and mean normal stress in the own planes, Pa, (n_own, n_depth, n_lateral)."""
-        if not self.fine.lattice.contains(patch.lattice):
-            self.fine = self._fine_kernel(patch.lattice)   # extreme readings: rebuild once
+        own, sub = self.fine.lattice, patch.lattice
+        if not own.contains(sub):
+            # extreme readings: grow the kernel with a margin so that a noisy sequence of
+            # ever so slightly larger patches rebuilds it once, not on every sample
+            self.fine = self._fine_kernel(CellLattice(
+                own.cell_m, max(own.half_nx, math.ceil(GROWTH * sub.half_nx)),
+                max(own.half_ny, math.ceil(GROWTH * sub.half_ny))))
         return self.fine.stresses(patch)
 
     def vehicle(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:

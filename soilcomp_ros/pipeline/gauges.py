@@ -1,22 +1,36 @@
-"""Predicted stress at buried gauges while a running gear drives over them (no ROS).
+"""Predicted stress at buried gauges while the vehicle drives over them (no ROS).
 
-The gear's position along the track comes from integrating the ground speed from the start of
-the run; the stress at a gauge is the Frohlich sum (seed 000 eq. 14) of the gear's latest
-contact patch at the gauge's offset along the track, lateral offset and depth. Used by the
+The vehicle's position along the track comes from integrating the ground speed from the start
+of the run. The stress at a gauge is the Frohlich sum (seed 000 eq. 14) of the latest contact
+patches of all running gears, each at its offset from the gauge along and across the track, so
+a gauge under the left wheel line sees the front and then the rear tire pass. Used by the
 comparator node and by the offline bag analysis, so both predict the same.
 """
+import bisect
 import math
+from dataclasses import dataclass
+
+import numpy as np
 
 from soilcomp_ros.physics.stress import patch_profile
 
+LOAD_HISTORY = 600
+"""Loads kept for predicting late readings (60 s at the dynamics node's 10 Hz)."""
+
 
 class Odometer:
-    """Distance travelled along the track from ground-speed samples (m)."""
+    """Distance travelled along the track from ground-speed samples (m).
 
-    def __init__(self):
+    Keeps the last ``history`` samples (5 min at 10 Hz by default) so that the distance at a
+    past stamp is interpolated: readings of another topic may arrive well behind the speed.
+    """
+
+    def __init__(self, history: int = 3000):
         self.distance_m = 0.0
         self.stamp_s = None
         self.speed_mps = 0.0
+        self._history = history
+        self._stamps, self._distances = [], []
 
     def add(self, stamp_s: float, speed_mps: float) -> None:
         """Integrate up to ``stamp_s`` (s) with the trapezoid rule; ignore steps back in time."""
@@ -25,26 +39,53 @@ class Odometer:
                 return
             self.distance_m += 0.5 * (speed_mps + self.speed_mps) * (stamp_s - self.stamp_s)
         self.stamp_s, self.speed_mps = stamp_s, speed_mps
+        self._stamps.append(stamp_s)
+        self._distances.append(self.distance_m)
+        if len(self._stamps) > 2 * self._history:
+            del self._stamps[:-self._history], self._distances[:-self._history]
 
     def at(self, stamp_s: float) -> float:
-        """Return the distance at ``stamp_s`` (s), extrapolated at the last speed (m)."""
+        """Return the distance at ``stamp_s`` (s), m; NaN before the first sample.
+
+        Interpolated in the history when it is in the past, else extrapolated at the last speed.
+        """
         if self.stamp_s is None:
             return math.nan
-        return self.distance_m + self.speed_mps * (stamp_s - self.stamp_s)
+        if stamp_s >= self.stamp_s:
+            return self.distance_m + self.speed_mps * (stamp_s - self.stamp_s)
+        i = bisect.bisect_right(self._stamps, stamp_s)
+        if i == 0:
+            return self._distances[0]          # older than the history: its first distance
+        t0, t1 = self._stamps[i - 1], self._stamps[i]
+        d0, d1 = self._distances[i - 1], self._distances[i]
+        return d0 + (d1 - d0) * (stamp_s - t0) / (t1 - t0) if t1 > t0 else d1
+
+
+@dataclass(frozen=True)
+class GaugeComparison:
+    """One gauge reading beside the stress predicted at the gauge at its stamp (Pa)."""
+
+    gauge_id: str
+    stamp_s: float
+    depth_m: float
+    lateral_m: float
+    measured_pa: float
+    predicted_pa: float
 
 
 class GaugePredictor:
-    """Predicts the vertical stress at each gauge of a layout under one running gear.
+    """Predicts the vertical stress at the gauges of a layout under the whole vehicle.
 
     Parameters
     ----------
     model : CompactionModel
-        Builds the gear's contact patch from its load (the same model as the stress node).
+        Builds the contact patches from the loads (the same model as the stress node).
     layout : GaugeLayout
-        Gauges, their positions along the track and the gear that passes over them.
+        Gauges, their positions along the track, and the running gear whose centreline their
+        lateral offsets are measured from.
     window_m : float
-        Predict only while the gear is this close to a gauge along the track (m); farther off
-        the prediction is NaN (the gauge is not being passed).
+        A running gear contributes while it is this close to the gauge along the track (m);
+        with none that close the prediction is NaN (the gauge is not being passed).
     """
 
     def __init__(self, model, layout, window_m: float = 2.0):
@@ -53,25 +94,42 @@ class GaugePredictor:
             raise ValueError(f"gauge layout {layout.name!r}: gear {layout.gear!r} is not a "
                              f"running gear of {model.vehicle.name!r} {names}")
         self.model, self.layout, self.window_m = model, layout, window_m
-        self.gear_index = names.index(layout.gear)
-        self.gear_x_m = model.vehicle.gears[self.gear_index].x_m
+        gears = model.vehicle.gears
+        self.gear_x_m = np.array([g.x_m for g in gears])
+        self.gear_y_m = np.array([g.y_m for g in gears])
+        self.reference_y_m = gears[names.index(layout.gear)].y_m
         self.sites = {s.calibration.gauge_id: s for s in layout.sites}
         self.odometer = Odometer()
-        self._inputs = None
-        self._patch = None
+        self._load_stamps, self._loads = [], []     # loads by stamp: [inputs, patches or None]
+        self._pending = []
 
-    def set_loads(self, total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa) -> None:
-        """Take the latest loads of all gears (as CompactionModel.patches takes them)."""
-        self._inputs = (total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa)
-        self._patch = None
+    def set_loads(self, total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa,
+                  stamp_s: float = -math.inf) -> None:
+        """Take the loads of all gears at ``stamp_s`` (s), as CompactionModel.patches takes them.
 
-    def offset_m(self, gauge_id: str, stamp_s: float) -> float:
-        """Return the gauge's position ahead of the gear's centre along the track (m)."""
-        travelled = self.odometer.at(stamp_s)
-        return self.sites[gauge_id].along_track_m - (travelled + self.gear_x_m)
+        A reading is predicted from the latest loads at or before its stamp (the first ones
+        when it is older), so the result does not depend on the order topics arrive in.
+        """
+        if self._load_stamps and stamp_s < self._load_stamps[-1]:
+            self._load_stamps, self._loads = [], []           # clock jumped back: start afresh
+        self._load_stamps.append(stamp_s)
+        self._loads.append([(total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa), None])
+        if len(self._load_stamps) > 2 * LOAD_HISTORY:
+            del self._load_stamps[:-LOAD_HISTORY], self._loads[:-LOAD_HISTORY]
+
+    def _patches_at(self, stamp_s: float):
+        """Return the contact patches of the latest loads at or before ``stamp_s``, or None."""
+        if not self._loads:
+            return None
+        entry = self._loads[max(bisect.bisect_right(self._load_stamps, stamp_s) - 1, 0)]
+        if entry[1] is None:
+            entry[1] = self.model.patches(*entry[0])
+        return entry[1]
 
     def predict(self, gauge_id: str, stamp_s: float, depth_m: float, lateral_m: float) -> float:
         """Return the predicted vertical stress at a gauge at ``stamp_s`` (Pa), NaN if none.
+
+        ``lateral_m`` is the gauge's offset from the layout gear's centreline (m, + left).
 
         Raises
         ------
@@ -80,11 +138,43 @@ class GaugePredictor:
         ValueError
             When the latest loads give no contact patch.
         """
-        dx = self.offset_m(gauge_id, stamp_s)
-        if not abs(dx) <= self.window_m or self._inputs is None:
+        along = self.sites[gauge_id].along_track_m - self.odometer.at(stamp_s)
+        dx = along - self.gear_x_m
+        near = np.flatnonzero(np.abs(dx) <= self.window_m)
+        patches = self._patches_at(stamp_s) if near.size else None
+        if patches is None:
             return math.nan
-        if self._patch is None:
-            self._patch = self.model.patches(*self._inputs)[self.gear_index]
-        profile = patch_profile(self._patch, [depth_m], [lateral_m],
-                                self.model.concentration_factor, gauge_id, plane_x_m=dx)
-        return float(profile.vertical_pa[0, 0])
+        dy = self.reference_y_m + lateral_m - self.gear_y_m
+        v = self.model.concentration_factor
+        return float(sum(patch_profile(patches[i], [depth_m], [dy[i]], v, gauge_id,
+                                       plane_x_m=dx[i]).vertical_pa[0, 0] for i in near))
+
+    def reading(self, gauge_id: str, stamp_s: float, depth_m: float, lateral_m: float,
+                measured_pa: float) -> list:
+        """Take a gauge reading; return the comparisons that are now complete.
+
+        A reading waits until a ground-speed sample at or after its stamp has arrived, so that
+        its distance is interpolated, not extrapolated, whatever order the topics arrive in.
+
+        Raises
+        ------
+        KeyError
+            When ``gauge_id`` is not in the layout.
+        """
+        if gauge_id not in self.sites:
+            raise KeyError(gauge_id)
+        self._pending.append((gauge_id, stamp_s, depth_m, lateral_m, measured_pa))
+        return self._resolve()
+
+    def speed(self, stamp_s: float, speed_mps: float) -> list:
+        """Take a ground-speed sample (m/s); return the comparisons that are now complete."""
+        self.odometer.add(stamp_s, speed_mps)
+        return self._resolve()
+
+    def _resolve(self) -> list:
+        if self.odometer.stamp_s is None:
+            return []
+        ready = [r for r in self._pending if r[1] <= self.odometer.stamp_s]
+        if ready:
+            self._pending = [r for r in self._pending if r[1] > self.odometer.stamp_s]
+        return [GaugeComparison(*r, self.predict(*r[:4])) for r in ready]

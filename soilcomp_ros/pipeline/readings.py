@@ -1,11 +1,12 @@
-"""One instant of readings from the latest sensor samples, guarded (no ROS).
+"""One instant of readings from the sensor samples, guarded (no ROS).
 
 The dynamics node and the offline analysis feed samples in as they arrive; every IMU sample
-yields the Readings for the physics core, with stale inputs replaced by nominal values and the
-reason recorded. Conventions are those of the sensor topics: IMU acceleration includes gravity
-(REP 145), the hitch force is the implement's force on the tractor (x forward, z up), tire
-pressure is absolute (sensor_msgs/FluidPressure).
+yields the Readings for the physics core from the other inputs valid at its stamp, with stale
+inputs replaced by nominal values and the reason recorded. Conventions are those of the
+sensor topics: IMU acceleration includes gravity (REP 145), the hitch force is the implement's
+force on the tractor (x forward, z up), tire pressure is absolute (sensor_msgs/FluidPressure).
 """
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -38,8 +39,38 @@ class Rejected:
     reason: str
 
 
+class History:
+    """Recent values of one input by stamp, for looking up the value valid at a past stamp.
+
+    Topics of different rates need not arrive in stamp order (an executor works down each
+    subscription's queue in turn): looking values up by stamp keeps the result the same.
+    """
+
+    def __init__(self, size: int = 600):
+        self.size = size
+        self.stamps, self.values = [], []
+
+    def add(self, stamp_s: float, value) -> None:
+        """Append a value; a stamp behind the last one (a clock jump) starts afresh."""
+        if self.stamps and stamp_s < self.stamps[-1]:
+            self.stamps, self.values = [], []
+        self.stamps.append(stamp_s)
+        self.values.append(value)
+        if len(self.stamps) > 2 * self.size:
+            del self.stamps[:-self.size], self.values[:-self.size]
+
+    def at(self, stamp_s: float):
+        """Return (stamp, value) of the latest entry at or before ``stamp_s``, or None."""
+        i = bisect.bisect_right(self.stamps, stamp_s)
+        return (self.stamps[i - 1], self.values[i - 1]) if i else None
+
+
 class ReadingsAssembler:
-    """Latest valid value of every input; :meth:`imu` turns an IMU sample into Readings.
+    """Valid samples of every input; :meth:`imu` turns an IMU sample into Readings.
+
+    Each IMU sample is combined with the ground speed, hitch force and tire pressures valid
+    at its stamp; an input with no sample within its timeout before that stamp falls back to
+    its nominal value (speed 0, no hitch force, nominal inflation) and the reason is returned.
 
     Parameters
     ----------
@@ -67,25 +98,26 @@ class ReadingsAssembler:
         self.tire_guards = {name: InputGuard(f"tire_pressure[{name}]", {"p": pressure},
                                              limits.tire_pressure_timeout_s)
                             for name in self.nominal_pa}
-        self.speed_mps = 0.0
-        self.hitch_n = (0.0, 0.0)
-        self.inflation_pa = dict(self.nominal_pa)
+        self.history = {name: History() for name in ("ground_speed", "hitch_force",
+                                                     *self.tire_guards)}
+
+    def _take(self, name: str, guard: InputGuard, stamp_s: float, values: dict, value):
+        reason = guard.check(stamp_s, values)
+        if reason is not None:
+            return Rejected(name if name in self.guards else "tire_pressure", reason)
+        self.history[name].add(stamp_s, value)
+        return None
 
     def speed(self, stamp_s: float, forward_mps: float) -> Rejected | None:
         """Take a ground-speed sample (m/s); return why it was dropped, or None."""
-        reason = self.guards["ground_speed"].check(stamp_s, {"speed": forward_mps})
-        if reason is None:
-            self.speed_mps = abs(forward_mps)
-            return None
-        return Rejected("ground_speed", reason)
+        return self._take("ground_speed", self.guards["ground_speed"], stamp_s,
+                          {"speed": forward_mps}, abs(forward_mps))
 
     def hitch(self, stamp_s: float, force_x_n: float, force_z_n: float) -> Rejected | None:
         """Take a hitch-force sample: the implement's force on the tractor (N, x fwd, z up)."""
-        reason = self.guards["hitch_force"].check(stamp_s, {"fx": force_x_n, "fz": force_z_n})
-        if reason is None:
-            self.hitch_n = (-force_x_n, -force_z_n)   # rearward pull, downward push
-            return None
-        return Rejected("hitch_force", reason)
+        return self._take("hitch_force", self.guards["hitch_force"], stamp_s,
+                          {"fx": force_x_n, "fz": force_z_n},
+                          (-force_x_n, -force_z_n))       # rearward pull, downward push
 
     def tire_pressure(self, stamp_s: float, gear: str, absolute_pa: float) -> Rejected | None:
         """Take a tire's absolute pressure (Pa); inflation is that minus ambient pressure."""
@@ -94,11 +126,7 @@ class ReadingsAssembler:
             return Rejected("tire_pressure", f"frame_id {gear!r} names no tire "
                                              f"({', '.join(self.tire_guards)})")
         inflation = absolute_pa - self.limits.ambient_pressure_pa
-        reason = guard.check(stamp_s, {"p": inflation})
-        if reason is None:
-            self.inflation_pa[gear] = inflation
-            return None
-        return Rejected("tire_pressure", reason)
+        return self._take(gear, guard, stamp_s, {"p": inflation}, inflation)
 
     def imu(self, stamp_s: float, ax: float, ay: float, az: float):
         """Return the Readings for an IMU sample (m/s2, gravity included), or a Rejected.
@@ -111,26 +139,31 @@ class ReadingsAssembler:
         reason = self.guards["imu"].check(stamp_s, {"ax": ax, "ay": ay, "az": az})
         if reason is not None:
             return Rejected("imu", reason)
-        degraded = self._fallbacks(stamp_s)
-        readings = Readings(speed_mps=self.speed_mps, accel_x_mps2=ax, accel_y_mps2=ay,
-                            accel_z_mps2=az - G_MPS2, drawbar_force_n=self.hitch_n[0],
-                            drawbar_vertical_n=self.hitch_n[1], inflation_pa=self.inflation_pa)
-        return readings, "; ".join(degraded)
-
-    def _fallbacks(self, now_s: float) -> list:
-        """Replace stale inputs by their nominal values; return the reasons."""
         reasons = []
-        if (r := self.guards["ground_speed"].staleness(now_s)) is not None:
-            self.speed_mps = 0.0
-            reasons.append(r + ": speed taken as 0")
-        if (r := self.guards["hitch_force"].staleness(now_s)) is not None:
-            self.hitch_n = (0.0, 0.0)
-            reasons.append(r + ": no hitch force")
-        for name, guard in self.tire_guards.items():
-            if (r := guard.staleness(now_s)) is not None:
-                self.inflation_pa[name] = self.nominal_pa[name]
-                reasons.append(r + ": nominal inflation")
-        return reasons
+        speed = self._value_at("ground_speed", self.guards["ground_speed"], stamp_s, 0.0,
+                               "speed taken as 0", reasons)
+        pull, push = self._value_at("hitch_force", self.guards["hitch_force"], stamp_s,
+                                    (0.0, 0.0), "no hitch force", reasons)
+        inflation = {name: self._value_at(name, guard, stamp_s, self.nominal_pa[name],
+                                          "nominal inflation", reasons)
+                     for name, guard in self.tire_guards.items()}
+        readings = Readings(speed_mps=speed, accel_x_mps2=ax, accel_y_mps2=ay,
+                            accel_z_mps2=az - G_MPS2, drawbar_force_n=pull,
+                            drawbar_vertical_n=push, inflation_pa=inflation)
+        return readings, "; ".join(reasons)
+
+    def _value_at(self, name, guard, stamp_s, nominal, fallback, reasons):
+        """Return the input's value valid at ``stamp_s``, or ``nominal`` with a reason."""
+        entry = self.history[name].at(stamp_s)
+        if entry is None:
+            reasons.append(f"{guard.name}: no valid sample before this one: {fallback}")
+            return nominal
+        age = stamp_s - entry[0]
+        if age > guard.timeout_s:
+            reasons.append(f"{guard.name}: last valid sample is {age:.2f} s old "
+                           f"(timeout {guard.timeout_s:g} s): {fallback}")
+            return nominal
+        return entry[1]
 
 
 class RateLimiter:

@@ -7,12 +7,9 @@ import threading
 from pathlib import Path
 
 import pytest
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-from soilcomp_ros.bag.player import use_player_dds_profile
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -25,13 +22,10 @@ def subprocess_env():
 
 
 @pytest.fixture(scope="session")
-def node():
-    use_player_dds_profile()
-    rclpy.init()
+def node(ros):
     node = Node("bag_test")
     yield node
     node.destroy_node()
-    rclpy.shutdown()
 
 
 class Collector:

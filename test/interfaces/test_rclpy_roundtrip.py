@@ -16,12 +16,10 @@ ECHO_NODE = Path(__file__).with_name("echo_node.py")
 
 
 @pytest.fixture(scope="module")
-def node():
-    rclpy.init()
+def node(ros):
     node = Node("roundtrip_test")
     yield node
     node.destroy_node()
-    rclpy.shutdown()
 
 
 def test_package_defines_the_interfaces_of_the_design():

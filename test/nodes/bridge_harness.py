@@ -9,7 +9,6 @@ import uuid
 
 import can
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -93,14 +92,6 @@ class Probe:
             bridge.destroy_node()
         self.executor.shutdown()
         self.node.destroy_node()
-
-
-@pytest.fixture(scope="module")
-def ros():
-    """Initialise rclpy for the module."""
-    rclpy.init()
-    yield
-    rclpy.shutdown()
 
 
 @pytest.fixture

@@ -16,7 +16,7 @@ from soilcomp_ros.protocols.vtn416 import ChannelStatus, GaugeChannelReading, Vt
 from ..protocols.conftest import ModbusLoopbackServer
 from . import bridge_harness as harness
 
-ros, probe = harness.ros, harness.probe  # fixtures
+probe = harness.probe  # fixture
 LAYOUT = Path(__file__).resolve().parents[2] / "config" / "fields" / "seed000_gauges.yaml"
 FILE = yaml.safe_load(LAYOUT.read_text())
 GAUGES = FILE["gauges"]

@@ -9,7 +9,7 @@ from soilcomp_ros.nodes.hitch_bridge import HitchBridge
 from . import bridge_harness as harness
 from .bridge_harness import send, sensors_frame
 
-ros, probe, can_bus = harness.ros, harness.probe, harness.can_bus  # fixtures
+probe, can_bus = harness.probe, harness.can_bus  # fixtures
 PIN = {"Overload": 0, "SensorFault": 0, "Counter": 1}
 
 

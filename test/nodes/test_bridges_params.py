@@ -9,9 +9,6 @@ import yaml
 
 from soilcomp_ros.nodes.bridge import BRIDGE_PARAMS
 
-from . import bridge_harness as harness
-
-ros = harness.ros  # fixture
 ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = ROOT / "config" / "fields" / "seed000_gauges.yaml"
 BRIDGES = {  # executable = module name: (node class, overrides keeping hardware out)

@@ -9,7 +9,7 @@ from soilcomp_ros.nodes.tpms_bridge import STANDARD_ATMOSPHERE_PA, TpmsBridge
 from . import bridge_harness as harness
 from .bridge_harness import send, sensors_frame
 
-ros, probe, can_bus = harness.ros, harness.probe, harness.can_bus  # fixtures
+probe, can_bus = harness.probe, harness.can_bus  # fixtures
 NAMES = ["front_left", "front_right", "rear_left", "rear_right"]
 TIRE = {"Temperature": 25, "SensorFault": 0, "LowBattery": 0, "RapidLeak": 0, "Counter": 1}
 

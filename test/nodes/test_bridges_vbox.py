@@ -15,7 +15,7 @@ from soilcomp_ros.nodes.vbox_bridge import VboxBridge
 from . import bridge_harness as harness
 from .bridge_harness import send
 
-ros, probe, can_bus = harness.ros, harness.probe, harness.can_bus  # fixtures
+probe, can_bus = harness.probe, harness.can_bus  # fixtures
 
 G = 9.80665
 KNOT = 1852 / 3600

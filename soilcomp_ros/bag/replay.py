@@ -1,0 +1,213 @@
+"""``soilcomp replay``: a bag through the live graph, recorded, summarised and plotted.
+
+Starts the estimation nodes (each its own process, following /clock), a recorder of their
+outputs and of the gauge readings, and plays the bag into them over DDS. When the graph has
+drained, the recording is analysed: a summary per running gear on stdout, and the plots and an
+HTML page in the output directory. The message counts into and out of the graph are checked
+against the same chain run offline on the bag (``soilcomp_ros.bag.analysis``), so a lost
+message shows as a difference.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from soilcomp_ros.bag.common import EXIT_OK, LOG, BagError
+from soilcomp_ros.graph import bags_dir, load_graph, start_nodes, stop_nodes
+
+DEFAULT_BAG = "seed000_6kmh"
+#: Graph outputs and the inputs the report needs (the gauges), recorded during a replay.
+RECORDED_TOPICS = ("/soilcomp/loads", "/soilcomp/contact_patches", "/soilcomp/stress_profiles",
+                   "/soilcomp/risk", "/soilcomp/gauge_prediction", "/soil/earth_pressure",
+                   "/diagnostics")
+#: Subscribers the played topics need before playback starts (graph nodes and recorder).
+SUBSCRIBERS = {"/vehicle/imu": 1, "/vehicle/ground_speed": 2, "/soil/earth_pressure": 2}
+#: The recorder must be subscribed to the graph's outputs before they flow.
+RECORDER_READY = ("/soilcomp/risk", "/soilcomp/stress_profiles", "/soilcomp/loads")
+SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
+EXIT_GRAPH_FAILED = 7
+
+
+@dataclass
+class ReplayResult:
+    """What a replay did: counts played and recorded, where the recording went, wall time."""
+
+    played: dict = field(default_factory=dict)
+    recorded: dict = field(default_factory=dict)
+    recording: Path | None = None
+    wall_s: float = 0.0
+
+
+def resolve_bag(name_or_path: str | None) -> Path:
+    """Return the bag directory for a path, or for the name of a bundled bag (default one)."""
+    name_or_path = name_or_path or DEFAULT_BAG
+    path = Path(name_or_path)
+    if path.exists():
+        return path
+    bundled = bags_dir() / name_or_path
+    if bundled.exists():
+        return bundled
+    names = sorted(p.name for p in bags_dir().iterdir() if (p / "metadata.yaml").exists()) \
+        if bags_dir().exists() else []
+    raise ValueError(f"no bag {name_or_path!r}: not a path, and the bundled bags are "
+                     f"{', '.join(names) or 'missing'}")
+
+
+def scenario_overrides(bag: Path) -> dict:
+    """Return the node parameters a bag's scenario.yaml sets (vehicle, soil, gauge layout)."""
+    path = bag / "scenario.yaml"
+    if not path.exists():
+        return {}
+    scenario = yaml.safe_load(path.read_text()) or {}
+    return {key: scenario[key] for key in SCENARIO_KEYS if key in scenario}
+
+
+def _wait_for(condition, timeout_s: float, what: str) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"timed out after {timeout_s:g} s waiting for {what}")
+        time.sleep(0.05)
+
+
+def _check_alive(processes, names) -> None:
+    for process, name in zip(processes, names, strict=True):
+        if process.poll() is not None:
+            raise RuntimeError(f"node {name} exited with code {process.returncode} "
+                               "(see the graph log)")
+
+
+def _start_recorder(output: Path, log) -> subprocess.Popen:
+    command = [sys.executable, "-m", "soilcomp_ros.bag.recorder", str(output), "--use-sim-time",
+               "--topics", *RECORDED_TOPICS]
+    recorder = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=log, text=True)
+    line = recorder.stdout.readline()
+    if not line.startswith("recording to"):
+        recorder.kill()
+        raise RuntimeError(f"the recorder did not start: {line.strip() or 'no output'}")
+    return recorder
+
+
+def _stop_recorder(recorder: subprocess.Popen) -> dict:
+    recorder.send_signal(subprocess.signal.SIGINT)
+    out, _ = recorder.communicate(timeout=60)
+    counts = {}
+    for line in out.splitlines():
+        topic, _, count = line.partition("\t")
+        if topic.startswith("/") and count.isdigit():
+            counts[topic] = int(count)
+    return counts
+
+
+def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
+           start_offset_s: float = 0.0, progress: bool | None = None) -> ReplayResult:
+    """Play ``bag`` through the live graph and record its outputs into ``out_dir``/recording.
+
+    Raises
+    ------
+    BagError
+        The bag cannot be played (corrupt, empty, unknown types).
+    RuntimeError, TimeoutError
+        A node or the recorder failed, or the graph did not come up.
+    """
+    import rclpy
+    from rclpy.node import Node
+
+    from soilcomp_ros.bag.player import Player, PlayOptions, use_player_dds_profile
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    recording = out_dir / "recording"
+    if recording.exists():
+        import shutil
+
+        shutil.rmtree(recording)
+    specs = load_graph(["monitor"])
+    overrides = {**scenario_overrides(bag), "lossless": fast}
+    result = ReplayResult(recording=recording)
+    started = time.monotonic()
+    with open(out_dir / "graph.log", "w") as log:
+        nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log)
+        recorder = None
+        use_player_dds_profile()
+        rclpy.init()
+        node = Node("soilcomp_replay")
+        try:
+            recorder = _start_recorder(recording, log)
+            names = [s.name for s in specs]
+
+            def graph_ready():
+                _check_alive(nodes, names)
+                return (all(node.count_subscribers(t) >= n for t, n in SUBSCRIBERS.items())
+                        and all(node.count_subscribers(t) >= 1 for t in RECORDER_READY))
+
+            options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
+                                  wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
+                                  progress=progress)
+            # the player's publishers exist from here on: the recorder discovers and
+            # subscribes to the gauge topic too before anything is played
+            with Player(node, bag, options) as player:
+                _wait_for(graph_ready, 60.0, "the graph's nodes and the recorder to subscribe")
+                result.played = dict(player.play().counts)
+            _check_alive(nodes, names)
+            _drain(node, nodes, names)
+            result.recorded = _stop_recorder(recorder)
+            recorder = None
+        finally:
+            if recorder is not None:
+                recorder.kill()
+            stop_nodes(nodes)
+            node.destroy_node()
+            rclpy.try_shutdown()
+    result.wall_s = time.monotonic() - started
+    return result
+
+
+def _drain(node, nodes, names, quiet_s: float = 1.0, timeout_s: float = 120.0) -> None:
+    """Wait until the graph's last output has been quiet for ``quiet_s`` (wall time)."""
+    import rclpy
+
+    from soilcomp_ros.msg import CompactionRisk
+
+    last = [time.monotonic()]
+    subscription = node.create_subscription(
+        CompactionRisk, "/soilcomp/risk", lambda _: last.__setitem__(0, time.monotonic()), 100)
+    deadline = time.monotonic() + timeout_s
+    try:
+        while time.monotonic() - last[0] < quiet_s and time.monotonic() < deadline:
+            _check_alive(nodes, names)
+            rclpy.spin_once(node, timeout_sec=0.1)
+    finally:
+        node.destroy_subscription(subscription)
+
+
+def run(args) -> int:
+    """Run ``soilcomp replay`` with parsed ``args``; return the exit code."""
+    from soilcomp_ros.bag import analysis, report
+
+    try:
+        bag = resolve_bag(args.bag)
+        out_dir = Path(args.out) / bag.name
+        print(f"soilcomp replay: {bag} through the live graph "
+              f"({'as fast as possible' if args.fast else f'rate {args.rate:g}'})",
+              file=sys.stderr)
+        result = replay(bag, out_dir, args.rate, args.fast, args.start_offset,
+                        progress=None if args.progress is None else args.progress)
+    except BagError as err:
+        LOG.error("%s", err)
+        return err.exit_code
+    except (RuntimeError, TimeoutError) as err:
+        print(f"soilcomp replay: {err} (log: {Path(args.out) / 'graph.log'})", file=sys.stderr)
+        return EXIT_GRAPH_FAILED
+    run_data = analysis.from_recorded(result.recording)
+    summary = analysis.summarize(run_data)
+    print(report.format_summary(summary))
+    print(f"\nplayed {sum(result.played.values())} messages in {result.wall_s:.1f} s; "
+          f"recorded {sum(result.recorded.values())} ({result.recording})")
+    for path in report.write_report(run_data, summary, out_dir):
+        print(f"wrote {path}")
+    return EXIT_OK

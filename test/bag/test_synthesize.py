@@ -1,0 +1,275 @@
+"""The bundled field bags and their generator (soilcomp_ros.bag.synthesize)."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from soilcomp_ros.bag import synthesize as syn
+from soilcomp_ros.bag.common import open_bag
+from soilcomp_ros.physics.config import load_soil, load_vehicle
+from soilcomp_ros.physics.gauge import gauge_stress, load_gauge_layout
+from soilcomp_ros.physics.loads import G_MPS2, Readings
+from soilcomp_ros.physics.vehicle import Wheel
+from soilcomp_ros.pipeline.readings import RateLimiter, ReadingsAssembler
+
+ROOT = Path(__file__).resolve().parents[2]
+BAGS = ROOT / "bags"
+CONFIG = ROOT / "config"
+NS = 1_000_000_000
+RATES = {syn.IMU: 100.0, syn.SPEED: 10.0, syn.HITCH: 10.0, syn.TIRES: 1.0, syn.GAUGES: 25.0}
+LEVELS = ("no_risk", "risk", "high_risk")
+
+
+def record(name):
+    return yaml.safe_load((BAGS / name / "scenario.yaml").read_text())
+
+
+def read(name):
+    """Return {topic: [(log time ns, message)]} of a bundled bag."""
+    out = {}
+    reader = open_bag(BAGS / name)
+    try:
+        for conn, stamp, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((stamp, reader.deserialize(raw, conn.msgtype)))
+    finally:
+        reader.close()
+    return out
+
+
+@pytest.fixture(scope="module")
+def bags():
+    return {name: read(name) for name in syn.SCENARIO_NAMES}
+
+
+def near(messages, t_s, half_s, value):
+    """Mean of value(msg) over messages within half_s of t_s (s from the bag start)."""
+    return np.mean([value(m) for stamp, m in messages
+                    if abs((stamp - syn.START_NS) / NS - t_s) <= half_s])
+
+
+# ------------------------------------------------------------------ generator
+def test_generator_rewrites_the_bundled_bag_byte_for_byte(tmp_path):
+    # same seed, same bytes: the shortest bundled bag, regenerated through the command line
+    assert syn.main(["--out", str(tmp_path), "--only", "seed000_9kmh"]) == 0
+    made, bundled = tmp_path / "seed000_9kmh", BAGS / "seed000_9kmh"
+    files = sorted(p.name for p in made.iterdir())
+    assert files == ["metadata.yaml", "scenario.yaml", "seed000_9kmh_0.mcap"]
+    for name in files:
+        assert (made / name).read_bytes() == (bundled / name).read_bytes(), name
+
+
+def test_other_seed_other_draws():
+    item = syn.scenario("seed000_9kmh")
+    runs = [syn.simulate(item, CONFIG, seed) for seed in (None, 7)]
+    assert runs[0].scenario.seed == item.seed and runs[1].scenario.seed == 7
+    gauges = [[m[3][1] for m in run.messages if m[2] == syn.GAUGES] for run in runs]
+    assert len(gauges[0]) == len(gauges[1]) and gauges[0] != gauges[1]
+    assert runs[0].truth["gauges"] != runs[1].truth["gauges"]
+
+
+def test_cli_lists_and_rejects(capsys):
+    assert syn.main(["--list"]) == 0
+    listed = capsys.readouterr().out
+    assert all(name in listed for name in syn.SCENARIO_NAMES)
+    with pytest.raises(SystemExit) as exc:
+        syn.main(["--only", "seed999"])
+    assert exc.value.code == 2
+    with pytest.raises(ValueError, match="'seed999' is unknown"):
+        syn.scenario("seed999")
+
+
+@pytest.mark.parametrize("manoeuvre", ["cruise", "accelerate"])
+def test_run_starts_and_stops_at_rest_after_the_passes(manoeuvre):
+    phases = syn.plan_phases(6 / 3.6, manoeuvre, 28.25, 31.1, 33.1)
+    t = np.arange(0, sum(p.duration_s for p in phases), 0.01)
+    s, v, a = syn.motion(phases, t)
+    assert v[0] == 0 and v[-1] == pytest.approx(0, abs=1e-9)
+    assert np.all(np.diff(s) >= -1e-12) and s[-1] >= 33.1 - 1e-6
+    at_first, at_last = (a[np.searchsorted(s, x)] for x in (28.25, 31.1))
+    if manoeuvre == "cruise":
+        assert np.max(v) == pytest.approx(6 / 3.6) and at_first == at_last == 0.0
+    else:     # seed 000 Table 3: 0-0.2 m/s2 while the axles pass
+        assert 0.0 < at_first < syn.ACCEL_PEAK and at_last == pytest.approx(syn.ACCEL_PEAK)
+    assert np.max(a) <= syn.A_START + 1e-12 and np.min(a) >= -syn.A_STOP - 1e-12
+
+
+# ------------------------------------------------------------------ the bundled bags
+def test_sizes_within_budget():
+    sizes = {name: sum(f.stat().st_size for f in (BAGS / name).iterdir())
+             for name in syn.SCENARIO_NAMES}
+    assert max(sizes.values()) < 5e6 and sum(sizes.values()) < 50e6
+
+
+@pytest.mark.parametrize("name", syn.SCENARIO_NAMES)
+def test_scenario_file_names_existing_configs(name):
+    rec = record(name)
+    assert rec["format"] == 1 and rec["name"] == name and rec["synthesized"] is True
+    vehicle = load_vehicle(CONFIG / rec["vehicle_config"])
+    load_soil(CONFIG / rec["soil_config"])
+    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
+    assert layout.gear in vehicle.gear_names
+    assert rec["expected_risk"] in LEVELS
+    assert set(rec["expected_risk_per_gear"]) == set(vehicle.gear_names)
+    assert sum(rec["expected_risk_fraction"].values()) == pytest.approx(1.0, abs=1e-3)
+    assert set(rec["truth"]["gauges"]) == {s.calibration.gauge_id for s in layout.sites}
+    assert rec["parameters"] == syn.monitor_parameters(CONFIG)
+
+
+@pytest.mark.parametrize("name", syn.SCENARIO_NAMES)
+def test_counts_rates_and_stamps_as_documented(name, bags):
+    rec, topics = record(name), bags[name]
+    metadata = yaml.safe_load((BAGS / name / "metadata.yaml").read_text())
+    meta_counts = {t["topic_metadata"]["name"]: t["message_count"]
+                   for t in metadata["rosbag2_bagfile_information"]["topics_with_message_count"]}
+    counts = {topic: len(items) for topic, items in topics.items()}
+    assert counts == meta_counts == {t: v["count"] for t, v in rec["topics"].items()}
+    assert topics[syn.IMU][0][0] == syn.START_NS
+    duration = rec["duration_s"]
+    for topic, items in topics.items():
+        assert all(m.header.stamp.sec * NS + m.header.stamp.nanosec == stamp
+                   for stamp, m in items), topic
+        per_source = {}
+        for stamp, m in items:
+            per_source.setdefault(m.header.frame_id, []).append(stamp)
+        for stamps in per_source.values():
+            period = np.diff(stamps) / NS
+            assert np.allclose(period, 1 / RATES[topic]), topic
+            assert len(stamps) == pytest.approx(duration * RATES[topic], abs=1), topic
+
+
+@pytest.mark.parametrize("name", syn.SCENARIO_NAMES)
+def test_sensor_conventions_of_the_bridges(name, bags):
+    rec, topics = record(name), bags[name]
+    vehicle = load_vehicle(CONFIG / rec["vehicle_config"])
+    slope = math.radians(rec["inputs"]["side_slope_deg"])
+    imu = topics[syn.IMU]
+    assert all(m.orientation_covariance[0] == -1.0 and m.header.frame_id == "imu_link"
+               for _, m in imu)
+    at_rest = [m for stamp, m in imu if stamp < syn.START_NS + 1.5 * NS]
+    assert np.mean([m.linear_acceleration.z for m in at_rest]) == pytest.approx(
+        G_MPS2 * math.cos(slope), abs=0.02)           # REP 145: gravity included
+    assert np.mean([m.linear_acceleration.y for m in at_rest]) == pytest.approx(
+        -G_MPS2 * math.sin(slope), abs=0.02)          # left side down
+    speed_t = np.array([stamp for stamp, _ in topics[syn.SPEED]])
+    speed = [m.twist.linear.x for _, m in topics[syn.SPEED]]
+    if rec["inputs"]["manoeuvre"] != "accelerate":
+        assert max(speed) == pytest.approx(rec["cruise_speed_mps"], abs=0.1)
+    assert speed[0] == speed[-1] == 0.0
+    hitch = np.array([(m.wrench.force.x, m.wrench.force.z) for _, m in topics[syn.HITCH]])
+    hitch_t = np.array([stamp for stamp, _ in topics[syn.HITCH]])
+    working = np.interp(hitch_t, speed_t, speed) > 0.9 * rec["cruise_speed_mps"]
+    assert -np.mean(hitch[working, 0]) == pytest.approx(rec["inputs"]["draught_n"], rel=0.05,
+                                                        abs=300)
+    assert -np.mean(hitch[working, 1]) == pytest.approx(rec["inputs"]["hitch_down_n"], rel=0.05,
+                                                        abs=300)
+    tires = {g.name for g in vehicle.gears if isinstance(g, Wheel)}
+    pressures = topics.get(syn.TIRES, [])
+    assert {m.header.frame_id for _, m in pressures} == tires
+    for _, m in pressures:      # absolute pressure = inflation + standard atmosphere
+        assert m.fluid_pressure - 101325.0 == pytest.approx(
+            rec["inputs"]["inflation_pa"][m.header.frame_id], abs=2500)
+
+
+@pytest.mark.parametrize("name", syn.SCENARIO_NAMES)
+def test_gauge_frequencies_invert_through_eq22(name, bags):
+    rec = record(name)
+    sites = {s.calibration.gauge_id: s for s in
+             load_gauge_layout(CONFIG / rec["gauge_layout"]).sites}
+    readings = bags[name][syn.GAUGES]
+    assert {m.gauge_id for _, m in readings} == set(sites)
+    for _, m in readings:
+        cal = sites[m.gauge_id].calibration
+        assert m.header.frame_id == m.gauge_id
+        assert (m.depth, m.lateral_offset) == (cal.depth_m, cal.lateral_m)
+        assert m.frequency == pytest.approx(round(m.frequency, 2), abs=1e-9)   # 0.01 Hz
+        assert m.temperature == pytest.approx(round(m.temperature, 1), abs=1e-9)
+        assert m.stress == float(gauge_stress(cal, m.frequency, m.temperature))
+    peaks = {g: max(m.stress for _, m in readings if m.gauge_id == g) for g in sites}
+    quiet = [m.stress for stamp, m in readings if stamp < syn.START_NS + 2 * NS]
+    # no load yet: zero offset (clipped at 2 sd) plus frequency noise and thermal residual
+    assert max(abs(q) for q in quiet) < 2 * syn.ZERO_OFFSET_PA + 1.5e3
+    assert min(peaks.values()) > 8e3                  # every gauge sees the pass
+
+
+def test_longitudinal_acceleration_rises_while_passing(bags):
+    rec = record("seed000_accel")
+    imu = bags["seed000_accel"][syn.IMU]
+    passes = rec["gauge_passes_s"]
+    front = near(imu, passes["front_left"], 0.5, lambda m: m.linear_acceleration.x)
+    rear = near(imu, passes["rear_left"], 0.5, lambda m: m.linear_acceleration.x)
+    assert 0.05 < front < rear and rear == pytest.approx(0.2, abs=0.03)   # Table 3: 0-0.2
+
+
+def test_lateral_acceleration_changes_sign_between_the_axles(bags):
+    rec = record("seed000_lateral")
+    imu = bags["seed000_lateral"][syn.IMU]
+    passes = rec["gauge_passes_s"]
+    front = near(imu, passes["front_left"], 0.1, lambda m: m.linear_acceleration.y)
+    rear = near(imu, passes["rear_left"], 0.1, lambda m: m.linear_acceleration.y)
+    assert front == pytest.approx(0.3, abs=0.06) and rear == pytest.approx(-0.3, abs=0.06)
+    early = [m.linear_acceleration.y for stamp, m in imu
+             if 8 * NS < stamp - syn.START_NS < 12 * NS]
+    assert 0.02 < np.max(early) - np.mean(early) < 0.25   # the +-0.04 m/s2 weave, plus noise
+
+
+def test_expected_risk_levels():
+    expected = {name: record(name)["expected_risk"] for name in syn.SCENARIO_NAMES}
+    assert expected["seed000_overload"] == "high_risk"
+    assert all(expected[n] == "risk" for n in ("seed000_3kmh", "seed000_6kmh", "seed000_9kmh",
+                                               "seed000_accel", "seed000_lateral"))
+    assert all(record(n)["risk_class_margin"] > 0.05 for n in syn.SCENARIO_NAMES)
+    readme = (BAGS / "README.md").read_text()
+    for name, level in expected.items():
+        assert f"`{name}`" in readme and level.replace("_", " ") in readme
+
+
+# t170_0kN is the closest to a class bound (0.467 against 0.5) and is checked at the dynamics
+# node's 10 Hz; seed000_overload is high risk throughout, 2 Hz suffices (its 0.8 bar patches
+# make the model rebuild its kernel often: ~25 ms per sample)
+@pytest.mark.parametrize(("name", "rate_hz"), [("seed000_overload", 2.0), ("t170_0kN", 10.0)])
+def test_replayed_inputs_give_the_expected_risk(name, rate_hz, bags):
+    # the noisy bag through the pipeline's readings assembly and the monitor's model
+    rec = record(name)
+    vehicle = load_vehicle(CONFIG / rec["vehicle_config"])
+    model = syn.monitor_model(CONFIG, syn.scenario(name), rec["parameters"])
+    assembler, limiter, worst = ReadingsAssembler(vehicle), RateLimiter(rate_hz), 0
+    events = sorted(((stamp, topic, m) for topic in (syn.IMU, syn.SPEED, syn.HITCH, syn.TIRES)
+                     for stamp, m in bags[name].get(topic, [])), key=lambda e: e[:2])
+    for stamp, topic, m in events:
+        t = stamp / NS
+        if topic == syn.SPEED:
+            assembler.speed(t, m.twist.linear.x)
+        elif topic == syn.HITCH:
+            assembler.hitch(t, m.wrench.force.x, m.wrench.force.z)
+        elif topic == syn.TIRES:
+            assembler.tire_pressure(t, m.header.frame_id, m.fluid_pressure)
+        elif limiter.due(t):
+            a = m.linear_acceleration
+            readings, _ = assembler.imu(t, a.x, a.y, a.z)
+            worst = max(worst, int(model.evaluate(readings).risk.overall.level))
+    assert LEVELS[worst] == rec["expected_risk"]
+
+
+def test_gauges_are_not_the_monitors_prediction(bags):
+    # peak published stress against the monitor model's stress under each line at cruise: the
+    # field soil (v = 2.5) and the cell action factor (1.1-1.3) make the gauges read higher
+    rec = record("seed000_3kmh")
+    model = syn.monitor_model(CONFIG, syn.scenario("seed000_3kmh"), rec["parameters"])
+    inputs = rec["inputs"]
+    evaluation = model.evaluate(Readings(
+        speed_mps=rec["cruise_speed_mps"], drawbar_force_n=inputs["draught_n"],
+        drawbar_vertical_n=inputs["hitch_down_n"], inflation_pa=inputs["inflation_pa"]))
+    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
+    readings = bags["seed000_3kmh"][syn.GAUGES]
+    ratios = []
+    for site in layout.sites:
+        cal = site.calibration
+        peak = max(m.stress for _, m in readings if m.gauge_id == cal.gauge_id)
+        predicted = evaluation.line_stress(layout.gear, site.line, cal.depth_m)
+        ratios.append(peak / predicted)
+        assert rec["truth"]["gauges"][cal.gauge_id]["peak_published_stress_pa"] == \
+            pytest.approx(peak, abs=0.1)
+    assert 0.8 < min(ratios) and max(ratios) < 2.0
+    assert np.mean(ratios) > 1.15 and np.std(ratios) > 0.03     # biased and scattered
