@@ -102,7 +102,7 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None) -> 
     settings = {"use_sim_time": use_sim_time, **(overrides or {})}
     for name, value in settings.items():
         text = str(value).lower() if isinstance(value, bool) else str(value)
-        command += ["-p", f"{name}:={text}"]
+        command += ["-p", f"{spec.name}:{name}:={text}"]   # beats the files' node sections
     return command
 
 

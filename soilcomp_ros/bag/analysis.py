@@ -649,8 +649,8 @@ class OfflineChain:
                        [v.worst_ratio for v in verdicts], _classes_name(self.model),
                        (strength.depths_m, strength.pc_pa))
         if self.predictor is not None:
-            self.predictor.set_loads(loads.total_n, loads.lateral_shift_m,
-                                     loads.longitudinal_shift_m, inflation, stamp_s=stamp)
+            self._compare(self.predictor.set_loads, loads.total_n, loads.lateral_shift_m,
+                          loads.longitudinal_shift_m, inflation, stamp)
 
     def on_gauge(self, msg) -> None:
         """Keep a gauge reading as measured; predict at the gauge as the comparator does."""
@@ -725,7 +725,8 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
         Bag with /vehicle/imu (required), /vehicle/ground_speed, /vehicle/hitch_force,
         /vehicle/tire_pressure and /soil/earth_pressure.
     scenario : path, optional
-        scenario.yaml of the bag (vehicle_config, soil_config, gauge_layout, expected_risk).
+        scenario.yaml of the bag (vehicle_config, soil_config, gauge_layout, expected_risk);
+        default: the one next to or inside the bag (:func:`find_scenario`), if any.
     vehicle_config, soil_config, gauge_layout : str, optional
         Override paths (relative to config/ or to the working directory); gauge_layout ""
         means no gauges.
@@ -746,8 +747,8 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     ValueError
         ScenarioError or ConfigError naming the file and key that is wrong.
     """
-    params, info = offline_params(scenario, vehicle_config, soil_config, gauge_layout,
-                                  params_file)
+    params, info = offline_params(scenario or find_scenario(input_bag), vehicle_config,
+                                  soil_config, gauge_layout, params_file)
     builder = _RunBuilder("offline", [input_bag])
     builder.info.update({k: info[k] for k in ("name", "description", "expected_risk")
                          if k in info})

@@ -27,8 +27,10 @@ RECORDED_TOPICS = ("/soilcomp/loads", "/soilcomp/contact_patches", "/soilcomp/st
                    "/diagnostics")
 #: Subscribers the played topics need before playback starts (graph nodes and recorder).
 SUBSCRIBERS = {"/vehicle/imu": 1, "/vehicle/ground_speed": 2, "/soil/earth_pressure": 2}
-#: The recorder must be subscribed to the graph's outputs before they flow.
-RECORDER_READY = ("/soilcomp/risk", "/soilcomp/stress_profiles", "/soilcomp/loads")
+#: Subscribers of the graph's own topics (the next node and the recorder) before data flows
+#: (the comparator's gauge topics exist only with a gauge layout: not waited for).
+GRAPH_SUBSCRIBERS = {"/soilcomp/loads": 1, "/soilcomp/contact_patches": 2,
+                     "/soilcomp/stress_profiles": 2, "/soilcomp/risk": 1}
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
 EXIT_GRAPH_FAILED = 7
 
@@ -133,8 +135,10 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
     with open(out_dir / "graph.log", "w") as log:
         nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log)
         recorder = None
-        use_player_dds_profile()
-        rclpy.init()
+        own_context = not rclpy.ok()       # a caller (a test) may have initialised rclpy
+        if own_context:
+            use_player_dds_profile()
+            rclpy.init()
         node = Node("soilcomp_replay")
         try:
             recorder = _start_recorder(recording, log)
@@ -142,8 +146,8 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
 
             def graph_ready():
                 _check_alive(nodes, names)
-                return (all(node.count_subscribers(t) >= n for t, n in SUBSCRIBERS.items())
-                        and all(node.count_subscribers(t) >= 1 for t in RECORDER_READY))
+                need = {**SUBSCRIBERS, **GRAPH_SUBSCRIBERS}
+                return all(node.count_subscribers(t) >= n for t, n in need.items())
 
             options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
                                   wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
@@ -162,7 +166,8 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
                 recorder.kill()
             stop_nodes(nodes)
             node.destroy_node()
-            rclpy.try_shutdown()
+            if own_context:
+                rclpy.try_shutdown()
     result.wall_s = time.monotonic() - started
     return result
 
@@ -183,6 +188,26 @@ def _drain(node, nodes, names, quiet_s: float = 1.0, timeout_s: float = 120.0) -
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
         node.destroy_subscription(subscription)
+
+
+def output_counts(run) -> dict:
+    """Return the messages per graph output topic that a Run (recorded or offline) holds."""
+    return {"/soilcomp/loads": len(run.load_t_s),
+            "/soilcomp/contact_patches": len(run.contact_t_s),
+            "/soilcomp/stress_profiles": len(run.stress_t_s),
+            "/soilcomp/risk": len(run.risk_t_s),
+            "/soilcomp/gauge_prediction": sum(len(g.predicted_t_s) for g in run.gauges.values())}
+
+
+def lost_messages(result: ReplayResult, expected: dict) -> dict:
+    """Return per topic how many messages a replay lost (negative: too many), zeros dropped.
+
+    Inputs: what the player published against what the recorder got of the gauge topic.
+    Outputs: what the recorder got against ``expected`` (the same chain run offline).
+    """
+    want = {"/soil/earth_pressure": result.played.get("/soil/earth_pressure", 0), **expected}
+    lost = {topic: count - result.recorded.get(topic, 0) for topic, count in want.items()}
+    return {topic: n for topic, n in lost.items() if n}
 
 
 def run(args) -> int:

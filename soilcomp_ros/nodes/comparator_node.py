@@ -10,6 +10,7 @@ running correlation r and bias per gauge (seed 000 Tables 2-4) go to /diagnostic
 import math
 import sys
 
+import numpy as np
 from geometry_msgs.msg import TwistStamped
 from rclpy.node import Node
 
@@ -84,7 +85,13 @@ class ComparatorNode(Node):
     def on_profiles(self, msg: StressProfiles) -> None:
         """Classify the profiles against soil strength and publish CompactionRisk."""
         try:
+            names = tuple(p.name for p in msg.profiles)
+            if names != (*self.model.vehicle.gear_names, "vehicle"):
+                raise ValueError(f"stress profiles for {names}, vehicle has "
+                                 f"{self.model.vehicle.gear_names} and 'vehicle'")
             profiles = [convert.profile_from_msg(p) for p in msg.profiles]
+            for profile in profiles:             # also above risk_min_depth: no verdict on
+                _check_stress(profile)           # a corrupt profile
             risk = self.model.risk(Profiles(profiles[:-1], [], profiles[-1]))
         except ValueError as err:
             self.diagnostics.set("risk", ERROR, f"no verdict for this sample: {err}")
@@ -99,12 +106,13 @@ class ComparatorNode(Node):
                              published=self.published, risk_level=int(risk.overall.level))
 
     def on_patches(self, msg: ContactPatches) -> None:
-        """Hand the latest loads to the gauge predictor."""
+        """Hand the loads to the gauge predictor; compare the readings they complete."""
         try:
-            self.predictor.set_loads(*convert.patch_inputs(msg, self.model.vehicle),
-                                     stamp_s=stamp_seconds(msg.header.stamp))
+            inputs = convert.patch_inputs(msg, self.model.vehicle)
         except ValueError as err:
             self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
+            return
+        self._compare(self.predictor.set_loads, *inputs, stamp_seconds(msg.header.stamp))
 
     def on_speed(self, msg: TwistStamped) -> None:
         """Integrate the ground speed; compare the gauge readings it completes."""
@@ -148,6 +156,19 @@ class ComparatorNode(Node):
                 values[f"{gauge_id}.n"] = a.n
             self.diagnostics.set("gauges", OK, f"{len(self.agreement)} gauges compared",
                                  **values)
+
+
+def _check_stress(profile) -> None:
+    """Raise ValueError naming the first cell with a non-finite or negative vertical stress."""
+    bad = ~np.isfinite(profile.vertical_pa) | (profile.vertical_pa < 0) \
+        | ~np.isfinite(profile.mean_normal_pa)
+    if bad.any():
+        row, column = np.argwhere(bad)[0]
+        raise ValueError(f"stress profile {profile.name!r}: vertical / mean normal stress "
+                         f"{profile.vertical_pa[row, column]} / "
+                         f"{profile.mean_normal_pa[row, column]} Pa at depth "
+                         f"{profile.depths_m[row]:.3f} m, lateral {profile.lateral_m[column]:.3f} "
+                         "m (finite, vertical >= 0 expected)")
 
 
 def main(argv=None) -> int:

@@ -8,8 +8,10 @@ nominal value and marks the outputs degraded; an unusable sample (NaN, out of ra
 order) is dropped. Both are reported on /diagnostics, and so is a silent IMU.
 """
 import sys
+import time
 
 from geometry_msgs.msg import TwistStamped, WrenchStamped
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu
 
@@ -64,7 +66,12 @@ class DynamicsNode(Node):
         self.create_subscription(WrenchStamped, "/vehicle/hitch_force", self.on_hitch, sensor_qos)
         self.create_subscription(FluidPressure, "/vehicle/tire_pressure", self.on_tire_pressure,
                                  sensor_qos)
-        self.create_timer(1.0, self.check_imu)
+        # a silent IMU is a matter of wall time: under a fast replay /clock runs ahead of
+        # the queued samples, and a paused replay is silent indeed
+        self.imu_timeout_s = p["imu_timeout"]
+        self.last_imu_wall_s = time.monotonic()
+        self.create_timer(max(self.imu_timeout_s, 0.1), self.check_imu,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.published = 0
 
     def _report(self, rejected: Rejected | None) -> None:
@@ -84,18 +91,24 @@ class DynamicsNode(Node):
 
     def on_tire_pressure(self, msg: FluidPressure) -> None:
         """Take the absolute pressure of the tire named by header.frame_id (Pa)."""
-        self._report(self.inputs.tire_pressure(stamp_seconds(msg.header.stamp),
-                                               msg.header.frame_id, msg.fluid_pressure))
+        rejected = self.inputs.tire_pressure(stamp_seconds(msg.header.stamp),
+                                             msg.header.frame_id, msg.fluid_pressure)
+        if rejected is not None and msg.header.frame_id not in self.inputs.tire_guards:
+            # another vehicle's sensor or a TPMS mapping to fix: our tires are not affected
+            self.diagnostics.set("tire_pressure", WARN, f"sample ignored: {rejected.reason}")
+            return
+        self._report(rejected)
 
     def check_imu(self) -> None:
         """Report a silent IMU (no outputs are published without it)."""
-        now_s = self.get_clock().now().nanoseconds * 1e-9
-        reason = self.inputs.guards["imu"].staleness(now_s)
-        if reason is not None:
-            self.diagnostics.set("imu", STALE, f"{reason}: no loads published")
+        silent_s = time.monotonic() - self.last_imu_wall_s
+        if silent_s > self.imu_timeout_s:
+            self.diagnostics.set("imu", STALE, f"imu: no message for {silent_s:.1f} s "
+                                 f"(timeout {self.imu_timeout_s:g} s): no loads published")
 
     def on_imu(self, msg: Imu) -> None:
         """Estimate and publish loads and patches for this IMU sample."""
+        self.last_imu_wall_s = time.monotonic()
         a = msg.linear_acceleration
         result = self.inputs.imu(stamp_seconds(msg.header.stamp), a.x, a.y, a.z)
         if isinstance(result, Rejected):

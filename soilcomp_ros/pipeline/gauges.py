@@ -104,11 +104,12 @@ class GaugePredictor:
         self._pending = []
 
     def set_loads(self, total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa,
-                  stamp_s: float = -math.inf) -> None:
+                  stamp_s: float = -math.inf) -> list:
         """Take the loads of all gears at ``stamp_s`` (s), as CompactionModel.patches takes them.
 
         A reading is predicted from the latest loads at or before its stamp (the first ones
         when it is older), so the result does not depend on the order topics arrive in.
+        Returns the comparisons these loads complete.
         """
         if self._load_stamps and stamp_s < self._load_stamps[-1]:
             self._load_stamps, self._loads = [], []           # clock jumped back: start afresh
@@ -116,6 +117,7 @@ class GaugePredictor:
         self._loads.append([(total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa), None])
         if len(self._load_stamps) > 2 * LOAD_HISTORY:
             del self._load_stamps[:-LOAD_HISTORY], self._loads[:-LOAD_HISTORY]
+        return self._resolve()
 
     def _patches_at(self, stamp_s: float):
         """Return the contact patches of the latest loads at or before ``stamp_s``, or None."""
@@ -153,8 +155,9 @@ class GaugePredictor:
                 measured_pa: float) -> list:
         """Take a gauge reading; return the comparisons that are now complete.
 
-        A reading waits until a ground-speed sample at or after its stamp has arrived, so that
-        its distance is interpolated, not extrapolated, whatever order the topics arrive in.
+        A reading waits until a ground-speed sample and loads at or after its stamp have
+        arrived, so that its distance is interpolated and its loads are those valid at its
+        stamp, whatever order the topics arrive in.
 
         Raises
         ------
@@ -172,9 +175,10 @@ class GaugePredictor:
         return self._resolve()
 
     def _resolve(self) -> list:
-        if self.odometer.stamp_s is None:
+        if self.odometer.stamp_s is None or not self._load_stamps:
             return []
-        ready = [r for r in self._pending if r[1] <= self.odometer.stamp_s]
+        known = min(self.odometer.stamp_s, self._load_stamps[-1])
+        ready = [r for r in self._pending if r[1] <= known]
         if ready:
-            self._pending = [r for r in self._pending if r[1] > self.odometer.stamp_s]
+            self._pending = [r for r in self._pending if r[1] > known]
         return [GaugeComparison(*r, self.predict(*r[:4])) for r in ready]

@@ -1,0 +1,63 @@
+"""Every bundled bag through the live graph: nodes in their own processes, over DDS.
+
+Each test replays a bag as fast as possible without loss (``soilcomp replay --fast``), then
+checks the verdict against the scenario's expected risk, the agreement of predicted with
+measured gauge stress, that no message was lost, and that the recording reads back.
+
+Gauge agreement threshold: seed 000 Tables 2-4 report r = 0.71-0.87 for its validated model
+against field gauges. The synthesized gauges carry documented field errors (bags/README.md:
+another concentration factor and soil stiffness, cell action factors 1.1-1.3, placement errors,
+load fluctuation, lag, noise); offline their r is 0.69-0.99. Each bag's mean r must reach
+0.7, the lowest r seed 000 accepts for its own model, and no gauge may fall below 0.6: a
+prediction that has lost the passes (wrong position, wrong gear, wrong load) falls far below
+either.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+
+from soilcomp_ros.bag.analysis import from_recorded, offline, summarize
+from soilcomp_ros.bag.replay import lost_messages, output_counts, replay
+
+BAGS = Path(__file__).resolve().parents[2] / "bags"
+NAMES = sorted(p.name for p in BAGS.iterdir() if (p / "scenario.yaml").exists())
+LEVELS = {"no_risk": 0, "risk": 1, "high_risk": 2}
+MIN_GAUGE_R, MIN_MEAN_R = 0.6, 0.7
+
+
+def test_the_bundled_scenarios_are_all_there():
+    assert NAMES == ["seed000_3kmh", "seed000_6kmh", "seed000_9kmh", "seed000_accel",
+                     "seed000_lateral", "seed000_overload", "t170_0kN", "t170_80kN"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_bag_through_the_live_graph(ros, name, tmp_path):
+    bag = BAGS / name
+    scenario = yaml.safe_load((bag / "scenario.yaml").read_text())
+    result = replay(bag, tmp_path, fast=True, progress=False)
+
+    with AnyReader([bag]) as reader:
+        in_bag = {c.topic: c.msgcount for c in reader.connections}
+    assert result.played == in_bag, "the player must publish every message of the bag"
+
+    expected = output_counts(offline(bag))
+    assert expected["/soilcomp/risk"] > 0
+    assert lost_messages(result, expected) == {}
+
+    run = from_recorded(result.recording)
+    summary = summarize(run)
+    assert summary.worst_level["overall"] == LEVELS[scenario["expected_risk"]], \
+        summary.worst_level
+    r = {g: a.r for g, a in summary.gauges.items()}
+    assert len(r) == len(scenario["truth"]["gauges"]), "every gauge must be compared"
+    assert min(r.values()) >= MIN_GAUGE_R, r
+    assert np.mean(list(r.values())) >= MIN_MEAN_R, r
+
+    with AnyReader([result.recording]) as reader:    # the recording reads back as recorded
+        recorded = {c.topic: c.msgcount for c in reader.connections}
+        assert sum(1 for _ in reader.messages()) == sum(recorded.values())
+    assert {t: n for t, n in recorded.items() if n} == \
+        {t: n for t, n in result.recorded.items() if n}
