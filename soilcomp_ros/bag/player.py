@@ -232,6 +232,12 @@ class Player:
         return publishers
 
     @property
+    def duration_s(self) -> float:
+        """Bag time one pass plays (s): the bag's span less the start offset."""
+        span = (self._reader.end_time - self._reader.start_time) / _NS
+        return max(span - self.options.start_offset_s, 0.0)
+
+    @property
     def topics(self) -> list[str]:
         """Topics this player publishes."""
         return sorted(self._publishers)

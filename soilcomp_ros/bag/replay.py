@@ -9,6 +9,7 @@ message shows as a difference.
 """
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -21,18 +22,20 @@ from soilcomp_ros.bag.common import EXIT_OK, LOG, BagError
 from soilcomp_ros.graph import bags_dir, load_graph, start_nodes, stop_nodes
 
 DEFAULT_BAG = "seed000_6kmh"
-#: Graph outputs and the inputs the report needs (the gauges), recorded during a replay.
+#: Graph outputs, recorded during a replay (the gauge readings are read from the bag itself).
 RECORDED_TOPICS = ("/soilcomp/loads", "/soilcomp/contact_patches", "/soilcomp/stress_profiles",
-                   "/soilcomp/risk", "/soilcomp/gauge_prediction", "/soil/earth_pressure",
-                   "/diagnostics")
-#: Subscribers the played topics need before playback starts (graph nodes and recorder).
-SUBSCRIBERS = {"/vehicle/imu": 1, "/vehicle/ground_speed": 2, "/soil/earth_pressure": 2}
+                   "/soilcomp/risk", "/soilcomp/gauge_prediction", "/diagnostics")
+#: Subscribers the played topics need before playback starts (the graph's nodes).
+SUBSCRIBERS = {"/vehicle/imu": 1, "/vehicle/ground_speed": 2, "/soil/earth_pressure": 1}
 #: Subscribers of the graph's own topics (the next node and the recorder) before data flows
 #: (the comparator's gauge topics exist only with a gauge layout: not waited for).
 GRAPH_SUBSCRIBERS = {"/soilcomp/loads": 1, "/soilcomp/contact_patches": 2,
                      "/soilcomp/stress_profiles": 2, "/soilcomp/risk": 1}
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
 EXIT_GRAPH_FAILED = 7
+#: Messages between acknowledgement waits in fast mode: the graph's readers keep all, so a
+#: larger batch only costs memory, and fewer waits let the player keep ahead of the graph.
+FAST_BATCH = 500
 
 
 @dataclass
@@ -43,6 +46,27 @@ class ReplayResult:
     recorded: dict = field(default_factory=dict)
     recording: Path | None = None
     wall_s: float = 0.0
+    play_wall_s: float = 0.0
+    graph_wall_s: float = 0.0
+    bag_duration_s: float = 0.0
+    cpu_s: dict = field(default_factory=dict)
+
+    @property
+    def speed_factor(self) -> float:
+        """Bag time over the wall time from the first message played to the last output.
+
+        20 means twenty times real time.
+        """
+        return self.bag_duration_s / self.graph_wall_s if self.graph_wall_s else 0.0
+
+
+def cpu_seconds(pid: int) -> float:
+    """Return the CPU time (user + system, s) a process has used; NaN where /proc lacks it."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return float("nan")
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def resolve_bag(name_or_path: str | None) -> Path:
@@ -151,14 +175,22 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
 
             options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
                                   wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
-                                  progress=progress)
-            # the player's publishers exist from here on: the recorder discovers and
-            # subscribes to the gauge topic too before anything is played
+                                  progress=progress, batch=FAST_BATCH)
+            # the player's publishers exist from here on, so the graph is complete
             with Player(node, bag, options) as player:
                 _wait_for(graph_ready, 60.0, "the graph's nodes and the recorder to subscribe")
-                result.played = dict(player.play().counts)
+                processes = {**dict(zip(names, nodes, strict=True)), "recorder": recorder}
+                before = {n: cpu_seconds(p.pid) for n, p in processes.items()}
+                before["player"] = time.process_time()
+                play_start = time.monotonic()
+                played = player.play()
+                result.played, result.play_wall_s = dict(played.counts), played.wall_s
+                result.bag_duration_s = player.duration_s
             _check_alive(nodes, names)
-            _drain(node, nodes, names)
+            last_output = _drain(node, nodes, names)
+            result.graph_wall_s = max(last_output - play_start, result.play_wall_s)
+            result.cpu_s = {n: cpu_seconds(p.pid) - before[n] for n, p in processes.items()}
+            result.cpu_s["player"] = time.process_time() - before["player"]
             result.recorded = _stop_recorder(recorder)
             recorder = None
         finally:
@@ -172,8 +204,11 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
     return result
 
 
-def _drain(node, nodes, names, quiet_s: float = 1.0, timeout_s: float = 120.0) -> None:
-    """Wait until the graph's last output has been quiet for ``quiet_s`` (wall time)."""
+def _drain(node, nodes, names, quiet_s: float = 1.0, timeout_s: float = 120.0) -> float:
+    """Wait until the graph's output has been quiet for ``quiet_s``; return when it last came.
+
+    Times are ``time.monotonic()`` wall time.
+    """
     import rclpy
 
     from soilcomp_ros.msg import CompactionRisk
@@ -188,6 +223,7 @@ def _drain(node, nodes, names, quiet_s: float = 1.0, timeout_s: float = 120.0) -
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
         node.destroy_subscription(subscription)
+    return last[0]
 
 
 def output_counts(run) -> dict:
@@ -202,11 +238,10 @@ def output_counts(run) -> dict:
 def lost_messages(result: ReplayResult, expected: dict) -> dict:
     """Return per topic how many messages a replay lost (negative: too many), zeros dropped.
 
-    Inputs: what the player published against what the recorder got of the gauge topic.
-    Outputs: what the recorder got against ``expected`` (the same chain run offline).
+    Every graph output the same chain produces offline from the bag (``expected``) must have
+    been published live and recorded.
     """
-    want = {"/soil/earth_pressure": result.played.get("/soil/earth_pressure", 0), **expected}
-    lost = {topic: count - result.recorded.get(topic, 0) for topic, count in want.items()}
+    lost = {topic: count - result.recorded.get(topic, 0) for topic, count in expected.items()}
     return {topic: n for topic, n in lost.items() if n}
 
 
@@ -228,11 +263,12 @@ def run(args) -> int:
     except (RuntimeError, TimeoutError) as err:
         print(f"soilcomp replay: {err} (log: {Path(args.out) / 'graph.log'})", file=sys.stderr)
         return EXIT_GRAPH_FAILED
-    run_data = analysis.from_recorded(result.recording)
+    run_data = analysis.from_recorded([result.recording, bag])
     summary = analysis.summarize(run_data)
     print(report.format_summary(summary))
-    print(f"\nplayed {sum(result.played.values())} messages in {result.wall_s:.1f} s; "
-          f"recorded {sum(result.recorded.values())} ({result.recording})")
+    print(f"\nplayed {sum(result.played.values())} messages of {result.bag_duration_s:.1f} s "
+          f"in {result.graph_wall_s:.1f} s ({result.speed_factor:.1f} x real time); recorded "
+          f"{sum(result.recorded.values())} graph outputs ({result.recording})")
     for path in report.write_report(run_data, summary, out_dir):
         print(f"wrote {path}")
     return EXIT_OK

@@ -157,28 +157,43 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
     return 0
 
 
+def make_executor(node):
+    """Return an executor for ``node``: rclpy's EventsExecutor where possible.
+
+    The events executor dispatches messages as they arrive, from C++: several times less
+    overhead per message than rebuilding a wait set for each, and callbacks in arrival order.
+    It takes no guard conditions, so a node with any (a sensor bridge's reader hand-over) and
+    an rclpy without it get the SingleThreadedExecutor.
+    """
+    if not list(node.guards):
+        try:
+            from rclpy.experimental import EventsExecutor
+
+            return EventsExecutor()
+        except (ImportError, AttributeError):
+            pass
+    return SingleThreadedExecutor()
+
+
 def _spin_until_signalled(node) -> None:
     """Spin ``node`` until SIGINT or SIGTERM.
 
-    The signal only sets a flag and wakes the executor: an exception raised by the handler in
-    the middle of taking a message comes out of rclpy as a RuntimeError (pybind11 cannot
-    convert the message) and would crash the node on a plain Ctrl-C.
+    The signal only sets a flag: an exception raised by the handler in the middle of taking a
+    message comes out of rclpy as a RuntimeError (pybind11 cannot convert the message) and
+    would crash the node on a plain Ctrl-C. The spin returns at least every 0.2 s to look at
+    the flag (under use_sim_time with /clock stopped no timer would end a wait).
     """
     signalled = []
-    wake = node.create_guard_condition(lambda: None)
 
     def request_stop(signum, frame):
         signalled.append(signum)
-        wake.trigger()
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, request_stop)
-    executor = SingleThreadedExecutor()
+    executor = make_executor(node)
     executor.add_node(node)
     try:
         while not signalled and rclpy.ok():
-            # with a timeout: Python runs the handler only once the wait returns, and under
-            # use_sim_time with /clock stopped no timer would ever end the wait
             executor.spin_once(timeout_sec=0.2)
     finally:
         executor.shutdown()

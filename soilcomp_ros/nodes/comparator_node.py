@@ -141,7 +141,9 @@ class ComparatorNode(Node):
             self.diagnostics.set("gauges", ERROR, f"no prediction at the gauges: {err}")
             return
         for c in comparisons:
-            header = self.headers.pop((c.gauge_id, c.stamp_s))
+            header = self.headers.pop((c.gauge_id, c.stamp_s), None)
+            if header is None:                   # the same reading again (a resent sample)
+                continue
             if math.isnan(c.predicted_pa):
                 continue
             self.prediction_pub.publish(EarthPressure(

@@ -1,4 +1,5 @@
 """Physics-core results to and from the package's messages (one place for every field)."""
+import array
 import math
 
 import numpy as np
@@ -68,13 +69,20 @@ def patch_inputs(msg: ContactPatches, vehicle):
     return total, lateral, longitudinal, inflation
 
 
+def doubles(values) -> array.array:
+    """Return ``values`` as the array.array('d') a float64[] field keeps (no per-item check)."""
+    out = array.array("d")
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return out
+
+
 def profile_msg(profile) -> StressProfile:
     """Return a StressProfile message from a physics StressProfile (Pa, m)."""
     return StressProfile(
-        name=profile.name, depths=profile.depths_m.astype(float),
-        lateral_offsets=profile.lateral_m.astype(float),
-        vertical_stress=profile.vertical_pa.astype(float).ravel(),
-        mean_normal_stress=profile.mean_normal_pa.astype(float).ravel(),
+        name=profile.name, depths=doubles(profile.depths_m),
+        lateral_offsets=doubles(profile.lateral_m),
+        vertical_stress=doubles(profile.vertical_pa.ravel()),
+        mean_normal_stress=doubles(profile.mean_normal_pa.ravel()),
         concentration_factor=float(profile.concentration_factor))
 
 
@@ -108,8 +116,8 @@ def risk_msg(header, overall, per_gear, strength, classes_name: str, degraded_re
     return CompactionRisk(
         header=header, overall=assessment_msg("overall", overall),
         gears=[assessment_msg(name, a) for name, a in per_gear.items()],
-        strength_depths=np.asarray(strength.depths_m, dtype=float),
-        precompression_stress=np.asarray(strength.pc_pa, dtype=float),
+        strength_depths=doubles(strength.depths_m),
+        precompression_stress=doubles(strength.pc_pa),
         risk_classes=classes_name, degraded=bool(degraded_reason),
         degraded_reason=degraded_reason)
 

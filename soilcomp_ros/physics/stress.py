@@ -328,3 +328,37 @@ def patch_profile(patch: ContactPatch, depths_m, lateral_m, concentration_factor
     kernel = InfluenceKernel(patch.lattice, depths_m, lateral_m, concentration_factor,
                              x_planes_m=(plane_x_m,), dtype=np.float64)
     return kernel.profile(patch, name)
+
+
+def point_stress(patch: ContactPatch, x_m: float, y_m: float, z_m: float,
+                 concentration_factor: float) -> tuple[float, float]:
+    """Vertical and mean normal stress of a patch at one point (seed 000 eq. 14, 21), Pa.
+
+    The same sum as :class:`InfluenceKernel` over the loaded cells only, without building a
+    kernel: the cheap way to evaluate a few points that move from one call to the next (a
+    buried gauge as the vehicle passes).
+
+    Parameters
+    ----------
+    patch : ContactPatch
+        The contact patch.
+    x_m, y_m : float
+        Point position relative to the patch centre (m, x forward, y left).
+    z_m : float
+        Depth (m, >= 0).
+    concentration_factor : float
+        Frohlich v, in (1, 10].
+
+    Returns
+    -------
+    vertical_pa, mean_normal_pa : float
+        Stresses, Pa.
+    """
+    v = _check_concentration(concentration_factor)
+    z = float(_as_grid("z_m", [z_m], minimum=0.0)[0])
+    loaded = patch.cell_load_n > 0.0
+    loads = patch.cell_load_n[loaded]
+    dx = patch.cell_x_m[loaded] - x_m
+    dy = patch.cell_y_m[loaded] - y_m
+    vertical, mean = _unit_influence(dx, dy, np.full_like(dx, z), v, patch.lattice.cell_m)
+    return float(vertical @ loads), float(mean @ loads)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from soilcomp_ros.physics.stress import patch_profile
+from soilcomp_ros.physics.stress import point_stress
 
 LOAD_HISTORY = 600
 """Loads kept for predicting late readings (60 s at the dynamics node's 10 Hz)."""
@@ -148,8 +148,7 @@ class GaugePredictor:
             return math.nan
         dy = self.reference_y_m + lateral_m - self.gear_y_m
         v = self.model.concentration_factor
-        return float(sum(patch_profile(patches[i], [depth_m], [dy[i]], v, gauge_id,
-                                       plane_x_m=dx[i]).vertical_pa[0, 0] for i in near))
+        return sum(point_stress(patches[i], dx[i], dy[i], depth_m, v)[0] for i in near)
 
     def reading(self, gauge_id: str, stamp_s: float, depth_m: float, lateral_m: float,
                 measured_pa: float) -> list:

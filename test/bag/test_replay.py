@@ -47,7 +47,7 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     assert expected["/soilcomp/risk"] > 0
     assert lost_messages(result, expected) == {}
 
-    run = from_recorded(result.recording)
+    run = from_recorded([result.recording, bag])
     summary = summarize(run)
     assert summary.worst_level["overall"] == LEVELS[scenario["expected_risk"]], \
         summary.worst_level

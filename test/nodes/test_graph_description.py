@@ -23,7 +23,7 @@ def test_every_node_of_every_group_is_an_installed_executable_with_existing_para
         assert spec.executable in executables(), spec
         assert all(Path(p).is_file() for p in spec.parameters), spec
         command = node_command(spec, use_sim_time=True)
-        assert command[-1] == "use_sim_time:=true"
+        assert command[-1] == f"{spec.name}:use_sim_time:=true"
         assert f"__node:={spec.name}" in command
 
 

@@ -19,6 +19,7 @@ from soilcomp_ros.physics.stress import (
     StressProfile,
     circular_axis_stress,
     patch_profile,
+    point_stress,
     superpose,
 )
 from soilcomp_ros.physics.tires import parse_tire_size
@@ -307,3 +308,14 @@ def test_bad_grids(depths, lateral, planes, name):
 def test_circular_bad_inputs(args, name):
     with pytest.raises(ValueError, match=name):
         circular_axis_stress(*args)
+
+
+@pytest.mark.parametrize("x, y, z", [(0.0, 0.0, 0.1), (0.3, -0.16, 0.2), (-1.2, 0.1, 0.3),
+                                     (0.01, 0.02, 0.0), (0.0, 0.5, 0.8)])
+def test_point_stress_is_the_kernel_sum_at_that_point(x, y, z):
+    patch = keller_contact(30e3, parse_tire_size("480/80R46"), 180e3, 160e3, cells=0.02)
+    kernel = patch_profile(patch, [z], [y], 3.0, "p", plane_x_m=x)
+    vertical, mean = point_stress(patch, x, y, z, 3.0)
+    assert vertical == pytest.approx(kernel.vertical_pa[0, 0], rel=1e-12, abs=1e-9)
+    assert mean == pytest.approx(kernel.mean_normal_pa[0, 0], rel=1e-12, abs=1e-9)
+    assert vertical > 0

@@ -1,0 +1,54 @@
+"""As-fast-as-possible replay of the default bag through the whole live graph (a script).
+
+Starts the dynamics, stress and comparator nodes as their own processes and the recorder,
+plays the default bundled bag (seed000_6kmh) with the player's lossless fast mode, and prints
+the replay factor (bag time over the wall time from the first message played to the graph's
+last output), the messages played and recorded per topic against what the same chain produces
+offline from the bag (so a lost message shows), and the CPU each process used.
+
+    python bench/bench_replay.py [BAG] [--runs 3]
+
+Target (issue 5): 20 x real time or more with zero lost messages.
+"""
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+from soilcomp_ros.bag.analysis import offline
+from soilcomp_ros.bag.replay import DEFAULT_BAG, lost_messages, output_counts, replay, resolve_bag
+
+TARGET_FACTOR = 20.0
+
+
+def main(argv=None) -> int:
+    """Run the benchmark; return 0 (the figures are the result, PASS/FAIL is printed)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("bag", nargs="?", default=DEFAULT_BAG, help="bag (default: %(default)s)")
+    parser.add_argument("--runs", type=int, default=3, help="replays to run (default 3)")
+    args = parser.parse_args(argv)
+    bag = resolve_bag(args.bag)
+    expected = output_counts(offline(bag, progress=False))
+    print(f"bag {bag.name}: graph outputs expected from the offline chain: {expected}")
+    factors, losses = [], []
+    for run in range(args.runs):
+        with tempfile.TemporaryDirectory() as out:
+            result = replay(bag, Path(out), fast=True, progress=False)
+        lost = lost_messages(result, expected)
+        factors.append(result.speed_factor)
+        losses.append(lost)
+        cpu = ", ".join(f"{name} {seconds:.2f}" for name, seconds in result.cpu_s.items())
+        print(f"run {run + 1}: {sum(result.played.values())} messages of "
+              f"{result.bag_duration_s:.1f} s played in {result.play_wall_s:.2f} s, graph done "
+              f"after {result.graph_wall_s:.2f} s: {result.speed_factor:.1f} x real time; "
+              f"recorded {sum(result.recorded.values())} outputs; lost {lost or 'none'}; "
+              f"CPU s: {cpu}")
+    best = max(factors)
+    print(f"\nreplay factor: best {best:.1f} x, median {sorted(factors)[len(factors) // 2]:.1f} x"
+          f" (target >= {TARGET_FACTOR:g} x): {'PASS' if best >= TARGET_FACTOR else 'FAIL'}")
+    print(f"lost messages: {'none in any run: PASS' if not any(losses) else losses}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,171 @@
+"""stress node, its own process, fed contact patches over DDS, good and bad.
+
+One process serves the module (monitor.yaml, lossless QoS so that a single bad message cannot
+be lost on the way). Bad patches give an ERROR on /diagnostics and no profiles; the node goes
+on with the next good ones. /diagnostics reports the worst status of each second, so the tests
+that expect OK or WARN come before those that cause an ERROR.
+"""
+import math
+import time
+
+import numpy as np
+import pytest
+from std_msgs.msg import Header
+
+from soilcomp_ros.msg import ContactPatch
+from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes.common import ERROR, WARN
+from soilcomp_ros.physics.loads import Readings
+from test.nodes.graph_harness import (
+    Harness,
+    NodeProcesses,
+    key,
+    reference_model,
+    run_node,
+    stamp,
+)
+
+PATCHES, PROFILES = "/soilcomp/contact_patches", "/soilcomp/stress_profiles"
+STRESS_RTOL = 1e-5   # float32 Frohlich kernels
+
+
+@pytest.fixture(scope="module")
+def model():
+    return reference_model()
+
+
+@pytest.fixture(scope="module")
+def graph(ros, tmp_path_factory, model):
+    nodes = NodeProcesses(["stress"], tmp_path_factory.mktemp("stress"), args=["lossless:=true"])
+    harness = Harness()
+    try:
+        harness.wait_matched([PATCHES], [PROFILES])
+        harness.wait_for(lambda: send_until_answered(harness, model), 20.0, "first profiles")
+        yield nodes, harness
+    finally:
+        codes = nodes.stop()
+        harness.close()
+    assert codes == [0], nodes.output()
+
+
+def send_until_answered(harness, model) -> bool:
+    ns = harness.now_ns()
+    harness.publish(PATCHES, good_patches(model, ns)[0])
+    time.sleep(0.3)
+    return any(key(m.header.stamp) == key(stamp(ns)) for m in harness.received[PROFILES])
+
+
+@pytest.fixture
+def h(graph):
+    nodes, harness = graph
+    harness.clear()
+    yield harness
+    assert nodes.alive(), nodes.output()
+
+
+def good_patches(model, ns, degraded="", accel_y=0.8):
+    """Return (ContactPatches message stamped ``ns``, physics patches) of one instant."""
+    readings = Readings(speed_mps=1.7, accel_x_mps2=0.4, accel_y_mps2=accel_y,
+                        drawbar_force_n=15e3,
+                        inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
+    loads = model.loads(readings)
+    patches = model.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
+                            readings.inflation_pa)
+    header = Header(stamp=stamp(ns), frame_id="base_link")
+    msg = convert.patches_msg(header, model.vehicle, loads, patches, readings.inflation_pa,
+                              degraded)
+    return msg, patches
+
+
+def profiles_at(harness, ns, timeout_s=5.0):
+    """Wait for the profiles stamped ``ns``; return them."""
+    def found():
+        return [m for m in harness.received[PROFILES] if key(m.header.stamp) == key(stamp(ns))]
+    harness.wait_for(found, timeout_s, f"profiles stamped {ns}")
+    return found()[0]
+
+
+def still_running(harness, model):
+    """Check that a good message after a bad one is answered."""
+    ns = harness.now_ns()
+    harness.publish(PATCHES, good_patches(model, ns)[0])
+    assert profiles_at(harness, ns).profiles
+
+
+def test_profiles_equal_the_physics_core_with_the_input_stamp(h, model):
+    ns = h.now_ns()
+    msg, patches = good_patches(model, ns, accel_y=-1.5)
+    h.publish(PATCHES, msg)
+    out = profiles_at(h, ns)
+    expected = model.profiles(patches)
+    assert out.header.frame_id == "base_link" and not out.degraded
+    assert [p.name for p in out.profiles] == [*model.vehicle.gear_names, "vehicle"]
+    for got, ref in zip(out.profiles, [*expected.per_gear, expected.vehicle], strict=True):
+        np.testing.assert_allclose(got.vertical_stress, ref.vertical_pa.ravel(),
+                                   rtol=STRESS_RTOL, atol=1e-6)
+        np.testing.assert_allclose(got.mean_normal_stress, ref.mean_normal_pa.ravel(),
+                                   rtol=STRESS_RTOL, atol=1e-6)
+        np.testing.assert_allclose(got.depths, ref.depths_m)
+        np.testing.assert_allclose(got.lateral_offsets, ref.lateral_m, atol=1e-12)
+    h.wait_check("stress: profiles", 0, "profiles from fresh patches")
+
+
+def test_degraded_patches_give_degraded_profiles_and_a_warning(h, model):
+    reason = "hitch_force: last valid sample is 1.50 s old (timeout 1 s): no hitch force"
+    ns = h.now_ns()
+    h.publish(PATCHES, good_patches(model, ns, degraded=reason)[0])
+    out = profiles_at(h, ns)
+    assert out.degraded and out.degraded_reason == reason
+    h.wait_check("stress: profiles", WARN, reason)
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("load", math.nan, "nan"),
+    ("load", math.inf, "inf"),
+    ("load", -5e3, "-5000"),
+    ("lateral_shift", math.inf, "lateral_shift"),
+    ("lateral_shift", 3.0, "outside"),
+])
+def test_nan_inf_and_out_of_range_patches_are_dropped_with_error(h, model, field, value,
+                                                                 message):
+    ns = h.now_ns()
+    msg = good_patches(model, ns)[0]
+    setattr(msg.patches[0], field, value)
+    h.publish(PATCHES, msg)
+    status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
+    assert message in status.message
+    still_running(h, model)
+    assert not [m for m in h.received[PROFILES] if key(m.header.stamp) == key(stamp(ns))]
+
+
+@pytest.mark.parametrize("change", ["reversed", "missing", "renamed"])
+def test_patches_for_the_wrong_gears_are_dropped_with_error(h, model, change):
+    ns = h.now_ns()
+    msg = good_patches(model, ns)[0]
+    if change == "reversed":
+        msg.patches = list(reversed(msg.patches))
+    elif change == "missing":
+        msg.patches = list(msg.patches[:-1])
+    else:
+        msg.patches = [*msg.patches[:-1], ContactPatch(gear_name="middle_buster", load=1e4)]
+    h.publish(PATCHES, msg)
+    status = h.wait_check("stress: profiles", ERROR, "contact patches for")
+    assert str(model.vehicle.gear_names) in status.message
+    still_running(h, model)
+    assert not [m for m in h.received[PROFILES] if key(m.header.stamp) == key(stamp(ns))]
+
+
+@pytest.mark.parametrize("args, names", [
+    (["soil_config:=/nonexistent/soil.yaml"], "/nonexistent/soil.yaml"),
+    (["contact_cell:=0.5"], "contact_cell"),
+    (["concentration_factor:=-1.0"], "concentration_factor"),
+    (["risk_classes:=lenient"], "risk_classes"),
+    (["soil_config:={bad}"], "bad_soil.yaml"),
+])
+def test_malformed_config_exits_with_a_clear_message(tmp_path, args, names):
+    bad = tmp_path / "bad_soil.yaml"
+    bad.write_text("name: mud\nbulk_density: [1, 2\n")
+    done = run_node("stress", args=[a.format(bad=bad) for a in args])
+    assert done.returncode == 2, done.stderr
+    assert "stress_node: cannot start:" in done.stderr and names in done.stderr
+    assert "Traceback" not in done.stderr + done.stdout
