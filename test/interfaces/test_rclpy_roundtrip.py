@@ -46,10 +46,14 @@ def test_message_round_trips_between_two_processes(node, name):
                 pub.publish(sent)
             rclpy.spin_once(node, timeout_sec=0.2)
     finally:
-        echo.terminate()
-        echo.wait(timeout=10)
         node.destroy_subscription(sub)
         node.destroy_publisher(pub)
+        echo.terminate()
+        try:
+            echo.wait(timeout=10)
+        except subprocess.TimeoutExpired:      # a DDS shutdown stuck on a loaded machine
+            echo.kill()
+            echo.wait()
     assert received, f"{name} did not come back from the echo process within 20 s"
     assert received[0] == sent
     assert received[0] != msg_class(), "the sample must differ from a default message"

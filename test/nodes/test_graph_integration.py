@@ -250,21 +250,27 @@ def check_gauges(harness, reference, layout):
 
 
 def test_sim_time_stamps_and_staleness_follow_clock(harness, model, tmp_path):
-    nodes = NodeProcesses(NODES, tmp_path, use_sim_time=True, args=LOSSLESS)
+    # a 2 s silence watchdog: a feeder stalled by a loaded machine must not look like a
+    # silent IMU while it feeds
+    nodes = NodeProcesses(NODES, tmp_path, use_sim_time=True,
+                          args=LOSSLESS + ["dynamics:imu_timeout:=2.0"])
     try:
         harness.wait_matched(SENSORS[:4] + ["/clock"], OUTPUTS[:4])
         reference = Reference(model)
         sim_ns = warm_up(harness, reference, model, sim_ns=5000 * NS)  # far from wall time
         harness.statuses.clear()
+        # the first diagnostics period after the warm-up still reports (latched) the silence
+        # before the first IMU sample: judge the statuses of the periods after it
+        fed_from_s = sim_ns / NS + 1.0
         sim_ns = run(harness, schedule(model, 1.5), sim_ns, True, reference.feed) + 10 * MS
         # the hitch falls silent: stale after hitch_timeout of sample time
         no_hitch = [e for e in schedule(model, 1.5, imu_start_s=0.0) if e[1] != "hitch"]
         last_ns = run(harness, no_hitch, sim_ns, True, reference.feed)
         harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= len(reference.due),
                          5.0, lambda: f"risk for {len(reference.due)} outputs: {harness.counts()}")
-        fed = list(harness.statuses)
+        fed = [s for s in harness.statuses if s.stamp_s >= fed_from_s]
         # the IMU falls silent with /clock paused (a paused replay): STALE by wall time
-        status = harness.wait_check("dynamics: imu", STALE, "timeout", 3.0)
+        status = harness.wait_check("dynamics: imu", STALE, "timeout", 6.0)
         assert nodes.alive(), nodes.output()
         check_outputs(harness, reference, model)
     finally:
