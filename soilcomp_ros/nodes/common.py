@@ -15,8 +15,12 @@ from rclpy.utilities import remove_ros_args
 from soilcomp_ros.graph import interrupt_on_signals
 from soilcomp_ros.pipeline.params import Param
 
-#: QoS of subscriptions to sensor topics (REP 2003: best effort accepts reliable publishers).
-SENSOR_QOS = qos_profile_sensor_data
+#: QoS of subscriptions to sensor topics: sensor-data QoS (REP 2003: best effort accepts
+#: reliable publishers) with a deeper queue than its 5, because a collector's scan arrives
+#: as a burst of one message per gauge (nine at once in seed 000's set-up).
+SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                        reliability=ReliabilityPolicy.BEST_EFFORT,
+                        durability=qos_profile_sensor_data.durability)
 #: Depth of the reliable publishers and subscriptions between the package's own nodes.
 GRAPH_QOS_DEPTH = 50
 #: Replay without loss: reliable, keep-all; a slow node holds the graph back, drops nothing.

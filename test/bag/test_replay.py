@@ -61,3 +61,11 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
         assert sum(1 for _ in reader.messages()) == sum(recorded.values())
     assert {t: n for t, n in recorded.items() if n} == \
         {t: n for t, n in result.recorded.items() if n}
+
+
+def test_default_bag_with_its_recorded_timing_loses_nothing(ros, tmp_path):
+    """Timed playback (twice real time) into the live QoS: sensor-data, best effort."""
+    bag = BAGS / "seed000_6kmh"
+    result = replay(bag, tmp_path, rate=2.0, progress=False)
+    assert 14.0 < result.play_wall_s < 30.0, "timed playback at rate 2 takes about 14.4 s"
+    assert lost_messages(result, output_counts(offline(bag))) == {}
