@@ -125,9 +125,10 @@ class DynamicsNode(Node):
             self.diagnostics.set("estimate", ERROR, f"no estimate for this sample: {err}")
             return
         msg.header.frame_id = self.frame_id
-        self.loads_pub.publish(convert.loads_msg(msg.header, self.vehicle, loads, degraded))
+        # the patches first: the stress node waits for them, nothing waits for the loads
         self.patches_pub.publish(convert.patches_msg(msg.header, self.vehicle, loads, patches,
                                                      readings.inflation_pa, degraded))
+        self.loads_pub.publish(convert.loads_msg(msg.header, self.vehicle, loads, degraded))
         self.published += 1
         self.diagnostics.set("estimate", WARN if degraded else OK,
                              degraded or "loads and patches from fresh inputs",
