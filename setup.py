@@ -1,9 +1,30 @@
 """pip install of the ROS-free parts of soilcomp_ros.
 
-The physics core, protocol parsers and offline bag analysis. The ROS 2 package itself is built by
-colcon from package.xml and CMakeLists.txt (colcon ignores this file).
+The physics core, protocol parsers, the ROS-free pipeline and the offline bag analysis, with the
+package's config/ and msg/ files (installed as soilcomp_ros/share/). The ROS 2 package itself is
+built by colcon from package.xml and CMakeLists.txt (colcon ignores this file).
 """
+import shutil
+from pathlib import Path
+
 from setuptools import find_packages, setup
+from setuptools.command.build_py import build_py
+
+ROOT = Path(__file__).resolve().parent
+SHARED = ("config", "msg")
+
+
+class BuildWithShare(build_py):
+    """Copy config/ and msg/ into the built package as soilcomp_ros/share/."""
+
+    def run(self):
+        """Build the packages, then add the shared files."""
+        super().run()
+        for name in SHARED:
+            target = Path(self.build_lib) / "soilcomp_ros" / "share" / name
+            shutil.rmtree(target, ignore_errors=True)
+            shutil.copytree(ROOT / name, target)
+
 
 setup(
     name="soilcomp_ros",
@@ -16,7 +37,9 @@ setup(
                                     "soilcomp_ros.bag*"]),
     package_data={"soilcomp_ros.protocols": ["dbc/*.dbc"], "soilcomp_ros.bag": ["*.xml"]},
     install_requires=["numpy>=1.24", "scipy>=1.10", "PyYAML>=6", "rosbags>=0.11",
-                      "matplotlib>=3.7"],
+                      "matplotlib>=3.7", "tqdm>=4"],
     extras_require={"sensors": ["python-can>=4.3", "cantools>=39", "pymodbus==3.16.1",
                                 "pyserial>=3.5", "pynmea2>=1.19"]},
+    entry_points={"console_scripts": ["soilcomp-analyze = soilcomp_ros.bag.analysis:main"]},
+    cmdclass={"build_py": BuildWithShare},
 )

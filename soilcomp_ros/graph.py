@@ -24,13 +24,18 @@ class NodeSpec:
 
 
 def share_dir() -> Path:
-    """Return the package's share directory (installed, else the source tree)."""
+    """Return the package's share directory: config/, msg/ (and bags/ where installed).
+
+    The colcon install's share/soilcomp_ros when ROS finds it, else the copy a ``pip install``
+    puts beside the package (soilcomp_ros/share), else the source tree.
+    """
     try:
         from ament_index_python.packages import get_package_share_directory
 
         return Path(get_package_share_directory(PACKAGE))
     except (ImportError, LookupError):
-        return Path(__file__).resolve().parents[1]
+        bundled = Path(__file__).resolve().parent / "share"
+        return bundled if bundled.is_dir() else Path(__file__).resolve().parents[1]
 
 
 def config_dir() -> Path:

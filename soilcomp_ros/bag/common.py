@@ -134,9 +134,9 @@ def build_typestore(msgtypes=()) -> Typestore:
         A rosbags typestore.
     """
     store = get_typestore(Stores.ROS2_JAZZY)
-    msg_dir = Path(__file__).resolve().parents[2] / "msg"  # a source checkout
-    if not msg_dir.is_dir() and (share := _share_dir("soilcomp_ros")):
-        msg_dir = share / "msg"  # installed: rosidl puts the .msg files in share/
+    from soilcomp_ros.graph import share_dir
+
+    msg_dir = share_dir() / "msg"  # colcon share (rosidl installs the .msg), pip copy, source
     _register_msg_files(store, "soilcomp_ros", sorted(msg_dir.glob("*.msg")))
     for msgtype in msgtypes:
         define_type(store, msgtype)
