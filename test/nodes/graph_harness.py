@@ -21,6 +21,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu
+from std_msgs.msg import Header
 
 from soilcomp_ros.graph import load_graph, node_command
 from soilcomp_ros.msg import (
@@ -30,6 +31,8 @@ from soilcomp_ros.msg import (
     StressProfiles,
     VehicleLoads,
 )
+from soilcomp_ros.nodes import convert
+from soilcomp_ros.physics.loads import Readings
 from soilcomp_ros.physics.vehicle import Track
 from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, build_model, input_limits
 from soilcomp_ros.pipeline.readings import ReadingsAssembler
@@ -329,3 +332,17 @@ class NodeProcesses:
         from soilcomp_ros.graph import stop_nodes
 
         return stop_nodes(self.processes)
+
+
+def instant_patches(model, ns, degraded="", accel_y=0.8):
+    """Return (ContactPatches message stamped ``ns``, physics patches) of one working instant."""
+    readings = Readings(speed_mps=1.7, accel_x_mps2=0.4, accel_y_mps2=accel_y,
+                        drawbar_force_n=15e3,
+                        inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
+    loads = model.loads(readings)
+    patches = model.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
+                            readings.inflation_pa)
+    header = Header(stamp=stamp(ns), frame_id="base_link")
+    msg = convert.patches_msg(header, model.vehicle, loads, patches, readings.inflation_pa,
+                              degraded)
+    return msg, patches

@@ -14,10 +14,10 @@ from std_msgs.msg import Header
 from soilcomp_ros.msg import StressProfile
 from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import ERROR, WARN
-from soilcomp_ros.physics.loads import Readings
 from test.nodes.graph_harness import (
     Harness,
     NodeProcesses,
+    instant_patches,
     key,
     reference_model,
     run_node,
@@ -48,28 +48,13 @@ def graph(ros, tmp_path_factory, model):
     assert codes == [0], nodes.output()
 
 
-@pytest.fixture
-def h(graph):
-    nodes, harness = graph
-    harness.clear()
-    yield harness
-    assert nodes.alive(), nodes.output()
-
-
 def instant(model, ns, degraded="", accel_y=0.8):
     """Return (patches message, profiles message, physics profiles) of one instant at ``ns``."""
-    readings = Readings(speed_mps=1.7, accel_x_mps2=0.4, accel_y_mps2=accel_y,
-                        drawbar_force_n=15e3,
-                        inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
-    loads = model.loads(readings)
-    patches = model.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
-                            readings.inflation_pa)
+    patches_msg, patches = instant_patches(model, ns, degraded, accel_y)
     profiles = model.profiles(patches)
     header = Header(stamp=stamp(ns), frame_id="base_link")
-    return (convert.patches_msg(header, model.vehicle, loads, patches, readings.inflation_pa,
-                                degraded),
-            convert.profiles_msg(header, profiles.per_gear, profiles.vehicle, degraded),
-            profiles)
+    return (patches_msg, convert.profiles_msg(header, profiles.per_gear, profiles.vehicle,
+                                              degraded), profiles)
 
 
 def answered(harness, model, timeout_s=0.3) -> bool:

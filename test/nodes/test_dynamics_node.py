@@ -62,14 +62,6 @@ def graph(ros, tmp_path_factory, model):
     assert codes == [0], nodes.output()
 
 
-@pytest.fixture
-def h(graph):
-    nodes, harness = graph
-    harness.clear()
-    yield harness
-    assert nodes.alive(), nodes.output()
-
-
 def stream(harness, model, duration_s, drop=(), extra=()):
     """Stream the schedule (without the kinds in ``drop``) plus ``extra`` events from now.
 

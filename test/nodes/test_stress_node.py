@@ -10,15 +10,13 @@ import time
 
 import numpy as np
 import pytest
-from std_msgs.msg import Header
 
 from soilcomp_ros.msg import ContactPatch
-from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import ERROR, WARN
-from soilcomp_ros.physics.loads import Readings
 from test.nodes.graph_harness import (
     Harness,
     NodeProcesses,
+    instant_patches,
     key,
     reference_model,
     run_node,
@@ -50,31 +48,9 @@ def graph(ros, tmp_path_factory, model):
 
 def send_until_answered(harness, model) -> bool:
     ns = harness.now_ns()
-    harness.publish(PATCHES, good_patches(model, ns)[0])
+    harness.publish(PATCHES, instant_patches(model, ns)[0])
     time.sleep(0.3)
     return any(key(m.header.stamp) == key(stamp(ns)) for m in harness.received[PROFILES])
-
-
-@pytest.fixture
-def h(graph):
-    nodes, harness = graph
-    harness.clear()
-    yield harness
-    assert nodes.alive(), nodes.output()
-
-
-def good_patches(model, ns, degraded="", accel_y=0.8):
-    """Return (ContactPatches message stamped ``ns``, physics patches) of one instant."""
-    readings = Readings(speed_mps=1.7, accel_x_mps2=0.4, accel_y_mps2=accel_y,
-                        drawbar_force_n=15e3,
-                        inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
-    loads = model.loads(readings)
-    patches = model.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
-                            readings.inflation_pa)
-    header = Header(stamp=stamp(ns), frame_id="base_link")
-    msg = convert.patches_msg(header, model.vehicle, loads, patches, readings.inflation_pa,
-                              degraded)
-    return msg, patches
 
 
 def profiles_at(harness, ns, timeout_s=5.0):
@@ -88,13 +64,13 @@ def profiles_at(harness, ns, timeout_s=5.0):
 def still_running(harness, model):
     """Check that a good message after a bad one is answered."""
     ns = harness.now_ns()
-    harness.publish(PATCHES, good_patches(model, ns)[0])
+    harness.publish(PATCHES, instant_patches(model, ns)[0])
     assert profiles_at(harness, ns).profiles
 
 
 def test_profiles_equal_the_physics_core_with_the_input_stamp(h, model):
     ns = h.now_ns()
-    msg, patches = good_patches(model, ns, accel_y=-1.5)
+    msg, patches = instant_patches(model, ns, accel_y=-1.5)
     h.publish(PATCHES, msg)
     out = profiles_at(h, ns)
     expected = model.profiles(patches)
@@ -113,7 +89,7 @@ def test_profiles_equal_the_physics_core_with_the_input_stamp(h, model):
 def test_degraded_patches_give_degraded_profiles_and_a_warning(h, model):
     reason = "hitch_force: last valid sample is 1.50 s old (timeout 1 s): no hitch force"
     ns = h.now_ns()
-    h.publish(PATCHES, good_patches(model, ns, degraded=reason)[0])
+    h.publish(PATCHES, instant_patches(model, ns, degraded=reason)[0])
     out = profiles_at(h, ns)
     assert out.degraded and out.degraded_reason == reason
     h.wait_check("stress: profiles", WARN, reason)
@@ -129,7 +105,7 @@ def test_degraded_patches_give_degraded_profiles_and_a_warning(h, model):
 def test_nan_inf_and_out_of_range_patches_are_dropped_with_error(h, model, field, value,
                                                                  message):
     ns = h.now_ns()
-    msg = good_patches(model, ns)[0]
+    msg = instant_patches(model, ns)[0]
     setattr(msg.patches[0], field, value)
     h.publish(PATCHES, msg)
     status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
@@ -141,7 +117,7 @@ def test_nan_inf_and_out_of_range_patches_are_dropped_with_error(h, model, field
 @pytest.mark.parametrize("change", ["reversed", "missing", "renamed"])
 def test_patches_for_the_wrong_gears_are_dropped_with_error(h, model, change):
     ns = h.now_ns()
-    msg = good_patches(model, ns)[0]
+    msg = instant_patches(model, ns)[0]
     if change == "reversed":
         msg.patches = list(reversed(msg.patches))
     elif change == "missing":
