@@ -155,6 +155,16 @@ class Harness:
             self.arrival[topic].clear()
         self.statuses.clear()
 
+    def stamped(self, topic: str, ns: int) -> list:
+        """Return the messages received on ``topic`` stamped ``ns`` (ns since the epoch)."""
+        wanted = key(stamp(ns))
+        return [m for m in self.received[topic] if key(m.header.stamp) == wanted]
+
+    def wait_stamped(self, topic: str, ns: int, timeout_s=5.0):
+        """Wait for the message on ``topic`` stamped ``ns``; return it."""
+        self.wait_for(lambda: self.stamped(topic, ns), timeout_s, f"{topic} stamped {ns}")
+        return self.stamped(topic, ns)[0]
+
     def wait_for(self, condition, timeout_s=10.0, what="condition") -> None:
         """Wait until ``condition()`` holds; fail after ``timeout_s`` with ``what`` (or what())."""
         deadline = time.monotonic() + timeout_s

@@ -18,7 +18,6 @@ from test.nodes.graph_harness import (
     Harness,
     NodeProcesses,
     instant_patches,
-    key,
     reference_model,
     run_node,
     stamp,
@@ -61,19 +60,15 @@ def answered(harness, model, timeout_s=0.3) -> bool:
     ns = harness.now_ns()
     harness.publish(PROFILES, instant(model, ns)[1])
     time.sleep(timeout_s)
-    return any(key(m.header.stamp) == key(stamp(ns)) for m in harness.received[RISK])
+    return bool(harness.stamped(RISK, ns))
 
 
-def risk_at(harness, ns, timeout_s=5.0):
-    """Wait for the CompactionRisk stamped ``ns``; return it."""
-    def found():
-        return [m for m in harness.received[RISK] if key(m.header.stamp) == key(stamp(ns))]
-    harness.wait_for(found, timeout_s, f"risk stamped {ns}")
-    return found()[0]
+def risk_at(harness, ns):
+    return harness.wait_stamped(RISK, ns)
 
 
 def none_at(harness, ns):
-    return not [m for m in harness.received[RISK] if key(m.header.stamp) == key(stamp(ns))]
+    return not harness.stamped(RISK, ns)
 
 
 def test_risk_equals_the_physics_core_with_the_input_stamp(h, model):

@@ -17,10 +17,8 @@ from test.nodes.graph_harness import (
     Harness,
     NodeProcesses,
     instant_patches,
-    key,
     reference_model,
     run_node,
-    stamp,
 )
 
 PATCHES, PROFILES = "/soilcomp/contact_patches", "/soilcomp/stress_profiles"
@@ -50,15 +48,11 @@ def send_until_answered(harness, model) -> bool:
     ns = harness.now_ns()
     harness.publish(PATCHES, instant_patches(model, ns)[0])
     time.sleep(0.3)
-    return any(key(m.header.stamp) == key(stamp(ns)) for m in harness.received[PROFILES])
+    return bool(harness.stamped(PROFILES, ns))
 
 
-def profiles_at(harness, ns, timeout_s=5.0):
-    """Wait for the profiles stamped ``ns``; return them."""
-    def found():
-        return [m for m in harness.received[PROFILES] if key(m.header.stamp) == key(stamp(ns))]
-    harness.wait_for(found, timeout_s, f"profiles stamped {ns}")
-    return found()[0]
+def profiles_at(harness, ns):
+    return harness.wait_stamped(PROFILES, ns)
 
 
 def still_running(harness, model):
@@ -111,7 +105,7 @@ def test_nan_inf_and_out_of_range_patches_are_dropped_with_error(h, model, field
     status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
     assert message in status.message
     still_running(h, model)
-    assert not [m for m in h.received[PROFILES] if key(m.header.stamp) == key(stamp(ns))]
+    assert not h.stamped(PROFILES, ns)
 
 
 @pytest.mark.parametrize("change", ["reversed", "missing", "renamed"])
@@ -128,7 +122,7 @@ def test_patches_for_the_wrong_gears_are_dropped_with_error(h, model, change):
     status = h.wait_check("stress: profiles", ERROR, "contact patches for")
     assert str(model.vehicle.gear_names) in status.message
     still_running(h, model)
-    assert not [m for m in h.received[PROFILES] if key(m.header.stamp) == key(stamp(ns))]
+    assert not h.stamped(PROFILES, ns)
 
 
 @pytest.mark.parametrize("args, names", [
