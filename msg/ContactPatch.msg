@@ -36,3 +36,14 @@ float64 inflation_pressure
 # Shift of the load resultant along the patch from its centre (m, positive forward): the
 # eccentricity of a crawler track under hook pull; 0 for wheels.
 float64 longitudinal_shift
+
+# The discretised vertical load the stress is summed from (seed 000 eq. 21): square cells of
+# side cell_size (m) centred at (i * cell_size, j * cell_size) in the patch frame (x forward,
+# y left, origin at the patch centre), -half_cells_x <= i <= half_cells_x and
+# -half_cells_y <= j <= half_cells_y. cell_load holds the load of each cell (N), x-major:
+# index (i + half_cells_x) * (2 * half_cells_y + 1) + (j + half_cells_y). Zero outside the patch;
+# the cells sum to load.
+float64 cell_size
+uint32 half_cells_x
+uint32 half_cells_y
+float64[] cell_load

@@ -13,6 +13,7 @@ parameters:
   cone_index: 0.0
   risk_classes: terranimo
   contact_cell: 0.02
+  depth_step: 0.05
   risk_min_depth: 0.3
 start_time_ns: 1750000000000000000
 duration_s: 24.87

@@ -10,6 +10,7 @@
     cone_index: 0.0                                 # Pa, only for contact_model: paper
     risk_classes: terranimo                         # terranimo | horn_fleige
     contact_cell: 0.02      # m: tire contact cells (0.01 gives the same stress below 5 cm)
+    depth_step: 0.05        # m: profile depths 0, 0.05 ... 1 m (0.025 doubles the stress work)
     risk_min_depth: 0.3     # m: the subsoil below the plough layer, which tillage loosens
     lossless: false         # true for replay as fast as possible: reliable keep-all QoS
 dynamics:

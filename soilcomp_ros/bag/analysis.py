@@ -619,18 +619,17 @@ class OfflineChain:
     def on_imu(self, msg) -> None:
         """Compute loads, patches (dynamics), profiles (stress), risk (comparator) of a sample."""
         stamp, a = _stamp_s(msg), msg.linear_acceleration
-        result = self.inputs.imu(stamp, a.x, a.y, a.z)
+        result = self.inputs.imu(stamp, a.x, a.y, a.z, self.rate)
+        if result is None:
+            return
         if isinstance(result, Rejected):
             self._reject(result)
             return
         readings, degraded = result
-        if not self.rate.due(stamp):
-            return
-        inflation = readings.inflation_pa
         try:
             loads = self.model.loads(readings)
             patches = self.model.patches(loads.total_n, loads.lateral_shift_m,
-                                         loads.longitudinal_shift_m, inflation)
+                                         loads.longitudinal_shift_m, readings.inflation_pa)
             profiles = self.model.profiles(patches)
         except ValueError as err:
             self.errors[str(err)] += 1
@@ -649,8 +648,7 @@ class OfflineChain:
                        [v.worst_ratio for v in verdicts], _classes_name(self.model),
                        (strength.depths_m, strength.pc_pa))
         if self.predictor is not None:
-            self._compare(self.predictor.set_loads, loads.total_n, loads.lateral_shift_m,
-                          loads.longitudinal_shift_m, inflation, stamp)
+            self._compare(self.predictor.set_patches, patches, stamp)
 
     def on_gauge(self, msg) -> None:
         """Keep a gauge reading as measured; predict at the gauge as the comparator does."""

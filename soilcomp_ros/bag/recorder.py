@@ -10,6 +10,7 @@ records) and rebuilds metadata.yaml from the MCAP files.
 from __future__ import annotations
 
 import argparse
+import inspect
 import logging
 import os
 import signal
@@ -17,7 +18,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
-from functools import partial
+from functools import cache, partial
 from io import StringIO
 from pathlib import Path
 
@@ -43,6 +44,7 @@ from soilcomp_ros.bag.common import (
 )
 
 METADATA = "metadata.yaml"
+ROOT_KEY = "rosbag2_bagfile_information"
 IGNORED_TOPICS = ("/rosout", "/parameter_events")
 
 
@@ -106,11 +108,14 @@ class BagWriter:
         self._current: FileInfo | None = None
         self._writer = self._stream = None
         self._channels: dict[str, int] = {}
+        self._channel_metadata: dict[str, dict[str, str]] = {}
         write_metadata(self.path, self.topics.values(), self.files)
 
     def add_topic(self, info: TopicInfo) -> None:
         """Declare a topic; it enters each file with its first message there."""
         self.topics[info.name] = info
+        self._channel_metadata[info.name] = {
+            "offered_qos_profiles": _yaml(dump_qos_v9(info.offered_qos)).strip()}
 
     def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int = 0) -> None:
         """Append one serialized message of a declared ``topic`` (times in ns)."""
@@ -120,9 +125,8 @@ class BagWriter:
         if channel is None:
             info = self.topics[topic]
             schema = self._writer.register_schema(info.msgtype, "ros2msg", info.msgdef.encode())
-            channel = self._writer.register_channel(
-                topic, "cdr", schema, {"offered_qos_profiles": _yaml(
-                    dump_qos_v9(info.offered_qos)).strip()})
+            channel = self._writer.register_channel(topic, "cdr", schema,
+                                                    self._channel_metadata[topic])
             self._channels[topic] = channel
         self._writer.add_message(channel, log_time_ns, data, publish_time_ns or log_time_ns)
         self._current.add(topic, log_time_ns)
@@ -159,16 +163,22 @@ class BagWriter:
         return counts
 
 
+_YAML = YAML(typ="safe")
+_YAML.default_flow_style = False
+
+
 def _yaml(data) -> str:
-    yaml = YAML(typ="safe")
-    yaml.default_flow_style = False
     out = StringIO()
-    yaml.dump(data, out)
+    _YAML.dump(data, out)
     return out.getvalue()
 
 
 def write_metadata(path: Path, topics, files) -> None:
     """Write ``path``/metadata.yaml (rosbag2 version 9, MCAP) for closed ``files``, atomically.
+
+    The text is that of one YAML dump of the whole document, assembled from pieces cached per
+    file and per topic (``_metadata_text``): a rewrite takes about 2 ms, where the whole dump
+    took 12 ms plus 0.35 ms per file of the bag.
 
     Parameters
     ----------
@@ -183,29 +193,76 @@ def write_metadata(path: Path, topics, files) -> None:
     start = min((f.start_ns for f in files if f.message_count), default=0)
     end = max((f.end_ns for f in files if f.message_count), default=0)
     totals = {t.name: sum(f.counts.get(t.name, 0) for f in files) for t in topics}
-    info = {
+    entries = {
         "version": 9,
         "storage_identifier": "mcap",
-        "relative_file_paths": [f.path for f in files],
+        "relative_file_paths": [_path_yaml(f.path) for f in files],
         "duration": {"nanoseconds": max(0, end - start)},
         "starting_time": {"nanoseconds_since_epoch": start},
         "message_count": sum(totals.values()),
-        "topics_with_message_count": [
-            {"topic_metadata": {"name": t.name, "type": t.msgtype, "serialization_format": "cdr",
-                                "offered_qos_profiles": dump_qos_v9(t.offered_qos),
-                                "type_description_hash": t.rihs01},
-             "message_count": totals[t.name]} for t in topics],
+        "topics_with_message_count": [  # keys are sorted: message_count first
+            f"  - message_count: {totals[t.name]}\n    topic_metadata:\n"
+            + _topic_yaml(t.name, t.msgtype, t.rihs01, tuple(t.offered_qos)) for t in topics],
         "compression_format": "",
         "compression_mode": "",
-        "files": [{"path": f.path, "starting_time": {"nanoseconds_since_epoch": f.start_ns},
-                   "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)},
-                   "message_count": f.message_count} for f in files if f.message_count],
+        "files": [_file_yaml(f.path, f.start_ns, max(0, f.end_ns - f.start_ns), f.message_count)
+                  for f in files if f.message_count],
         "custom_data": None,
         "ros_distro": "jazzy",
     }
     tmp = path / (METADATA + ".tmp")
-    tmp.write_text(_yaml({"rosbag2_bagfile_information": info}), "utf8")
+    tmp.write_text(_metadata_text(entries), "utf8")
     os.replace(tmp, path / METADATA)
+
+
+def _metadata_text(entries: dict) -> str:
+    """Return the text of metadata.yaml holding ``entries``, whose lists hold item texts.
+
+    In block style YAML renders an entry of the root mapping, or an item of a list, alone as
+    within the whole document (nothing is shared, so there are no anchors): the text is a dump
+    of each run of other entries, and each non-empty list's key line and item texts.
+    """
+    parts, plain = [f"{ROOT_KEY}:\n"], {}
+    for key, value in sorted(entries.items()):
+        if isinstance(value, list) and value:
+            if plain:
+                parts.append(_yaml({ROOT_KEY: plain}).split("\n", 1)[1])
+                plain = {}
+            parts += [f"  {key}:\n", *value]
+        else:
+            plain[key] = value
+    if plain:
+        parts.append(_yaml({ROOT_KEY: plain}).split("\n", 1)[1])
+    return "".join(parts)
+
+
+def _item_yaml(key: str, item) -> str:
+    """Return the text of ``item`` in the list ``key`` of metadata.yaml."""
+    return _yaml({ROOT_KEY: {key: [item]}}).split("\n", 2)[2]
+
+
+# The item texts are cached: one per file and topic of the bags this process writes.
+@cache
+def _path_yaml(path: str) -> str:
+    """Return the item text of a file in relative_file_paths."""
+    return _item_yaml("relative_file_paths", path)
+
+
+@cache
+def _file_yaml(path: str, start_ns: int, duration_ns: int, count: int) -> str:
+    """Return the item text of a file in files (times in ns)."""
+    return _item_yaml("files", {
+        "path": path, "starting_time": {"nanoseconds_since_epoch": start_ns},
+        "duration": {"nanoseconds": duration_ns}, "message_count": count})
+
+
+@cache
+def _topic_yaml(name: str, msgtype: str, rihs01: str, offered_qos: tuple) -> str:
+    """Return the lines of a topic's topic_metadata below its key line."""
+    return _item_yaml("topics_with_message_count", {"topic_metadata": {
+        "name": name, "type": msgtype, "serialization_format": "cdr",
+        "offered_qos_profiles": dump_qos_v9(list(offered_qos)),
+        "type_description_hash": rihs01}}).split("\n", 1)[1]
 
 
 def salvage_mcap(path: Path) -> int:
@@ -318,7 +375,8 @@ class Recorder:
     split_s : float
         Close an MCAP file and rewrite metadata.yaml every this many seconds (s, > 0).
     discovery_period_s : float
-        How often the graph is searched for new topics (s, > 0).
+        How often the graph is searched for new topics (s, > 0); without ``namespace`` the
+        search stops once every one of ``topics`` is subscribed (or rejected).
     compression : str
         "none" or "zstd".
 
@@ -347,8 +405,9 @@ class Recorder:
         self._subscriptions = {}
         self._rejected = set()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._timers = [node.create_timer(discovery_period_s, self.discover, clock=steady),
-                        node.create_timer(split_s, self.writer.roll, clock=steady)]
+        self._discovery = node.create_timer(discovery_period_s, self.discover, clock=steady)
+        self._timers = [self._discovery, node.create_timer(split_s, self.writer.roll,
+                                                           clock=steady)]
         self.discover()
 
     @property
@@ -368,7 +427,11 @@ class Recorder:
                 and (self.namespace == "/" or topic.startswith(self.namespace)))
 
     def discover(self) -> None:
-        """Subscribe to selected topics that have appeared in the graph."""
+        """Subscribe to selected topics that have appeared in the graph.
+
+        Without a namespace the discovery timer is cancelled once every wanted topic is
+        subscribed or rejected: nothing is left to find, and each search lists the graph.
+        """
         for topic, types in self.node.get_topic_names_and_types():
             if topic in self._subscriptions or topic in self._rejected or \
                     not self._selected(topic):
@@ -376,6 +439,8 @@ class Recorder:
             publishers = self.node.get_publishers_info_by_topic(topic)
             if publishers:
                 self._subscribe(topic, types, publishers)
+        if self.namespace is None and self.wanted <= self._subscriptions.keys() | self._rejected:
+            self._discovery.cancel()
 
     def _subscribe(self, topic, types, publishers) -> None:
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -405,12 +470,9 @@ class Recorder:
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
             else DurabilityPolicy.VOLATILE)
         self._subscriptions[topic] = self.node.create_subscription(
-            cls, topic, partial(self._on_message, topic), qos, raw=True)
+            cls, topic, _MessageWriter(topic, self.node.get_clock(), self.writer), qos,
+            raw=True)
         LOG.info("recording %s (%s)", topic, msgtype)
-
-    def _on_message(self, topic: str, data: bytes, info) -> None:
-        now = self.node.get_clock().now().nanoseconds
-        self.writer.write(topic, now, data, info.get("source_timestamp", 0) if info else 0)
 
     def drain(self, executor=None, idle_s: float = 0.3, timeout_s: float = 10.0) -> None:
         """Spin until no message has arrived for ``idle_s`` (s), at most ``timeout_s`` (s).
@@ -436,6 +498,28 @@ class Recorder:
         for sub in self._subscriptions.values():
             self.node.destroy_subscription(sub)
         self.writer.close()
+
+
+class _MessageWriter:
+    """Raw subscription callback of one topic: writes each message, stamped with ``clock``.
+
+    The log time is the clock's time at arrival, the publish time the publisher's source
+    timestamp (ns). rclpy's wait-set executors pass (data, message info) as two arguments,
+    its EventsExecutor (rclpy 7.1) as one tuple; the two-parameter ``__signature__`` makes
+    rclpy deliver the message info either way.
+    """
+
+    __signature__ = inspect.Signature(
+        [inspect.Parameter(name, inspect.Parameter.POSITIONAL_ONLY) for name in ("data", "info")])
+
+    def __init__(self, topic: str, clock, writer: BagWriter):
+        self._topic, self._now, self._write = topic, clock.now, writer.write
+
+    def __call__(self, *taken) -> None:
+        """Write one message: ``taken`` is (data, info) or ((data, info),)."""
+        data, info = taken if len(taken) == 2 else taken[0]
+        self._write(self._topic, self._now().nanoseconds, data,
+                    info.get("source_timestamp", 0) if info else 0)
 
 
 def _rosbags_qos(profile):
@@ -490,7 +574,6 @@ def main(argv=None) -> int:
     if not (args.topics or args.namespace or args.all):
         parser.error("give --topics, --namespace or --all")
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
@@ -507,7 +590,7 @@ def main(argv=None) -> int:
                             "/" if args.all else args.namespace, args.split,
                             compression=args.compression)
         print(f"recording to {args.output}", flush=True)
-        executor = SingleThreadedExecutor()
+        executor = _make_executor()
         executor.add_node(node)
         deadline = time.monotonic() + args.duration if args.duration else None
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
@@ -523,6 +606,22 @@ def main(argv=None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def _make_executor():
+    """Return rclpy's EventsExecutor, or a SingleThreadedExecutor where rclpy lacks it.
+
+    The events executor dispatches each message from C++: several times less CPU per message
+    than the wait set the SingleThreadedExecutor rebuilds for each. The recorder's node has
+    only subscriptions, timers and services (no guard condition, which it does not support).
+    """
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+
+        return SingleThreadedExecutor()
+    return EventsExecutor()
 
 
 def _print_counts(counts) -> None:

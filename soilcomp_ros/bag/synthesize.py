@@ -362,7 +362,7 @@ def monitor_parameters(config: Path) -> dict:
     data = yaml.safe_load((config / "params" / "monitor.yaml").read_text())
     values = data["/**"]["ros__parameters"]
     keys = ("contact_model", "concentration_factor", "cone_index", "risk_classes",
-            "contact_cell", "risk_min_depth")
+            "contact_cell", "depth_step", "risk_min_depth")
     return {key: values[key] for key in keys}
 
 

@@ -32,7 +32,7 @@ from soilcomp_ros.nodes.common import (
 from soilcomp_ros.physics.agreement import RunningAgreement
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.physics.model import Profiles
-from soilcomp_ros.pipeline.gauges import GaugePredictor
+from soilcomp_ros.pipeline.gauges import PENDING_LIMIT, GaugePredictor
 from soilcomp_ros.pipeline.params import MODEL_PARAMS, build_model
 
 PARAMS = (*MODEL_PARAMS, LOSSLESS,
@@ -75,6 +75,7 @@ class ComparatorNode(Node):
         self.predictor = GaugePredictor(self.model, self.layout, p["agreement_window"])
         self.agreement = {gauge_id: RunningAgreement() for gauge_id in self.predictor.sites}
         self.headers = {}            # header of each reading waiting for its comparison
+        self.reported_dropped = 0
         self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
                                                     graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
@@ -106,13 +107,13 @@ class ComparatorNode(Node):
                              published=self.published, risk_level=int(risk.overall.level))
 
     def on_patches(self, msg: ContactPatches) -> None:
-        """Hand the loads to the gauge predictor; compare the readings they complete."""
+        """Hand the patches to the gauge predictor; compare the readings they complete."""
         try:
-            inputs = convert.patch_inputs(msg, self.model.vehicle)
+            patches = convert.patches_from_msg(msg, self.model.vehicle)
         except ValueError as err:
             self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
             return
-        self._compare(self.predictor.set_loads, *inputs, stamp_seconds(msg.header.stamp))
+        self._compare(self.predictor.set_patches, patches, stamp_seconds(msg.header.stamp))
 
     def on_speed(self, msg: TwistStamped) -> None:
         """Integrate the ground speed; compare the gauge readings it completes."""
@@ -150,14 +151,21 @@ class ComparatorNode(Node):
                 header=header, gauge_id=c.gauge_id, depth=c.depth_m, lateral_offset=c.lateral_m,
                 stress=c.predicted_pa, frequency=math.nan, temperature=math.nan))
             self.agreement[c.gauge_id].add(c.predicted_pa, c.measured_pa)
-        if comparisons:
+        dropped = self.predictor.dropped
+        while len(self.headers) > PENDING_LIMIT:         # those of the dropped readings
+            del self.headers[next(iter(self.headers))]
+        if comparisons or dropped > self.reported_dropped:
+            self.reported_dropped = dropped
             values = {}
             for gauge_id, a in self.agreement.items():
                 values[f"{gauge_id}.r"] = a.r
                 values[f"{gauge_id}.bias_pa"] = a.bias
                 values[f"{gauge_id}.n"] = a.n
-            self.diagnostics.set("gauges", OK, f"{len(self.agreement)} gauges compared",
-                                 **values)
+            self.diagnostics.set("gauges", WARN if dropped else OK,
+                                 f"{len(self.agreement)} gauges compared" + (
+                                     f"; {dropped} readings dropped after waiting too long for "
+                                     "ground speed and contact patches" if dropped else ""),
+                                 dropped=dropped, **values)
 
 
 def _check_stress(profile) -> None:

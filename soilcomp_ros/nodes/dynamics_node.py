@@ -110,13 +110,13 @@ class DynamicsNode(Node):
         """Estimate and publish loads and patches for this IMU sample."""
         self.last_imu_wall_s = time.monotonic()
         a = msg.linear_acceleration
-        result = self.inputs.imu(stamp_seconds(msg.header.stamp), a.x, a.y, a.z)
+        result = self.inputs.imu(stamp_seconds(msg.header.stamp), a.x, a.y, a.z, self.rate)
+        if result is None:                  # between two publications
+            return
         if isinstance(result, Rejected):
             self._report(result)
             return
         readings, degraded = result
-        if not self.rate.due(stamp_seconds(msg.header.stamp)):
-            return
         try:
             loads = self.model.loads(readings)
             patches = self.model.patches(loads.total_n, loads.lateral_shift_m,

@@ -1,9 +1,9 @@
 """stress_node: contact patches in, vertical stress depth profiles under every running gear out.
 
-For each ContactPatches message it rebuilds the discretised contact of every running gear with
-the physics core and sums the Frohlich point loads (seed 000 eq. 14, 21) on a depth x lateral
-grid: one profile per running gear (its inner, mid and outer lines included) and one for the
-whole vehicle with all running gears superposed on one soil volume.
+For each ContactPatches message it takes the discretised contact of every running gear (the
+cell loads the dynamics node computed) and sums their Frohlich point loads (seed 000 eq. 14,
+21) on a depth x lateral grid: one profile per running gear (its inner, mid and outer lines
+included) and one for the whole vehicle with all running gears superposed on one soil volume.
 """
 import sys
 
@@ -47,7 +47,7 @@ class StressNode(Node):
     def on_patches(self, msg: ContactPatches) -> None:
         """Publish the stress profiles for one set of contact patches."""
         try:
-            patches = self.model.patches(*convert.patch_inputs(msg, self.model.vehicle))
+            patches = convert.patches_from_msg(msg, self.model.vehicle)
             profiles = self.model.profiles(patches)
         except ValueError as err:
             self.diagnostics.set("profiles", ERROR, f"no profiles for this sample: {err}")

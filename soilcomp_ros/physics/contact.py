@@ -16,6 +16,7 @@ integer multiples of the cell size, so every patch of one cell size embeds in an
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -161,6 +162,32 @@ def _lattice_for(length_m: float, width_m: float, cells: float | CellLattice) ->
     return cells
 
 
+@functools.lru_cache(maxsize=64)
+def _centres(lattice: CellLattice) -> tuple[np.ndarray, np.ndarray]:
+    """``lattice.x_m`` and ``lattice.y_m``, computed once per lattice (read-only)."""
+    x, y = lattice.x_m, lattice.y_m
+    x.flags.writeable = y.flags.writeable = False
+    return x, y
+
+
+@functools.lru_cache(maxsize=64)
+def _quadrant(lattice: CellLattice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cell positions on the lattice quadrant x >= 0, y >= 0, computed once per lattice.
+
+    Returns the cell centres x and rear cell edges x - h/2 as columns (n, 1), and a stack
+    (1 + ``_Y_SUBSAMPLES``, m) of |y| rows: the cell centres, then ``_Y_SUBSAMPLES`` positions
+    spread evenly across each cell. Read-only.
+    """
+    h = lattice.cell_m
+    x, y = _centres(lattice)
+    x, y = x[lattice.half_nx:, None], y[lattice.half_ny:]
+    rear = x - h / 2.0
+    offsets = h * ((np.arange(_Y_SUBSAMPLES) + 0.5) / _Y_SUBSAMPLES - 0.5)
+    abs_y = np.abs(np.vstack([y, y + offsets[:, None]]))
+    x.flags.writeable = rear.flags.writeable = abs_y.flags.writeable = False
+    return x, rear, abs_y
+
+
 def superellipse_area(half_length_m: float, half_width_m: float, n: float) -> float:
     """Area of the super-ellipse ``|x/a|^n + |y/c|^n <= 1``, seed 000 eq. 12-13 in closed form.
 
@@ -181,58 +208,99 @@ def superellipse_area(half_length_m: float, half_width_m: float, n: float) -> fl
     return 4.0 * half_length_m * half_width_m * gamma(1.0 + 1.0 / n) ** 2 / gamma(1.0 + 2.0 / n)
 
 
-def _half_length_at(y_m: np.ndarray, half_length_m: float, half_width_m: float,
+def _half_length_at(abs_y_m: np.ndarray, half_length_m: float, half_width_m: float,
                     n: float) -> np.ndarray:
-    """Super-ellipse half-length l(y) = a (1 - |y/c|^n)^(1/n), zero beyond |y| >= c."""
-    ratio = np.minimum(np.abs(y_m) / half_width_m, 1.0)
+    """Super-ellipse half-length l(y) = a (1 - |y/c|^n)^(1/n) at |y|, zero beyond |y| >= c."""
+    ratio = np.minimum(abs_y_m / half_width_m, 1.0)
     return half_length_m * (1.0 - ratio**n) ** (1.0 / n)
 
 
-def _shift_laterally(cell_load_n: np.ndarray, y_m: np.ndarray, shift_m: float) -> np.ndarray:
-    """Tilt the loads by exp(k y) across the width so the centroid moves by ``shift_m``.
+@functools.lru_cache(maxsize=64)
+def _unit_half_length(lattice: CellLattice, half_width_m: float, n: float) -> np.ndarray:
+    """:func:`_half_length_at` for a = 1 on the |y| rows of :func:`_quadrant`, read-only.
 
-    k is found by a safeguarded Newton iteration on the lateral column loads (the centroid is
-    monotone in k, its derivative the variance of y); total load is kept.
+    Cached: l(y) is a times it, and a tire keeps its width and super-ellipse exponent.
     """
-    _check_finite("lateral_shift_m", shift_m)
-    if shift_m == 0.0:
-        return cell_load_n
-    column = cell_load_n.sum(axis=0)
-    y_loaded = y_m[column > 0.0]
-    target = column @ y_m / column.sum() + shift_m
+    profile = _half_length_at(_quadrant(lattice)[2], 1.0, half_width_m, n)
+    profile.flags.writeable = False
+    return profile
+
+
+def _lateral_tilt(column_n: np.ndarray, y_m: np.ndarray, shift_m: float) -> np.ndarray:
+    """Return the tilt exp(k y) that moves the centroid of ``column_n`` by ``shift_m``.
+
+    The tilt is up to a constant factor; ``y_m`` ascends. k is found by a safeguarded Newton
+    iteration on the column loads (the centroid is monotone in k, its derivative the variance
+    of y), from the moments of the tilted loads about the target centroid: the first over the
+    zeroth is the centroid error.
+    """
+    loaded = column_n > 0.0
+    y_loaded = y_m[loaded]
+    target = column_n @ y_m / column_n.sum() + shift_m
     if not y_loaded.min() < target < y_loaded.max():
         raise ValueError(f"lateral_shift_m {shift_m!r} moves the load resultant outside the "
                          f"loaded width ({y_loaded.min():.3f} m to {y_loaded.max():.3f} m)")
+    weight, offset = column_n[loaded], y_loaded - target
+    moments = np.array([weight, weight * offset, weight * offset**2])
+    from_top, from_bottom = y_loaded - y_loaded[-1], y_loaded - y_loaded[0]
     k, low, high = 0.0, -math.inf, math.inf
-    tolerance = 1e-9 * (y_loaded.max() - y_loaded.min())
+    tolerance = 1e-9 * (y_loaded[-1] - y_loaded[0])
     for _ in range(100):
-        exponent = k * y_m
-        weight = column * np.exp(exponent - exponent[column > 0.0].max())
-        total = weight.sum()
-        mean = weight @ y_m / total
-        error = mean - target
+        # k (y - y_edge) <= 0, y_edge the loaded edge where k y is largest: no overflow
+        exponent = k * (from_top if k >= 0.0 else from_bottom)
+        total, first, second = np.dot(moments, np.exp(exponent)).tolist()
+        error = first / total
         if abs(error) <= tolerance:
             break
         low, high = (low, k) if error > 0.0 else (k, high)
-        k_next = k - error / (weight @ (y_m - mean) ** 2 / total)
+        variance = second / total - error**2  # <= 0 only if one column takes all: bisect
+        k_next = k - error / variance if variance > 0.0 else math.nan
         k = k_next if low < k_next < high else 0.5 * (low + high)
     exponent = k * y_m
-    tilt = np.exp(exponent - exponent.max())
-    tilted = cell_load_n * tilt[None, :]
-    return tilted * (cell_load_n.sum() / tilted.sum())
+    return np.exp(exponent - exponent[-1 if k >= 0.0 else 0])  # k y is largest at an end
+
+
+def _column_scale(column_n: np.ndarray, lattice: CellLattice, load_n: float,
+                  lateral_shift_m: float) -> float | np.ndarray:
+    """Scale per lattice column that brings weights with column sums ``column_n`` to ``load_n``.
+
+    A lateral shift tilts the loads by exp(k y) across the width so that their centroid
+    moves by ``lateral_shift_m`` (:func:`_lateral_tilt`); total load is kept. Without a shift
+    the scale is one number.
+    """
+    _check_finite("lateral_shift_m", lateral_shift_m)
+    if lateral_shift_m == 0.0:
+        return load_n / column_n.sum()
+    tilt = _lateral_tilt(column_n, _centres(lattice)[1], lateral_shift_m)
+    return tilt * (load_n / (column_n @ tilt))
+
+
+def _column_sums(weight: np.ndarray) -> np.ndarray:
+    """``weight.sum(axis=0)``, as a product (faster on small arrays)."""
+    return np.ones(len(weight)) @ weight
 
 
 def _patch(model: str, load_n: float, area_m2: float, length_m: float, width_m: float,
-           lattice: CellLattice, shape_weight: np.ndarray, lateral_shift_m: float,
-           soil: BekkerParameters | None, sinkage_width_m: float) -> ContactPatch:
-    """Normalise cell weights to ``load_n``, apply the lateral shift, fill a ContactPatch."""
-    cell_load = shape_weight * (load_n / shape_weight.sum())
-    cell_load = _shift_laterally(cell_load, lattice.y_m, lateral_shift_m)
+           lattice: CellLattice, cell_load_n: np.ndarray, soil: BekkerParameters | None,
+           sinkage_width_m: float) -> ContactPatch:
+    """Fill a ContactPatch with its mean and peak stress and Bekker sinkage."""
     mean = load_n / area_m2
-    sinkage = math.nan if soil is None else float(bekker_sinkage(mean, sinkage_width_m, soil))
+    sinkage = math.nan if soil is None else _bekker_sinkage(mean, sinkage_width_m, soil)
     return ContactPatch(area_m2, length_m, width_m, mean,
-                        float(cell_load.max() / lattice.cell_m**2), sinkage, model, lattice,
-                        cell_load)
+                        float(cell_load_n.max() / lattice.cell_m**2), sinkage, model, lattice,
+                        cell_load_n)
+
+
+def _bekker_sinkage(pressure_pa: float, width_m: float, soil: BekkerParameters) -> float:
+    """Sinkage ``(sigma / (kc / b + kphi))^(1/n)`` of one pressure, seed 004 eq. 3 inverted.
+
+    sinkage.bekker_sinkage in scalar arithmetic for valid arguments; anything else goes to it
+    (which checks and reports).
+    """
+    if isinstance(soil, BekkerParameters) and 0.0 <= pressure_pa < math.inf \
+            and 0.0 < width_m < math.inf:
+        return float((pressure_pa / (soil.kc / width_m + soil.kphi)) ** (1.0 / soil.n))
+    return float(bekker_sinkage(pressure_pa, width_m, soil))
 
 
 def _superellipse_quadrant(lattice: CellLattice, half_length_m: float, half_width_m: float,
@@ -240,18 +308,21 @@ def _superellipse_quadrant(lattice: CellLattice, half_length_m: float, half_widt
     """Return (x, l(y), covered fraction) on the lattice quadrant x >= 0, y >= 0.
 
     The fraction of each cell inside the super-ellipse is exact along x and averaged over
-    ``_Y_SUBSAMPLES`` positions across the cell in y (the boundary is steep at y = +-c).
+    ``_Y_SUBSAMPLES`` positions across the cell in y (the boundary is steep at y = +-c). Along
+    x, a cell [x - h/2, x + h/2] off the centre holds ``l - (x - h/2)`` of the patch, clipped
+    to [0, h]; the centre cell holds ``2 min(l, h/2)``.
     """
     h = lattice.cell_m
-    x = lattice.x_m[lattice.half_nx:]
-    y = lattice.y_m[lattice.half_ny:]
-    offsets = h * ((np.arange(_Y_SUBSAMPLES) + 0.5) / _Y_SUBSAMPLES - 0.5)
-    sub_half = _half_length_at(y[None, :] + offsets[:, None], half_length_m, half_width_m, n)
-    cover = _covered_fraction(x[None, :, None], sub_half[:, None, :], h).mean(axis=0)
-    if not cover.any():
+    x, rear, _ = _quadrant(lattice)
+    half_length = half_length_m * _unit_half_length(lattice, half_width_m, n)
+    sub_half = half_length[1:, None, :]
+    inside = (sub_half - rear).clip(0.0, h)
+    np.minimum(2.0 * sub_half[:, 0, :], h, out=inside[:, 0, :])
+    cover = inside.sum(axis=0) / (_Y_SUBSAMPLES * h)
+    if not cover[0, 0] > 0.0:  # the centre cell is covered most
         raise ValueError(f"the patch ({2 * half_length_m:.4f} m x {2 * half_width_m:.4f} m) "
                          f"is smaller than one cell of {lattice.cell_m} m")
-    return x[:, None], _half_length_at(y, half_length_m, half_width_m, n)[None, :], cover
+    return x, half_length[0], cover
 
 
 def _mirror_quadrant(quadrant: np.ndarray) -> np.ndarray:
@@ -356,7 +427,7 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
 
     def sinkage(theta1: float) -> float:
         pressure = vertical_load_n / ((theta1 + theta2) * radius * width)
-        return float(bekker_sinkage(pressure, width, soil))
+        return _bekker_sinkage(pressure, width, soil)
 
     def equilibrium(theta1: float) -> float:
         return cos_half - sinkage(theta1) / radius - math.cos(theta1)
@@ -370,8 +441,11 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
     half_length = area / superellipse_area(1.0, width / 2.0, n)
     lattice = _lattice_for(2.0 * half_length, width, cells)
     _, _, cover = _superellipse_quadrant(lattice, half_length, width / 2.0, n)
-    return _patch("paper", vertical_load_n, area, 2.0 * half_length, width, lattice,
-                  _mirror_quadrant(cover), lateral_shift_m, soil, width)
+    weight = _mirror_quadrant(cover)
+    cell_load = weight * _column_scale(_column_sums(weight), lattice, vertical_load_n,
+                                       lateral_shift_m)
+    return _patch("paper", vertical_load_n, area, 2.0 * half_length, width, lattice, cell_load,
+                  soil, width)
 
 
 def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
@@ -438,25 +512,32 @@ def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
     half_width = width / 2.0
     lattice = _lattice_for(length, width, cells)
     x, half_length, cover = _superellipse_quadrant(lattice, length / 2.0, half_width, n)
-    y_all = lattice.y_m
-    column_integral = float(_keller_across_width(y_all, half_width) @ _half_length_at(
-        y_all, length / 2.0, half_width, n)) * 2.0 * lattice.cell_m
+    across = _keller_across_width(lattice, half_width)
+    # sum over the full width of the row integrals g(y) 2 l(y) dy, from the y >= 0 half
+    row = float(across @ half_length)
+    column_integral = (2.0 * row - across[0] * half_length[0]) * 2.0 * lattice.cell_m
     fraction = min(load_n / (sigma_max * column_integral), 1.0 - 1e-12)
     alpha = min(max(fraction / (1.0 - fraction), KELLER_ALPHA_RANGE[0]), KELLER_ALPHA_RANGE[1])
-    across = _keller_across_width(y_all[lattice.half_ny:], half_width)[None, :]
     ratio = np.minimum(x / np.maximum(half_length, lattice.cell_m * 1e-9), 1.0)
     weight = _mirror_quadrant(across * (1.0 - ratio**alpha) * cover)
     area = superellipse_area(length / 2.0, half_width, n)
-    return _patch("keller", load_n, area, length, width, lattice, weight, lateral_shift_m,
-                  soil, min(width, length))
+    cell_load = weight * _column_scale(_column_sums(weight), lattice, load_n, lateral_shift_m)
+    return _patch("keller", load_n, area, length, width, lattice, cell_load, soil,
+                  min(width, length))
 
 
-def _keller_across_width(y_m: np.ndarray, half_width_m: float) -> np.ndarray:
-    """Keller's across-width factor u exp(-delta u), u = b/2 - |y|, scaled to peak 1."""
+@functools.lru_cache(maxsize=64)
+def _keller_across_width(lattice: CellLattice, half_width_m: float) -> np.ndarray:
+    """Keller's across-width factor u exp(-delta u), u = b/2 - |y|, scaled to peak 1.
+
+    On the cell centres y >= 0 of the lattice; cached per tire and lattice (read-only).
+    """
     delta = 9.3 - 7.3 * 2.0 * half_width_m
-    u = np.clip(half_width_m - np.abs(y_m), 0.0, None)
+    u = np.maximum(half_width_m - _quadrant(lattice)[2][0], 0.0)
     u_peak = half_width_m if delta <= 0.0 else min(1.0 / delta, half_width_m)
-    return u * np.exp(-delta * u) / (u_peak * math.exp(-delta * u_peak))
+    across = u * np.exp(-delta * u) / (u_peak * math.exp(-delta * u_peak))
+    across.flags.writeable = False
+    return across
 
 
 def track_contact(x_m, normal_stress_pa, width_m: float, *,
@@ -499,25 +580,41 @@ def track_contact(x_m, normal_stress_pa, width_m: float, *,
     if x.ndim != 1 or x.size < 2 or stress.shape != x.shape:
         raise ValueError(f"x_m and normal_stress_pa must be 1-D of equal length >= 2, got "
                          f"shapes {x.shape} and {stress.shape}")
-    if not (np.all(np.isfinite(x)) and np.all(np.diff(x) > 0.0)):
+    # finite ends and steps > 0 (not NaN) make all positions finite
+    if not (math.isfinite(x[0]) and math.isfinite(x[-1]) and (x[1:] > x[:-1]).all()):
         raise ValueError(f"x_m must be finite and strictly increasing, got {x_m!r}")
-    if not (np.all(np.isfinite(stress)) and np.all(stress >= 0.0) and stress.max() > 0.0):
+    if not (stress.min() >= 0.0 and 0.0 < stress.max() < math.inf):
         raise ValueError(f"normal_stress_pa must be finite, >= 0 and not all zero, "
                          f"got {normal_stress_pa!r}")
     _check_positive("width_m", width_m)
     length = float(x[-1] - x[0])
     lattice = _lattice_for(length, width_m, cells)
     centre = 0.5 * (x[0] + x[-1])
-    cover_x = _covered_fraction(lattice.x_m, length / 2.0, lattice.cell_m)
-    cover_y = _covered_fraction(lattice.y_m, width_m / 2.0, lattice.cell_m)
-    along = np.interp(lattice.x_m + centre, x, stress) * cover_x
-    load = width_m * float(np.trapezoid(stress, x))
+    cover_x, cover_y = _rectangle_cover(lattice, length / 2.0, width_m / 2.0)
+    along = np.interp(_centres(lattice)[0] + centre, x, stress) * cover_x
+    load = width_m * float((x[1:] - x[:-1]) @ (stress[1:] + stress[:-1])) / 2.0  # trapezoidal
+    # cell weights along[i] cover_y[j]: their column sums are cover_y times along.sum()
+    across = cover_y * _column_scale(along.sum() * cover_y, lattice, load, lateral_shift_m)
     return _patch("track", load, length * width_m, length, width_m, lattice,
-                  along[:, None] * cover_y[None, :], lateral_shift_m, soil, width_m)
+                  along[:, None] * across[None, :], soil, width_m)
+
+
+@functools.lru_cache(maxsize=64)
+def _rectangle_cover(lattice: CellLattice, half_length_m: float,
+                     half_width_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Fractions of the lattice's cells along x and across y inside a centred rectangle.
+
+    Cached (read-only): a track's patch keeps its size from sample to sample.
+    """
+    x, y = _centres(lattice)
+    cover_x = _covered_fraction(x, half_length_m, lattice.cell_m)
+    cover_y = _covered_fraction(y, half_width_m, lattice.cell_m)
+    cover_x.flags.writeable = cover_y.flags.writeable = False
+    return cover_x, cover_y
 
 
 def _covered_fraction(centres_m: np.ndarray, half_extent_m, cell_m: float) -> np.ndarray:
-    """Fraction of each cell [c - h/2, c + h/2] inside [-half, half] (broadcasting)."""
+    """Fraction of each cell [c - h/2, c + h/2] inside [-half, half]."""
     low = np.maximum(centres_m - cell_m / 2.0, -half_extent_m)
     high = np.minimum(centres_m + cell_m / 2.0, half_extent_m)
-    return np.clip(high - low, 0.0, None) / cell_m
+    return np.maximum(high - low, 0.0) / cell_m

@@ -16,7 +16,6 @@ error small (test_model checks it against fine summation).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -32,7 +31,7 @@ from soilcomp_ros.physics.contact import (
     track_contact,
 )
 from soilcomp_ros.physics.loads import GearLoads, LoadDistribution, Readings
-from soilcomp_ros.physics.risk import TERRANIMO, RiskAssessment, RiskClasses, classify
+from soilcomp_ros.physics.risk import TERRANIMO, Classifier, RiskAssessment, RiskClasses
 from soilcomp_ros.physics.sinkage import BekkerParameters
 from soilcomp_ros.physics.soil import Soil
 from soilcomp_ros.physics.stress import InfluenceKernel, StressProfile
@@ -44,7 +43,18 @@ LINES = ("inner", "mid", "outer")
 LINE_FRACTION = 1.0 / 3.0
 """Inner and outer lines at -+ b/3 from the centreline: the middles of the outer thirds."""
 
-DEFAULT_DEPTHS_M = np.arange(0.0, 1.0001, 0.025)
+MAX_DEPTH_M = 1.0
+"""Deepest depth of the stress profiles, m."""
+
+
+def depth_grid(step_m: float, max_depth_m: float = MAX_DEPTH_M) -> np.ndarray:
+    """Return the depths 0, step_m, 2 step_m, ... up to ``max_depth_m`` (m)."""
+    if not (math.isfinite(step_m) and 0.0 < step_m <= max_depth_m):
+        raise ValueError(f"depth step must be in (0, {max_depth_m}] m, got {step_m!r}")
+    return np.arange(0.0, max_depth_m + 1e-9 * max_depth_m, step_m)
+
+
+DEFAULT_DEPTHS_M = depth_grid(0.025)
 """Default depth grid: 0 to 1 m every 2.5 cm."""
 WHEEL_CELL_M = 0.01
 TRACK_CELL_M = 0.04
@@ -199,40 +209,34 @@ class _GearStress:
         self.coarse = InfluenceKernel(CellLattice(vehicle_cell_m, *half), depths_m,
                                       vehicle_y_m - gear.y_m, v, plane_x_m - gear.x_m,
                                       dtype=np.float32)
-        self._blocks: dict[tuple[int, int], np.ndarray] = {}
+        self.own_index = np.ix_(range(2), self.planes, range(depths_m.size), self.columns)
+        """Index of the gear's own planes and span in the (2, plane, depth, y) vehicle arrays."""
 
     def _fine_kernel(self, lattice: CellLattice) -> InfluenceKernel:
         return InfluenceKernel(lattice, self._depths, self.lateral_m, self._v, self._own_x,
                                dtype=np.float32)
 
-    def own(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
-        """Vertical and mean normal stress in the own planes, Pa, (n_own, n_depth, n_lateral)."""
+    def own(self, patch: ContactPatch) -> np.ndarray:
+        """Vertical and mean normal stress in the own planes, Pa, (2, n_own, n_depth, n_lat)."""
         own, sub = self.fine.lattice, patch.lattice
+        if not math.isclose(sub.cell_m, self.cell_m, rel_tol=1e-9):
+            raise ValueError(f"contact patch of {self.gear.name!r} has cells of {sub.cell_m!r} m, "
+                             f"the model's are {self.cell_m!r} m (another contact_cell?)")
         if not own.contains(sub):
             # extreme readings: grow the kernel with a margin so that a noisy sequence of
             # ever so slightly larger patches rebuilds it once, not on every sample
             self.fine = self._fine_kernel(CellLattice(
                 own.cell_m, max(own.half_nx, math.ceil(GROWTH * sub.half_nx)),
                 max(own.half_ny, math.ceil(GROWTH * sub.half_ny))))
-        return self.fine.stresses(patch)
+        return self.fine.stacked(patch)
 
-    def vehicle(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
-        """Stress of the patch aggregated to coarse blocks, Pa, (n_plane, n_depth, n_y)."""
-        sub = patch.lattice
-        index = self._blocks.get((sub.half_nx, sub.half_ny))
-        coarse = self.coarse.lattice
-        if index is None:
-            ix = np.rint(sub.x_m * (1.0 / coarse.cell_m)).astype(int) + coarse.half_nx
-            iy = np.rint(sub.y_m * (1.0 / coarse.cell_m)).astype(int) + coarse.half_ny
-            if ix.min() < 0 or ix.max() >= coarse.shape[0] or iy.min() < 0 \
-                    or iy.max() >= coarse.shape[1]:
-                raise ValueError(f"patch of gear {self.gear.name!r} exceeds the coarse lattice")
-            index = (ix[:, None] * coarse.shape[1] + iy[None, :]).ravel()
-            self._blocks[(sub.half_nx, sub.half_ny)] = index
-        blocks = np.bincount(index, patch.cell_load_n.ravel(),
-                             minlength=coarse.shape[0] * coarse.shape[1]).reshape(coarse.shape)
-        return self.coarse.stresses(dataclasses.replace(patch, lattice=coarse,
-                                                        cell_load_n=blocks))
+    def vehicle(self, patch: ContactPatch) -> np.ndarray:
+        """Stress of the patch summed in coarse blocks, Pa, (2, n_plane, n_depth, n_y)."""
+        try:
+            return self.coarse.stacked(patch)
+        except ValueError as err:
+            raise ValueError(f"patch of gear {self.gear.name!r} exceeds the coarse lattice: "
+                             f"{err}") from None
 
 
 class CompactionModel:
@@ -309,6 +313,8 @@ class CompactionModel:
             self.strength = soil.strength_profile()
         except ValueError:
             self.strength = None
+        self._classify = None if self.strength is None else Classifier(
+            self.depths_m[self._risk_rows], self.strength, risk_classes)
 
     def loads(self, readings: Readings) -> GearLoads:
         """Return the loads per gear for one instant of readings (seed 000 eq. 5, 16)."""
@@ -348,8 +354,9 @@ class CompactionModel:
                 stress = tracks.elliptic_track_pressure(x, load, gear.width_m, half, offset)
             # eq. 2 leaves 18 % of P beyond the rollers and a large offset lifts one end:
             # clip and rescale so the patch carries the gear load
-            stress = np.clip(stress, 0.0, None)
-            stress *= load / (gear.width_m * np.trapezoid(stress, x))
+            stress = np.maximum(stress, 0.0)
+            integral = (x[1:] - x[:-1]) @ (stress[1:] + stress[:-1]) / 2.0  # trapezoidal rule
+            stress *= load / (gear.width_m * integral)
             return track_contact(x, stress, gear.width_m, soil=self._bekker,
                                  lateral_shift_m=shift, cells=cell_m)
         pressure = inflation.get(gear.name, gear.inflation_pa)
@@ -375,26 +382,25 @@ class CompactionModel:
         Profiles
             Vertical and mean normal stress, Pa (seed 000 eq. 14, 21).
         """
-        shape = (self.plane_x_m.size, self.depths_m.size, self.vehicle_y_m.size)
-        vehicle_vertical, vehicle_mean = np.zeros(shape), np.zeros(shape)
+        vehicle = None
         per_gear = []
         for gear, patch in zip(self._gears, patches, strict=True):
-            vertical, mean = gear.own(patch)
-            coarse_vertical, coarse_mean = gear.vehicle(patch)
-            own = np.ix_(gear.planes, self._depth_index, gear.columns)
-            coarse_vertical[own] = vertical
-            coarse_mean[own] = mean
-            vehicle_vertical += coarse_vertical
-            vehicle_mean += coarse_mean
+            own = gear.own(patch)
+            both = gear.vehicle(patch)
+            both[gear.own_index] = own           # the gear's own span: the fine kernel
+            if vehicle is None:
+                vehicle = both
+            else:
+                vehicle += both
+            vertical, mean = own.max(axis=1)
             per_gear.append(StressProfile(gear.gear.name, self.depths_m, gear.lateral_m,
-                                          vertical.max(axis=0), mean.max(axis=0),
-                                          self.concentration_factor))
+                                          vertical, mean, self.concentration_factor))
         planes = [StressProfile(f"plane at x={x:+.3f} m", self.depths_m, self.vehicle_y_m,
-                                vehicle_vertical[i], vehicle_mean[i], self.concentration_factor,
+                                vehicle[0, i], vehicle[1, i], self.concentration_factor,
                                 float(x))
                   for i, x in enumerate(self.plane_x_m)]
-        envelope = StressProfile("vehicle", self.depths_m, self.vehicle_y_m,
-                                 vehicle_vertical.max(axis=0), vehicle_mean.max(axis=0),
+        vertical, mean = vehicle.max(axis=1)
+        envelope = StressProfile("vehicle", self.depths_m, self.vehicle_y_m, vertical, mean,
                                  self.concentration_factor)
         return Profiles(per_gear, planes, envelope)
 
@@ -423,12 +429,10 @@ class CompactionModel:
                           self.line_columns, self.risk(profiles))
 
     def _risk(self, profiles: list[StressProfile], envelope: StressProfile) -> Risk | None:
-        if self.strength is None:
+        if self._classify is None:
             return None
 
         def assess(profile: StressProfile) -> RiskAssessment:
-            rows = self._risk_rows
-            return classify(self.depths_m[rows], profile.vertical_pa[rows], self.strength,
-                            self.risk_classes)
+            return self._classify(profile.vertical_pa[self._risk_rows])
 
         return Risk(assess(envelope), {p.name: assess(p) for p in profiles})

@@ -94,12 +94,12 @@ class RiskAssessment:
         Pc at that depth (Pa).
     worst_index : tuple of int
         Index of that cell in the stress array.
-    levels : numpy.ndarray
-        Risk level per cell (int8, shape of the stress array).
     ratios : numpy.ndarray
         Stress / Pc per cell.
     reason : str
         Human-readable verdict.
+    classes : RiskClasses
+        The ratio classes used.
     """
 
     level: RiskLevel
@@ -108,18 +108,27 @@ class RiskAssessment:
     worst_stress_pa: float
     worst_pc_pa: float
     worst_index: tuple[int, ...]
-    levels: np.ndarray
     ratios: np.ndarray
     reason: str
+    classes: RiskClasses
+
+    @property
+    def levels(self) -> np.ndarray:
+        """Risk level per cell (int8, shape of the stress array)."""
+        return self.classes.level_of(self.ratios)
 
 
-def _checked_profile(depths_m, stress_pa) -> tuple[np.ndarray, np.ndarray]:
+def _checked_depths(depths_m) -> np.ndarray:
     depths = np.asarray(depths_m, dtype=float)
-    stress = np.asarray(stress_pa, dtype=float)
     if depths.ndim != 1 or depths.size == 0 or not np.all(np.isfinite(depths)):
         raise ValueError(f"depths_m must be a non-empty finite 1-D array, got {depths_m!r}")
     if np.any(depths < 0.0):
         raise ValueError(f"depths_m must be >= 0, got {depths_m!r}")
+    return depths
+
+
+def _checked_stress(depths: np.ndarray, stress_pa) -> np.ndarray:
+    stress = np.asarray(stress_pa, dtype=float)
     if stress.ndim == 0 or stress.shape[0] != depths.size:
         raise ValueError(
             f"stress_pa must have shape (n_depth={depths.size}, ...), got {stress.shape}"
@@ -128,7 +137,12 @@ def _checked_profile(depths_m, stress_pa) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError("stress_pa contains NaN or inf")
     if np.any(stress < 0.0):
         raise ValueError(f"stress_pa must be >= 0 (compression positive), min {stress.min()!r}")
-    return depths, stress
+    return stress
+
+
+def _checked_profile(depths_m, stress_pa) -> tuple[np.ndarray, np.ndarray]:
+    depths = _checked_depths(depths_m)
+    return depths, _checked_stress(depths, stress_pa)
 
 
 def classify(
@@ -162,34 +176,59 @@ def classify(
     ValueError
         On NaN/inf or negative stress, shape mismatch, or an unknown class name.
     """
-    if isinstance(classes, str):
-        if classes not in RISK_CLASSES:
-            raise ValueError(f"classes must be one of {sorted(RISK_CLASSES)}, got {classes!r}")
-        classes = RISK_CLASSES[classes]
-    depths, stress = _checked_profile(depths_m, stress_pa)
-    pc = strength.at(depths).reshape((-1,) + (1,) * (stress.ndim - 1))
-    ratios = stress / pc
-    worst_index = tuple(int(i) for i in np.unravel_index(np.argmax(ratios), ratios.shape))
-    worst_ratio = float(ratios[worst_index])
-    level = RiskLevel(int(classes.level_of(worst_ratio)))
-    worst_stress = float(stress[worst_index])
-    worst_pc = float(pc[worst_index[0]].item())
-    worst_depth = float(depths[worst_index[0]])
-    reason = (
-        f"sigma {worst_stress / 1e3:.0f} kPa at {worst_depth:.2f} m is {worst_ratio:.2f} x Pc "
-        f"({worst_pc / 1e3:.0f} kPa): {_LEVEL_TEXT[level]} ({classes.name})"
-    )
-    return RiskAssessment(
-        level=level,
-        worst_depth_m=worst_depth,
-        worst_ratio=worst_ratio,
-        worst_stress_pa=worst_stress,
-        worst_pc_pa=worst_pc,
-        worst_index=worst_index,
-        levels=classes.level_of(ratios),
-        ratios=ratios,
-        reason=reason,
-    )
+    return Classifier(depths_m, strength, classes)(stress_pa)
+
+
+class Classifier:
+    """`classify` on a fixed depth grid, with Pc and the classes looked up once.
+
+    Parameters
+    ----------
+    depths_m : array_like
+        Depths (m), shape (n_depth,).
+    strength : StrengthProfile
+        Precompression stress Pc per depth.
+    classes : RiskClasses or str
+        Ratio classes, or the name of one in `RISK_CLASSES`.
+    """
+
+    def __init__(self, depths_m, strength: StrengthProfile,
+                 classes: RiskClasses | str = TERRANIMO) -> None:
+        if isinstance(classes, str):
+            if classes not in RISK_CLASSES:
+                raise ValueError(
+                    f"classes must be one of {sorted(RISK_CLASSES)}, got {classes!r}")
+            classes = RISK_CLASSES[classes]
+        self.classes = classes
+        self.depths_m = _checked_depths(depths_m)
+        self.pc_pa = strength.at(self.depths_m)
+
+    def __call__(self, stress_pa) -> RiskAssessment:
+        """Return the RiskAssessment of a stress field (Pa), shape (n_depth, ...)."""
+        stress = _checked_stress(self.depths_m, stress_pa)
+        pc = self.pc_pa.reshape((-1,) + (1,) * (stress.ndim - 1))
+        ratios = stress / pc
+        worst_index = tuple(int(i) for i in np.unravel_index(np.argmax(ratios), ratios.shape))
+        worst_ratio = float(ratios[worst_index])
+        level = RiskLevel(int(self.classes.level_of(worst_ratio)))
+        worst_stress = float(stress[worst_index])
+        worst_pc = float(self.pc_pa[worst_index[0]])
+        worst_depth = float(self.depths_m[worst_index[0]])
+        reason = (
+            f"sigma {worst_stress / 1e3:.0f} kPa at {worst_depth:.2f} m is {worst_ratio:.2f} x "
+            f"Pc ({worst_pc / 1e3:.0f} kPa): {_LEVEL_TEXT[level]} ({self.classes.name})"
+        )
+        return RiskAssessment(
+            level=level,
+            worst_depth_m=worst_depth,
+            worst_ratio=worst_ratio,
+            worst_stress_pa=worst_stress,
+            worst_pc_pa=worst_pc,
+            worst_index=worst_index,
+            ratios=ratios,
+            reason=reason,
+            classes=self.classes,
+        )
 
 
 def stress_at_depth(depths_m, stress_pa, depth_m: float) -> float:

@@ -171,7 +171,6 @@ class InfluenceKernel:
     O(points x cells) once; :meth:`stresses` is then one matrix-vector product over half the
     lattice for patches symmetric in x (all tire models; see ``_split_even_odd``), and two for
     others (tracks) unless every plane passes through the patch centre, where K(x) = K(-x).
-    Not thread-safe (one load buffer per kernel).
 
     Parameters
     ----------
@@ -227,21 +226,34 @@ class InfluenceKernel:
         self._even = np.concatenate(even, axis=1).reshape(2 * px.size, -1).astype(dtype)
         self._odd = (None if odd[0] is None else
                      np.concatenate(odd, axis=1).reshape(2 * px.size, -1).astype(dtype))
-        self._loads = np.zeros(lattice.shape)
+        self._folds: dict[tuple[float, int, int], tuple[np.ndarray, ...]] = {}
 
-    def _lattice_loads(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
-        """Embed the patch loads in the kernel lattice; return their even and odd parts in x."""
-        own, sub = self.lattice, patch.lattice
-        if not own.contains(sub):
+    def _fold(self, sub: CellLattice) -> tuple[np.ndarray, ...]:
+        """Return the indices that sum cell loads on ``sub`` into the kernel's load vectors.
+
+        A cell goes to the kernel cell its centre falls in: the same cell on a lattice of the
+        kernel's cell size (an embedding), a block of cells on a coarser kernel lattice. The
+        even vector holds ``L_0`` and ``L_i + L_-i``, the odd one ``L_i - L_-i`` (i >= 1, see
+        ``_split_even_odd``); ``sign`` is +1 ahead, -1 behind, 0 on the centre row. Cached per
+        sub-lattice (a patch keeps its lattice from one sample to the next).
+        """
+        key = (sub.cell_m, sub.half_nx, sub.half_ny)
+        fold = self._folds.get(key)
+        if fold is not None:
+            return fold
+        own = self.lattice
+        if sub.cell_m > own.cell_m * (1.0 + 1e-9):
+            raise ValueError(f"patch lattice {sub} is coarser than the kernel lattice {own}")
+        ix = np.rint(sub.x_m / own.cell_m).astype(int)
+        iy = np.rint(sub.y_m / own.cell_m).astype(int) + own.half_ny
+        if np.abs(ix).max() > own.half_nx or iy.min() < 0 or iy.max() >= own.shape[1]:
             raise ValueError(f"patch lattice {sub} does not fit the kernel lattice {own}")
-        loads = self._loads
-        loads[:] = 0.0
-        ox, oy = own.half_nx - sub.half_nx, own.half_ny - sub.half_ny
-        loads[ox:ox + sub.shape[0], oy:oy + sub.shape[1]] = patch.cell_load_n
-        ahead, behind = loads[own.half_nx + 1:], loads[own.half_nx - 1::-1]
-        even = loads[own.half_nx:].copy()
-        even[1:] += behind
-        return even.ravel(), (ahead - behind).ravel()
+        ny = own.shape[1]
+        even = (np.abs(ix)[:, None] * ny + iy[None, :]).ravel()
+        odd = (np.maximum(np.abs(ix) - 1, 0)[:, None] * ny + iy[None, :]).ravel()
+        sign = np.broadcast_to(np.sign(ix)[:, None], sub.shape).ravel().astype(float)
+        fold = self._folds[key] = (even, odd, sign)
+        return fold
 
     def stresses(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
         """Vertical and mean normal stress of a patch at the kernel's points.
@@ -249,19 +261,28 @@ class InfluenceKernel:
         Parameters
         ----------
         patch : ContactPatch
-            Patch on a lattice of the kernel's cell size that fits the kernel lattice.
+            Patch on a lattice of the kernel's cell size, or finer, that fits the kernel
+            lattice (finer cells are summed into the kernel's, as blocks).
 
         Returns
         -------
         vertical_pa, mean_normal_pa : ndarray
             Stresses, Pa, each of shape (n_planes, n_depth, n_lateral).
         """
-        even, odd = self._lattice_loads(patch)
-        both = self._even @ even.astype(self._even.dtype, copy=False)
-        if self._odd is not None and odd.any():
-            both += self._odd @ odd.astype(self._odd.dtype, copy=False)
-        both = both.astype(float).reshape((2, *self.shape))
+        both = self.stacked(patch)
         return both[0], both[1]
+
+    def stacked(self, patch: ContactPatch) -> np.ndarray:
+        """:meth:`stresses` as one array, Pa, shape (2, n_planes, n_depth, n_lateral)."""
+        even_index, odd_index, sign = self._fold(patch.lattice)
+        loads = patch.cell_load_n.ravel()
+        even = np.bincount(even_index, loads, self._even.shape[1])
+        both = self._even @ even.astype(self._even.dtype)
+        if self._odd is not None:
+            odd = np.bincount(odd_index, loads * sign, self._odd.shape[1])
+            if odd.any():
+                both += self._odd @ odd.astype(self._odd.dtype)
+        return both.astype(float).reshape((2, *self.shape))
 
     def profile(self, patch: ContactPatch, name: str, plane: int = 0) -> StressProfile:
         """Stress profile of a patch in one of the kernel's planes.
@@ -330,35 +351,38 @@ def patch_profile(patch: ContactPatch, depths_m, lateral_m, concentration_factor
     return kernel.profile(patch, name)
 
 
-def point_stress(patch: ContactPatch, x_m: float, y_m: float, z_m: float,
-                 concentration_factor: float) -> tuple[float, float]:
-    """Vertical and mean normal stress of a patch at one point (seed 000 eq. 14, 21), Pa.
+def point_stress(patch: ContactPatch, x_m, y_m, z_m,
+                 concentration_factor: float) -> tuple[np.ndarray, np.ndarray]:
+    """Vertical and mean normal stress of a patch at points (seed 000 eq. 14, 21), Pa.
 
     The same sum as :class:`InfluenceKernel` over the loaded cells only, without building a
-    kernel: the cheap way to evaluate a few points that move from one call to the next (a
-    buried gauge as the vehicle passes).
+    kernel: the cheap way to evaluate a few points that move from one call to the next (the
+    buried gauges as the vehicle passes).
 
     Parameters
     ----------
     patch : ContactPatch
         The contact patch.
-    x_m, y_m : float
-        Point position relative to the patch centre (m, x forward, y left).
-    z_m : float
-        Depth (m, >= 0).
+    x_m, y_m : float or array_like
+        Point positions relative to the patch centre (m, x forward, y left).
+    z_m : float or array_like
+        Depths (m, >= 0); ``x_m``, ``y_m`` and ``z_m`` broadcast together.
     concentration_factor : float
         Frohlich v, in (1, 10].
 
     Returns
     -------
-    vertical_pa, mean_normal_pa : float
-        Stresses, Pa.
+    vertical_pa, mean_normal_pa : ndarray
+        Stresses, Pa, of the broadcast shape of the points (0-d for scalars).
     """
     v = _check_concentration(concentration_factor)
-    z = float(_as_grid("z_m", [z_m], minimum=0.0)[0])
+    x, y, z = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x_m, y_m, z_m)))
+    if not (np.all(np.isfinite(z)) and np.all(z >= 0.0)):
+        raise ValueError(f"z_m must be finite and >= 0, got {z_m!r}")
     loaded = patch.cell_load_n > 0.0
     loads = patch.cell_load_n[loaded]
-    dx = patch.cell_x_m[loaded] - x_m
-    dy = patch.cell_y_m[loaded] - y_m
-    vertical, mean = _unit_influence(dx, dy, np.full_like(dx, z), v, patch.lattice.cell_m)
-    return float(vertical @ loads), float(mean @ loads)
+    dx = patch.cell_x_m[loaded] - x[..., None]
+    dy = patch.cell_y_m[loaded] - y[..., None]
+    vertical, mean = _unit_influence(dx, dy, np.broadcast_to(z[..., None], dx.shape), v,
+                                     patch.lattice.cell_m)
+    return vertical @ loads, mean @ loads

@@ -7,6 +7,8 @@ a gauge under the left wheel line sees the front and then the rear tire pass. Us
 comparator node and by the offline bag analysis, so both predict the same.
 """
 import bisect
+import heapq
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -14,8 +16,10 @@ import numpy as np
 
 from soilcomp_ros.physics.stress import point_stress
 
-LOAD_HISTORY = 600
-"""Loads kept for predicting late readings (60 s at the dynamics node's 10 Hz)."""
+PENDING_LIMIT = 20000
+"""Readings kept waiting for speed and patches (90 s of nine gauges at 25 Hz); older are dropped."""
+PATCH_HISTORY = 600
+"""Contact patches kept for predicting late readings (60 s at the dynamics node's 10 Hz)."""
 
 
 class Odometer:
@@ -79,7 +83,7 @@ class GaugePredictor:
     Parameters
     ----------
     model : CompactionModel
-        Builds the contact patches from the loads (the same model as the stress node).
+        The vehicle and the concentration factor (the same model as the stress node).
     layout : GaugeLayout
         Gauges, their positions along the track, and the running gear whose centreline their
         lateral offsets are measured from.
@@ -100,33 +104,29 @@ class GaugePredictor:
         self.reference_y_m = gears[names.index(layout.gear)].y_m
         self.sites = {s.calibration.gauge_id: s for s in layout.sites}
         self.odometer = Odometer()
-        self._load_stamps, self._loads = [], []     # loads by stamp: [inputs, patches or None]
-        self._pending = []
+        self._patch_stamps, self._patches = [], []   # contact patches by stamp
+        self._pending = []             # heap of (stamp_s, arrival, reading)
+        self._arrivals = itertools.count()
+        self.dropped = 0               # readings that waited too long (PENDING_LIMIT)
 
-    def set_loads(self, total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa,
-                  stamp_s: float = -math.inf) -> list:
-        """Take the loads of all gears at ``stamp_s`` (s), as CompactionModel.patches takes them.
+    def set_patches(self, patches, stamp_s: float = -math.inf) -> list:
+        """Take the contact patches of all gears (gear order) valid from ``stamp_s`` (s).
 
-        A reading is predicted from the latest loads at or before its stamp (the first ones
+        A reading is predicted from the latest patches at or before its stamp (the first ones
         when it is older), so the result does not depend on the order topics arrive in.
-        Returns the comparisons these loads complete.
+        Returns the comparisons these patches complete.
         """
-        if self._load_stamps and stamp_s < self._load_stamps[-1]:
-            self._load_stamps, self._loads = [], []           # clock jumped back: start afresh
-        self._load_stamps.append(stamp_s)
-        self._loads.append([(total_n, lateral_shift_m, longitudinal_shift_m, inflation_pa), None])
-        if len(self._load_stamps) > 2 * LOAD_HISTORY:
-            del self._load_stamps[:-LOAD_HISTORY], self._loads[:-LOAD_HISTORY]
+        if self._patch_stamps and stamp_s < self._patch_stamps[-1]:
+            self._patch_stamps, self._patches = [], []       # clock jumped back: start afresh
+        self._patch_stamps.append(stamp_s)
+        self._patches.append(patches)
+        if len(self._patch_stamps) > 2 * PATCH_HISTORY:
+            del self._patch_stamps[:-PATCH_HISTORY], self._patches[:-PATCH_HISTORY]
         return self._resolve()
 
-    def _patches_at(self, stamp_s: float):
-        """Return the contact patches of the latest loads at or before ``stamp_s``, or None."""
-        if not self._loads:
-            return None
-        entry = self._loads[max(bisect.bisect_right(self._load_stamps, stamp_s) - 1, 0)]
-        if entry[1] is None:
-            entry[1] = self.model.patches(*entry[0])
-        return entry[1]
+    def _slot_at(self, stamp_s: float) -> int:
+        """Return the index of the patches valid at ``stamp_s`` (the first ones when older)."""
+        return max(bisect.bisect_right(self._patch_stamps, stamp_s) - 1, 0)
 
     def predict(self, gauge_id: str, stamp_s: float, depth_m: float, lateral_m: float) -> float:
         """Return the predicted vertical stress at a gauge at ``stamp_s`` (Pa), NaN if none.
@@ -137,25 +137,43 @@ class GaugePredictor:
         ------
         KeyError
             When ``gauge_id`` is not in the layout.
-        ValueError
-            When the latest loads give no contact patch.
         """
-        along = self.sites[gauge_id].along_track_m - self.odometer.at(stamp_s)
-        dx = along - self.gear_x_m
-        near = np.flatnonzero(np.abs(dx) <= self.window_m)
-        patches = self._patches_at(stamp_s) if near.size else None
-        if patches is None:
-            return math.nan
-        dy = self.reference_y_m + lateral_m - self.gear_y_m
+        return float(self._predict([(gauge_id, stamp_s, depth_m, lateral_m)])[0])
+
+    def _predict(self, readings) -> np.ndarray:
+        """Return the predicted stress (Pa) at readings (gauge_id, stamp_s, depth_m, lateral_m).
+
+        The gears near each reading are summed by Frohlich, all readings that share a set of
+        patches and a gear in one call; NaN where no gear is within the window or no patches
+        have arrived.
+        """
+        n = len(readings)
+        if not self._patches:
+            return np.full(n, math.nan)
+        along = np.array([self.sites[r[0]].along_track_m - self.odometer.at(r[1])
+                          for r in readings])
+        depth = np.array([r[2] for r in readings])
+        dx = along[:, None] - self.gear_x_m[None, :]
+        dy = self.reference_y_m + np.array([r[3] for r in readings])[:, None] - self.gear_y_m
+        near = np.abs(dx) <= self.window_m
+        slots = np.array([self._slot_at(r[1]) for r in readings])
+        predicted = np.where(near.any(axis=1), 0.0, math.nan)
         v = self.model.concentration_factor
-        return sum(point_stress(patches[i], dx[i], dy[i], depth_m, v)[0] for i in near)
+        for slot in np.unique(slots[near.any(axis=1)]):
+            patches = self._patches[slot]
+            for gear in range(len(patches)):
+                rows = np.flatnonzero((slots == slot) & near[:, gear])
+                if rows.size:
+                    predicted[rows] += point_stress(patches[gear], dx[rows, gear],
+                                                    dy[rows, gear], depth[rows], v)[0]
+        return predicted
 
     def reading(self, gauge_id: str, stamp_s: float, depth_m: float, lateral_m: float,
                 measured_pa: float) -> list:
         """Take a gauge reading; return the comparisons that are now complete.
 
-        A reading waits until a ground-speed sample and loads at or after its stamp have
-        arrived, so that its distance is interpolated and its loads are those valid at its
+        A reading waits until a ground-speed sample and patches at or after its stamp have
+        arrived, so that its distance is interpolated and its patches are those valid at its
         stamp, whatever order the topics arrive in.
 
         Raises
@@ -165,7 +183,11 @@ class GaugePredictor:
         """
         if gauge_id not in self.sites:
             raise KeyError(gauge_id)
-        self._pending.append((gauge_id, stamp_s, depth_m, lateral_m, measured_pa))
+        heapq.heappush(self._pending, (stamp_s, next(self._arrivals),
+                                      (gauge_id, stamp_s, depth_m, lateral_m, measured_pa)))
+        if len(self._pending) > PENDING_LIMIT:     # no speed or no patches for a long time
+            heapq.heappop(self._pending)
+            self.dropped += 1
         return self._resolve()
 
     def speed(self, stamp_s: float, speed_mps: float) -> list:
@@ -174,10 +196,13 @@ class GaugePredictor:
         return self._resolve()
 
     def _resolve(self) -> list:
-        if self.odometer.stamp_s is None or not self._load_stamps:
+        if self.odometer.stamp_s is None or not self._patch_stamps:
             return []
-        known = min(self.odometer.stamp_s, self._load_stamps[-1])
-        ready = [r for r in self._pending if r[1] <= known]
-        if ready:
-            self._pending = [r for r in self._pending if r[1] > known]
-        return [GaugeComparison(*r, self.predict(*r[:4])) for r in ready]
+        known = min(self.odometer.stamp_s, self._patch_stamps[-1])
+        ready = []
+        while self._pending and self._pending[0][0] <= known:
+            ready.append(heapq.heappop(self._pending)[2])
+        if not ready:
+            return []
+        predicted = self._predict(ready)
+        return [GaugeComparison(*r, float(p)) for r, p in zip(ready, predicted, strict=True)]

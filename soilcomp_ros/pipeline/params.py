@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.physics.config import load_soil, load_vehicle
-from soilcomp_ros.physics.model import CONTACT_MODELS, CompactionModel
+from soilcomp_ros.physics.model import CONTACT_MODELS, CompactionModel, depth_grid
 from soilcomp_ros.physics.risk import RISK_CLASSES
 from soilcomp_ros.pipeline.readings import InputLimits
 
@@ -60,6 +60,9 @@ MODEL_PARAMS = (
           f"risk classes of stress / precompression stress: one of {', '.join(RISK_CLASSES)}"),
     Param("contact_cell", 0.02,
           "side of the cells that discretise a tire's contact patch", "m", (0.005, 0.05)),
+    Param("depth_step", 0.025,
+          "spacing of the depths of the stress profiles, from 0 to 1 m (the stress node's "
+          "work is proportional to the number of depths)", "m", (0.005, 0.25)),
     Param("risk_min_depth", 0.0,
           "assess compaction risk at this depth and below (0: the whole profile)", "m",
           (0.0, 1.0)),
@@ -87,7 +90,8 @@ def build_model(values: dict) -> CompactionModel:
                            cone_index_pa=values["cone_index"] or None,
                            risk_classes=values["risk_classes"],
                            risk_min_depth_m=values["risk_min_depth"],
-                           wheel_cell_m=values["contact_cell"])
+                           wheel_cell_m=values["contact_cell"],
+                           depths_m=depth_grid(values["depth_step"]))
 
 
 #: Input handling of the dynamics node (soilcomp_ros.pipeline.readings).

@@ -128,17 +128,29 @@ class ReadingsAssembler:
         inflation = absolute_pa - self.limits.ambient_pressure_pa
         return self._take(gear, guard, stamp_s, {"p": inflation}, inflation)
 
-    def imu(self, stamp_s: float, ax: float, ay: float, az: float):
+    def imu(self, stamp_s: float, ax: float, ay: float, az: float, rate=None):
         """Return the Readings for an IMU sample (m/s2, gravity included), or a Rejected.
+
+        Parameters
+        ----------
+        stamp_s : float
+            Stamp of the sample, s.
+        ax, ay, az : float
+            Accelerations, gravity included, m/s2.
+        rate : RateLimiter, optional
+            Only samples it lets through are turned into Readings (all are checked).
 
         Returns
         -------
-        (Readings, str) or Rejected
-            The readings and why they are degraded ("" when every input is fresh).
+        (Readings, str) or Rejected or None
+            The readings and why they are degraded ("" when every input is fresh); None for
+            a good sample that ``rate`` holds back.
         """
         reason = self.guards["imu"].check(stamp_s, {"ax": ax, "ay": ay, "az": az})
         if reason is not None:
             return Rejected("imu", reason)
+        if rate is not None and not rate.due(stamp_s):
+            return None
         reasons = []
         speed = self._value_at("ground_speed", self.guards["ground_speed"], stamp_s, 0.0,
                                "speed taken as 0", reasons)

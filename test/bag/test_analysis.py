@@ -32,7 +32,7 @@ from soilcomp_ros.bag.common import (
 from soilcomp_ros.graph import config_dir, resolve_config
 from soilcomp_ros.physics.config import load_soil, load_vehicle
 from soilcomp_ros.physics.loads import G_MPS2, Readings
-from soilcomp_ros.physics.model import CompactionModel
+from soilcomp_ros.physics.model import CompactionModel, depth_grid
 
 from .bags import NS, STORE
 
@@ -246,7 +246,8 @@ def node_model():
     p = params["/**"]["ros__parameters"]
     return CompactionModel(load_vehicle(resolve_config(p["vehicle_config"])),
                            load_soil(resolve_config(p["soil_config"])),
-                           wheel_cell_m=p["contact_cell"], risk_min_depth_m=p["risk_min_depth"])
+                           wheel_cell_m=p["contact_cell"], risk_min_depth_m=p["risk_min_depth"],
+                           depths_m=depth_grid(p["depth_step"]))
 
 
 def test_monitor_params_are_read_from_the_config(tmp_path):

@@ -1,15 +1,28 @@
 """Recorder in another process: zero loss at speed, namespaces, SIGKILL, repair."""
+import inspect
 import time
+from types import SimpleNamespace
 
 import pytest
+from mcap.reader import make_reader
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
+from rosbags.rosbag2.metadata import dump_qos_v9
 
 import soilcomp_ros.msg as soilcomp_msg
-from soilcomp_ros.bag.common import BagError, message_definition
+from soilcomp_ros.bag.common import RELIABLE_QOS, BagError, message_definition
 from soilcomp_ros.bag.player import Player, PlayOptions
-from soilcomp_ros.bag.recorder import BagWriter, TopicInfo, reindex
+from soilcomp_ros.bag.recorder import (
+    ROOT_KEY,
+    BagWriter,
+    FileInfo,
+    TopicInfo,
+    _MessageWriter,
+    _yaml,
+    reindex,
+    write_metadata,
+)
 
 from .bags import START_NS, STORE, write_bag
 from .conftest import stop_recorder
@@ -23,6 +36,16 @@ def read_counts(bag):
         for conn, _, _ in reader.messages():
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
     return counts
+
+
+def publish_and_log_times(bag):
+    """Return (publish time, log time) (ns) of each message of the bag's MCAP files."""
+    times = []
+    for path in sorted(bag.glob("*.mcap")):
+        with open(path, "rb") as stream:
+            times += [(m.publish_time, m.log_time)
+                      for _, _, m in make_reader(stream).iter_messages(log_time_order=False)]
+    return times
 
 
 def test_thousands_of_messages_as_fast_as_possible_lose_none(node, recorder, tmp_path):
@@ -108,6 +131,8 @@ def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
     node.destroy_publisher(outside)
     assert code == 0, err
     assert counts == {"/soil/gauge": 5} == read_counts(out)
+    # publish time: the publisher's source timestamp, before the arrival (log) time
+    assert all(0 < publish < log for publish, log in publish_and_log_times(out))
 
 
 def test_bag_writer_splits_files_and_keeps_metadata_current(tmp_path):
@@ -136,3 +161,67 @@ def test_bag_writer_splits_files_and_keeps_metadata_current(tmp_path):
     assert read_counts(tmp_path / "split") == {"/g": 13}
     with pytest.raises(BagError, match="exists"):
         BagWriter(tmp_path / "split")
+
+
+def gauge_data():
+    msgtype = "soilcomp_ros/msg/EarthPressure"
+    return bytes(STORE.serialize_cdr(STORE.types[msgtype](
+        header=STORE.types["std_msgs/msg/Header"](
+            stamp=STORE.types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id=""),
+        gauge_id="g", depth=0.2, lateral_offset=0.0, stress=1.0, frequency=0.0,
+        temperature=0.0), msgtype))
+
+
+def test_message_writer_takes_the_info_as_two_arguments_or_one_tuple(tmp_path):
+    msgtype = "soilcomp_ros/msg/EarthPressure"
+    writer = BagWriter(tmp_path / "callback")
+    writer.add_topic(TopicInfo("/g", msgtype, *message_definition(STORE, msgtype), []))
+    clock = SimpleNamespace(now=lambda: SimpleNamespace(nanoseconds=START_NS))
+    callback = _MessageWriter("/g", clock, writer)
+    with pytest.raises(TypeError):  # so rclpy hands it the message info too
+        inspect.signature(callback).bind(object())
+    inspect.signature(callback).bind(object(), object())
+    callback(gauge_data(), {"source_timestamp": START_NS - 5})  # wait-set executors
+    callback((gauge_data(), {"source_timestamp": START_NS - 7}))  # EventsExecutor (rclpy 7.1)
+    writer.close()
+    assert publish_and_log_times(tmp_path / "callback") == [(START_NS - 5, START_NS),
+                                                            (START_NS - 7, START_NS)]
+
+
+def whole_dump(topics, files):
+    """metadata.yaml of ``topics`` and ``files`` as one YAML dump of the whole document."""
+    start = min((f.start_ns for f in files if f.message_count), default=0)
+    end = max((f.end_ns for f in files if f.message_count), default=0)
+    totals = {t.name: sum(f.counts.get(t.name, 0) for f in files) for t in topics}
+    return _yaml({ROOT_KEY: {
+        "version": 9, "storage_identifier": "mcap",
+        "relative_file_paths": [f.path for f in files],
+        "duration": {"nanoseconds": max(0, end - start)},
+        "starting_time": {"nanoseconds_since_epoch": start},
+        "message_count": sum(totals.values()),
+        "topics_with_message_count": [
+            {"topic_metadata": {"name": t.name, "type": t.msgtype, "serialization_format": "cdr",
+                                "offered_qos_profiles": dump_qos_v9(t.offered_qos),
+                                "type_description_hash": t.rihs01},
+             "message_count": totals[t.name]} for t in topics],
+        "compression_format": "", "compression_mode": "",
+        "files": [{"path": f.path, "starting_time": {"nanoseconds_since_epoch": f.start_ns},
+                   "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)},
+                   "message_count": f.message_count} for f in files if f.message_count],
+        "custom_data": None, "ros_distro": "jazzy"}})
+
+
+def test_metadata_is_written_as_one_dump_of_the_whole_document(tmp_path):
+    msgtype = "soilcomp_ros/msg/EarthPressure"
+    msgdef, rihs01 = message_definition(STORE, msgtype)
+    names = ["/g", "/a: b", "/'quoted' #x", "/" + "long_name" * 12]  # the last one wraps
+    topics = [TopicInfo(name, msgtype, msgdef, rihs01, [RELIABLE_QOS] * (i % 3))
+              for i, name in enumerate(names)]
+    files = [FileInfo(f"bag: {i} " + "x" * 40 * i + ".mcap") for i in range(4)]
+    for i, info in enumerate(files[1:]):  # the first file holds no message
+        for j, topic in enumerate(names[:i + 2]):
+            info.add(topic, START_NS + i * NS + j)
+    for n_topics, n_files in ((0, 0), (1, 1), (2, 3), (4, 4), (4, 4)):  # twice: from the cache
+        write_metadata(tmp_path, topics[:n_topics], files[:n_files])
+        text = (tmp_path / "metadata.yaml").read_text("utf8")
+        assert text == whole_dump(topics[:n_topics], files[:n_files])

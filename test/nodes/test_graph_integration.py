@@ -85,9 +85,9 @@ class Reference:
                 self.due.append(key(stamp(ns)))
                 if self.predictor:
                     loads = self.model.loads(readings)
-                    self._compared(self.predictor.set_loads(
+                    self._compared(self.predictor.set_patches(self.model.patches(
                         loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
-                        readings.inflation_pa, stamp_s=s))
+                        readings.inflation_pa), stamp_s=s))
         elif kind == "speed":
             assert self.assembler.speed(s, *values) is None
             if self.predictor:

@@ -5,6 +5,7 @@ be lost on the way). Bad patches give an ERROR on /diagnostics and no profiles; 
 on with the next good ones. /diagnostics reports the worst status of each second, so the tests
 that expect OK or WARN come before those that cause an ERROR.
 """
+import dataclasses
 import math
 import time
 
@@ -101,6 +102,67 @@ def test_nan_inf_and_out_of_range_patches_are_dropped_with_error(h, model, field
     ns = h.now_ns()
     msg = instant_patches(model, ns)[0]
     setattr(msg.patches[0], field, value)
+    h.publish(PATCHES, msg)
+    status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
+    assert message in status.message
+    still_running(h, model)
+    assert not h.stamped(PROFILES, ns)
+
+
+def test_the_profiles_come_from_the_cell_loads_of_the_message(h, model):
+    ns = h.now_ns()
+    msg, patches = instant_patches(model, ns)
+    # move half the load of the first gear's left cells to its right cells: the stress node
+    # sums what the message carries, it does not rebuild the patch from the load
+    cells = np.array(msg.patches[0].cell_load).reshape(patches[0].cell_load_n.shape)
+    half = cells.shape[1] // 2
+    cells[:, :half] += 0.5 * cells[:, half + 1:][:, ::-1]
+    cells[:, half + 1:] *= 0.5
+    msg.patches[0].cell_load = cells.ravel().tolist()
+    h.publish(PATCHES, msg)
+    out = profiles_at(h, ns)
+    moved = [dataclasses.replace(patches[0], cell_load_n=cells), *patches[1:]]
+    expected = model.profiles(moved).per_gear[0].vertical_pa.ravel()
+    np.testing.assert_allclose(out.profiles[0].vertical_stress, expected, rtol=STRESS_RTOL,
+                               atol=1e-6)
+    assert not np.allclose(expected, model.profiles(patches).per_gear[0].vertical_pa.ravel(),
+                           rtol=1e-2)
+
+
+def cells_changed(msg, change):
+    patch = msg.patches[0]
+    cells = list(patch.cell_load)
+    if change == "nan cell":
+        cells[3] = math.nan
+    elif change == "negative cell":
+        cells[len(cells) // 2] = -10.0
+    elif change == "short":
+        cells = cells[:-1]
+    elif change == "sum":
+        cells = [2.0 * c for c in cells]
+    elif change == "cell size":
+        patch.cell_size = 0.04
+        patch.half_cells_x, patch.half_cells_y = patch.half_cells_x // 2, patch.half_cells_y // 2
+        cells = cells[:(2 * patch.half_cells_x + 1) * (2 * patch.half_cells_y + 1)]
+        patch.load = sum(cells)
+    elif change == "too many cells":
+        patch.half_cells_y += 100
+        cells += [0.0] * (200 * (2 * patch.half_cells_x + 1))
+    patch.cell_load = cells
+
+
+@pytest.mark.parametrize("change, message", [
+    ("nan cell", "cell load nan N at cell 3"),
+    ("negative cell", "cell load -10.0 N"),
+    ("short", "cell loads for"),
+    ("sum", "cell loads sum to"),
+    ("cell size", "has cells of 0.04 m, the model's are 0.02 m"),
+    ("too many cells", "reach beyond the patch"),
+])
+def test_corrupt_cell_loads_are_dropped_with_error(h, model, change, message):
+    ns = h.now_ns()
+    msg = instant_patches(model, ns)[0]
+    cells_changed(msg, change)
     h.publish(PATCHES, msg)
     status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
     assert message in status.message

@@ -18,6 +18,7 @@ LOADS = MODEL.loads(Readings(speed_mps=1.0, drawbar_force_n=12e3,
                              inflation_pa={g.name: g.inflation_pa for g in MODEL.vehicle.gears}))
 INPUTS = (LOADS.total_n, LOADS.lateral_shift_m, LOADS.longitudinal_shift_m,
           {g.name: g.inflation_pa for g in MODEL.vehicle.gears})
+PATCHES = MODEL.patches(*INPUTS)
 MID20 = next(s for s in LAYOUT.sites if s.calibration.gauge_id == "gauge_20cm_mid")
 
 
@@ -53,7 +54,7 @@ def test_predictor_refuses_a_layout_for_another_vehicle():
 def predictor_at(distance_m):
     """Return a predictor whose vehicle stands ``distance_m`` along the track at t = 0."""
     p = GaugePredictor(MODEL, LAYOUT, window_m=2.0)
-    assert p.set_loads(*INPUTS, stamp_s=0.0) == []
+    assert p.set_patches(PATCHES, stamp_s=0.0) == []
     assert p.speed(-1.0, distance_m) == [] and p.speed(0.0, distance_m) == []   # 1 s at d m/s
     assert p.odometer.at(0.0) == pytest.approx(distance_m)
     return p
@@ -62,7 +63,7 @@ def predictor_at(distance_m):
 def test_prediction_is_the_frohlich_sum_of_the_gears_near_the_gauge():
     rear = MODEL.vehicle.gears[0]                 # rear_left: the gauges' gear (x = -1.1 m)
     p = predictor_at(MID20.along_track_m - rear.x_m)          # rear axle over the gauge
-    patches = MODEL.patches(*INPUTS)
+    patches = PATCHES
     v = MODEL.concentration_factor
     own = point_stress(patches[0], 0.0, 0.0, 0.2, v)[0]
     across = point_stress(patches[1], 0.0, 1.9, 0.2, v)[0]   # rear_right, 1.9 m to the side
@@ -83,12 +84,12 @@ def test_no_prediction_far_from_the_gauges_or_without_loads():
 
 
 def events_for_a_pass():
-    """Speed, loads and gauge readings of a pass over the gauges, in stamp order."""
+    """Speed, patches and gauge readings of a pass over the gauges, in stamp order."""
     events = []
     for k in range(0, 60):                         # speed 10 Hz at 10 m/s, 31 m at 3.1 s
         events.append(("speed", 0.1 * k + 0.05, 10.0))
     for k in range(0, 60):
-        events.append(("loads", 0.1 * k, None))
+        events.append(("patches", 0.1 * k, None))
     for k in range(0, 150):
         events.append(("gauge", 0.04 * k + 0.01, MID20.calibration.gauge_id))
     return sorted(events, key=lambda e: e[1])
@@ -100,8 +101,8 @@ def replay(order):
     for kind, stamp_s, value in order:
         if kind == "speed":
             out += p.speed(stamp_s, value)
-        elif kind == "loads":
-            out += p.set_loads(*INPUTS, stamp_s=stamp_s)
+        elif kind == "patches":
+            out += p.set_patches(PATCHES, stamp_s=stamp_s)
         else:
             out += p.reading(value, stamp_s, 0.2, 0.0, 5e4)
     return {c.stamp_s: c.predicted_pa for c in out}
@@ -123,7 +124,7 @@ def test_a_pass_gives_a_stress_peak_at_the_gauge():
 def test_comparisons_do_not_depend_on_the_arrival_order_of_the_topics(data):
     """Each topic keeps its own order; how the three interleave is up to the executor."""
     events = events_for_a_pass()
-    streams = {kind: [e for e in events if e[0] == kind] for kind in ("speed", "loads", "gauge")}
+    streams = {kind: [e for e in events if e[0] == kind] for kind in ("speed", "patches", "gauge")}
     order = []
     while any(streams.values()):
         kind = data.draw(st.sampled_from([k for k, v in streams.items() if v]))
@@ -134,3 +135,15 @@ def test_comparisons_do_not_depend_on_the_arrival_order_of_the_topics(data):
     assert len(done) >= len(reference) - 3
     for t in done:
         assert shuffled[t] == pytest.approx(reference[t], rel=1e-12, nan_ok=True)
+
+
+def test_readings_waiting_too_long_are_dropped_oldest_first(monkeypatch):
+    import soilcomp_ros.pipeline.gauges as gauges
+
+    monkeypatch.setattr(gauges, "PENDING_LIMIT", 5)
+    p = GaugePredictor(MODEL, LAYOUT)
+    for k in range(8):                       # no speed yet: every reading waits
+        assert p.reading("gauge_20cm_mid", 0.1 * k, 0.2, 0.0, 5e4) == []
+    assert p.dropped == 3
+    done = p.set_patches(PATCHES, stamp_s=1.0) + p.speed(0.0, 1.0) + p.speed(1.0, 1.0)
+    assert sorted(round(c.stamp_s, 1) for c in done) == [0.3, 0.4, 0.5, 0.6, 0.7]

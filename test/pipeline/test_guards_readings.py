@@ -184,6 +184,17 @@ def test_rate_limiter_restarts_after_a_jump_back_and_after_a_gap():
     assert r.due(80.0) and not r.due(80.01)                     # after a gap: a new grid
 
 
+def test_imu_with_a_rate_limiter_checks_every_sample_and_assembles_only_those_let_through():
+    a, r = fed(), RateLimiter(10.0)
+    assert isinstance(a.imu(0.30, 0.0, 0.0, G_MPS2, r), tuple)
+    assert a.imu(0.35, 0.0, 0.0, G_MPS2, r) is None             # held back: no readings
+    rejected = a.imu(0.36, math.nan, 0.0, G_MPS2, r)            # still checked
+    assert isinstance(rejected, Rejected) and "ax is nan" in rejected.reason
+    assert a.guards["imu"].rejected == 1
+    readings, degraded = a.imu(0.40, 0.0, 0.0, G_MPS2, r)
+    assert degraded == "" and readings.speed_mps == 2.5
+
+
 @settings(max_examples=50, deadline=None)
 @given(rate=st.floats(1.0, 50.0), dt=st.floats(0.001, 0.02), n=st.integers(50, 400))
 def test_rate_limiter_never_exceeds_its_rate(rate, dt, n):
