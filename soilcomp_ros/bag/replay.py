@@ -36,6 +36,10 @@ EXIT_GRAPH_FAILED = 7
 #: Messages between acknowledgement waits in fast mode: the graph's readers keep all, so a
 #: larger batch only costs memory, and fewer waits let the player keep ahead of the graph.
 FAST_BATCH = 500
+#: /clock rate of a fast replay, Hz of bag time: the outputs carry the stamps of their inputs,
+#: so the clock only drives timers (/diagnostics once a second) and the recorder's log time;
+#: each /clock message costs every node a callback, at 100 Hz a sixth of their work.
+FAST_CLOCK_HZ = 10.0
 
 
 @dataclass
@@ -175,7 +179,8 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
 
             options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
                                   wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
-                                  progress=progress, batch=FAST_BATCH)
+                                  progress=progress, batch=FAST_BATCH,
+                                  clock_hz=FAST_CLOCK_HZ if fast else PlayOptions.clock_hz)
             # the player's publishers exist from here on, so the graph is complete
             with Player(node, bag, options) as player:
                 _wait_for(graph_ready, 60.0, "the graph's nodes and the recorder to subscribe")

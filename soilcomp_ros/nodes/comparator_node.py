@@ -11,12 +11,14 @@ import math
 import sys
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
 from rclpy.node import Node
+from std_msgs.msg import Header
 
 from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressure, StressProfiles
-from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes import convert, wire
 from soilcomp_ros.nodes.common import (
     ERROR,
     LOSSLESS,
@@ -74,14 +76,16 @@ class ComparatorNode(Node):
             return
         self.predictor = GaugePredictor(self.model, self.layout, p["agreement_window"])
         self.agreement = {gauge_id: RunningAgreement() for gauge_id in self.predictor.sites}
-        self.headers = {}            # header of each reading waiting for its comparison
+        self.headers = {}            # (sec, nanosec, frame_id) of each waiting reading
         self.reported_dropped = 0
         self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
                                                     graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
                                  graph_qos)
-        self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos)
-        self.create_subscription(EarthPressure, "/soil/earth_pressure", self.on_gauge, sensor_qos)
+        self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos,
+                                 raw=True)
+        self.create_subscription(EarthPressure, "/soil/earth_pressure", self.on_gauge, sensor_qos,
+                                 raw=True)
 
     def on_profiles(self, msg: StressProfiles) -> None:
         """Classify the profiles against soil strength and publish CompactionRisk."""
@@ -115,24 +119,33 @@ class ComparatorNode(Node):
             return
         self._compare(self.predictor.set_patches, patches, stamp_seconds(msg.header.stamp))
 
-    def on_speed(self, msg: TwistStamped) -> None:
-        """Integrate the ground speed; compare the gauge readings it completes."""
-        speed = msg.twist.linear.x
+    def on_speed(self, data: bytes) -> None:
+        """Integrate the ground speed (serialized TwistStamped); compare what it completes."""
+        try:
+            sec, nanosec, _, speed = wire.stamped(data, wire.TWIST_LINEAR_X)
+        except ValueError as err:
+            self.diagnostics.set("gauges", WARN, f"ground speed dropped: {err}")
+            return
         if math.isfinite(speed):
-            self._compare(self.predictor.speed, stamp_seconds(msg.header.stamp), abs(speed))
+            self._compare(self.predictor.speed, sec + nanosec * 1e-9, abs(speed))
 
-    def on_gauge(self, msg: EarthPressure) -> None:
-        """Take one gauge reading; it is compared once the ground speed has caught up."""
-        if msg.gauge_id not in self.predictor.sites:
-            self.diagnostics.set("gauges", WARN, f"gauge {msg.gauge_id!r} is not in the layout "
+    def on_gauge(self, data: bytes) -> None:
+        """Take one gauge reading (serialized EarthPressure), compared once speed catches up."""
+        try:
+            sec, nanosec, frame_id, gauge_id, depth, lateral, stress = wire.earth_pressure(data)
+        except ValueError as err:
+            self.diagnostics.set("gauges", WARN, f"gauge reading dropped: {err}")
+            return
+        if gauge_id not in self.predictor.sites:
+            self.diagnostics.set("gauges", WARN, f"gauge {gauge_id!r} is not in the layout "
                                  f"{self.layout.name!r}")
             return
-        if not math.isfinite(msg.stress):
-            self.diagnostics.set("gauges", WARN, f"gauge {msg.gauge_id}: stress {msg.stress}")
+        if not math.isfinite(stress):
+            self.diagnostics.set("gauges", WARN, f"gauge {gauge_id}: stress {stress}")
             return
-        self.headers[(msg.gauge_id, stamp_seconds(msg.header.stamp))] = msg.header
-        self._compare(self.predictor.reading, msg.gauge_id, stamp_seconds(msg.header.stamp),
-                      msg.depth, msg.lateral_offset, msg.stress)
+        stamp_s = sec + nanosec * 1e-9
+        self.headers[(gauge_id, stamp_s)] = (sec, nanosec, frame_id)
+        self._compare(self.predictor.reading, gauge_id, stamp_s, depth, lateral, stress)
 
     def _compare(self, take, *sample) -> None:
         """Hand a sample to the predictor; publish and score the comparisons it completes."""
@@ -142,13 +155,15 @@ class ComparatorNode(Node):
             self.diagnostics.set("gauges", ERROR, f"no prediction at the gauges: {err}")
             return
         for c in comparisons:
-            header = self.headers.pop((c.gauge_id, c.stamp_s), None)
-            if header is None:                   # the same reading again (a resent sample)
+            stamp = self.headers.pop((c.gauge_id, c.stamp_s), None)
+            if stamp is None:                    # the same reading again (a resent sample)
                 continue
             if math.isnan(c.predicted_pa):
                 continue
+            sec, nanosec, frame_id = stamp
             self.prediction_pub.publish(EarthPressure(
-                header=header, gauge_id=c.gauge_id, depth=c.depth_m, lateral_offset=c.lateral_m,
+                header=Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=frame_id),
+                gauge_id=c.gauge_id, depth=c.depth_m, lateral_offset=c.lateral_m,
                 stress=c.predicted_pa, frequency=math.nan, temperature=math.nan))
             self.agreement[c.gauge_id].add(c.predicted_pa, c.measured_pa)
         dropped = self.predictor.dropped

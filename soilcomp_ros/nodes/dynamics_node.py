@@ -10,13 +10,15 @@ order) is dropped. Both are reported on /diagnostics, and so is a silent IMU.
 import sys
 import time
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu
+from std_msgs.msg import Header
 
 from soilcomp_ros.msg import ContactPatches, VehicleLoads
-from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes import convert, wire
 from soilcomp_ros.nodes.common import (
     ERROR,
     LOSSLESS,
@@ -28,7 +30,6 @@ from soilcomp_ros.nodes.common import (
     declare,
     node_main,
     qos_profiles,
-    stamp_seconds,
 )
 from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, build_model, input_limits
 from soilcomp_ros.pipeline.readings import RateLimiter, ReadingsAssembler, Rejected
@@ -61,11 +62,12 @@ class DynamicsNode(Node):
         self.loads_pub = self.create_publisher(VehicleLoads, "/soilcomp/loads", graph_qos)
         self.patches_pub = self.create_publisher(ContactPatches, "/soilcomp/contact_patches",
                                                  graph_qos)
-        self.create_subscription(Imu, "/vehicle/imu", self.on_imu, sensor_qos)
-        self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos)
-        self.create_subscription(WrenchStamped, "/vehicle/hitch_force", self.on_hitch, sensor_qos)
-        self.create_subscription(FluidPressure, "/vehicle/tire_pressure", self.on_tire_pressure,
-                                 sensor_qos)
+        for msg_type, topic, callback in ((Imu, "/vehicle/imu", self.on_imu),
+                                          (TwistStamped, "/vehicle/ground_speed", self.on_speed),
+                                          (WrenchStamped, "/vehicle/hitch_force", self.on_hitch),
+                                          (FluidPressure, "/vehicle/tire_pressure",
+                                           self.on_tire_pressure)):
+            self.create_subscription(msg_type, topic, callback, sensor_qos, raw=True)
         # a silent IMU is a matter of wall time: under a fast replay /clock runs ahead of
         # the queued samples, and a paused replay is silent indeed
         self.imu_timeout_s = p["imu_timeout"]
@@ -80,20 +82,35 @@ class DynamicsNode(Node):
             self.diagnostics.set(rejected.input, ERROR, f"sample dropped: {rejected.reason}",
                                  rejected=guard.rejected if guard else "")
 
-    def on_speed(self, msg: TwistStamped) -> None:
-        """Take a ground-speed sample (twist.linear.x, m/s)."""
-        self._report(self.inputs.speed(stamp_seconds(msg.header.stamp), msg.twist.linear.x))
+    def _fields(self, name: str, data: bytes, layout) -> tuple | None:
+        try:
+            return wire.stamped(data, layout)
+        except ValueError as err:
+            self.diagnostics.set(name, ERROR, f"{name}: sample dropped: {err}")
+            return None
 
-    def on_hitch(self, msg: WrenchStamped) -> None:
-        """Take a hitch-force sample (the implement's force on the tractor, N)."""
-        force = msg.wrench.force
-        self._report(self.inputs.hitch(stamp_seconds(msg.header.stamp), force.x, force.z))
+    def on_speed(self, data: bytes) -> None:
+        """Take a ground-speed sample (serialized TwistStamped: twist.linear.x, m/s)."""
+        fields = self._fields("ground_speed", data, wire.TWIST_LINEAR_X)
+        if fields is not None:
+            sec, nanosec, _, speed = fields
+            self._report(self.inputs.speed(sec + nanosec * 1e-9, speed))
 
-    def on_tire_pressure(self, msg: FluidPressure) -> None:
-        """Take the absolute pressure of the tire named by header.frame_id (Pa)."""
-        rejected = self.inputs.tire_pressure(stamp_seconds(msg.header.stamp),
-                                             msg.header.frame_id, msg.fluid_pressure)
-        if rejected is not None and msg.header.frame_id not in self.inputs.tire_guards:
+    def on_hitch(self, data: bytes) -> None:
+        """Take a hitch-force sample (serialized WrenchStamped: the implement's force, N)."""
+        fields = self._fields("hitch_force", data, wire.WRENCH_FORCE)
+        if fields is not None:
+            sec, nanosec, _, fx, _, fz = fields
+            self._report(self.inputs.hitch(sec + nanosec * 1e-9, fx, fz))
+
+    def on_tire_pressure(self, data: bytes) -> None:
+        """Take a serialized FluidPressure: absolute pressure (Pa) of the tire in frame_id."""
+        fields = self._fields("tire_pressure", data, wire.FLUID_PRESSURE)
+        if fields is None:
+            return
+        sec, nanosec, tire, pressure = fields
+        rejected = self.inputs.tire_pressure(sec + nanosec * 1e-9, tire, pressure)
+        if rejected is not None and tire not in self.inputs.tire_guards:
             # another vehicle's sensor or a TPMS mapping to fix: our tires are not affected
             self.diagnostics.set("tire_pressure", WARN, f"sample ignored: {rejected.reason}")
             return
@@ -106,11 +123,15 @@ class DynamicsNode(Node):
             self.diagnostics.set("imu", STALE, f"imu: no message for {silent_s:.1f} s "
                                  f"(timeout {self.imu_timeout_s:g} s): no loads published")
 
-    def on_imu(self, msg: Imu) -> None:
-        """Estimate and publish loads and patches for this IMU sample."""
+    def on_imu(self, data: bytes) -> None:
+        """Estimate and publish loads and patches for this IMU sample (serialized Imu)."""
         self.last_imu_wall_s = time.monotonic()
-        a = msg.linear_acceleration
-        result = self.inputs.imu(stamp_seconds(msg.header.stamp), a.x, a.y, a.z, self.rate)
+        fields = self._fields("imu", data, wire.IMU_ACCELERATION)
+        if fields is None:
+            return
+        sec, nanosec, _, ax, ay, az = fields
+        stamp_s = sec + nanosec * 1e-9
+        result = self.inputs.imu(stamp_s, ax, ay, az, self.rate)
         if result is None:                  # between two publications
             return
         if isinstance(result, Rejected):
@@ -124,11 +145,11 @@ class DynamicsNode(Node):
         except ValueError as err:
             self.diagnostics.set("estimate", ERROR, f"no estimate for this sample: {err}")
             return
-        msg.header.frame_id = self.frame_id
+        header = Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=self.frame_id)
         # the patches first: the stress node waits for them, nothing waits for the loads
-        self.patches_pub.publish(convert.patches_msg(msg.header, self.vehicle, loads, patches,
+        self.patches_pub.publish(convert.patches_msg(header, self.vehicle, loads, patches,
                                                      readings.inflation_pa, degraded))
-        self.loads_pub.publish(convert.loads_msg(msg.header, self.vehicle, loads, degraded))
+        self.loads_pub.publish(convert.loads_msg(header, self.vehicle, loads, degraded))
         self.published += 1
         self.diagnostics.set("estimate", WARN if degraded else OK,
                              degraded or "loads and patches from fresh inputs",

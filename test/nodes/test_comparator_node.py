@@ -9,9 +9,10 @@ import time
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
 from std_msgs.msg import Header
 
-from soilcomp_ros.msg import StressProfile
+from soilcomp_ros.msg import EarthPressure, StressProfile
 from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import ERROR, WARN
 from test.nodes.graph_harness import (
@@ -101,6 +102,14 @@ def test_unknown_gauge_and_nan_gauge_stress_are_warnings(h, model):
     time.sleep(1.1)                                   # the next second of /diagnostics
     h.gauge(ns, "gauge_20cm_mid", 0.2, 0.0, math.nan)
     h.wait_check("comparator: gauges", WARN, "gauge_20cm_mid: stress nan")
+
+
+def test_a_truncated_gauge_message_is_dropped_with_a_warning(h, model):
+    time.sleep(1.1)                                   # the next second of /diagnostics
+    reading = EarthPressure(gauge_id="gauge_20cm_mid", depth=0.2, stress=5e4)
+    h.publish("/soil/earth_pressure", serialize_message(reading)[:30])   # raw CDR bytes
+    h.wait_check("comparator: gauges", WARN, "gauge reading dropped: unreadable EarthPressure")
+    h.gauge(h.now_ns(), "gauge_20cm_mid", 0.2, 0.0, 5e4)   # and the next reading is taken
 
 
 def test_nan_speed_and_time_going_backwards_are_ignored(h, model):
