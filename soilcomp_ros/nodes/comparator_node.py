@@ -185,8 +185,10 @@ class ComparatorNode(Node):
 
 def _check_stress(profile) -> None:
     """Raise ValueError naming the first cell with a non-finite or negative vertical stress."""
-    bad = ~np.isfinite(profile.vertical_pa) | (profile.vertical_pa < 0) \
-        | ~np.isfinite(profile.mean_normal_pa)
+    vertical, mean = profile.vertical_pa, profile.mean_normal_pa
+    if vertical.min() >= 0.0 and math.isfinite(vertical.sum() + mean.sum()):
+        return                                   # the usual profile: two passes over it
+    bad = ~np.isfinite(vertical) | (vertical < 0) | ~np.isfinite(mean)
     if bad.any():
         row, column = np.argwhere(bad)[0]
         raise ValueError(f"stress profile {profile.name!r}: vertical / mean normal stress "
