@@ -132,7 +132,8 @@ class ComparatorNode(Node):
     def on_gauge(self, data: bytes) -> None:
         """Take one gauge reading (serialized EarthPressure), compared once speed catches up."""
         try:
-            sec, nanosec, frame_id, gauge_id, depth, lateral, stress = wire.earth_pressure(data)
+            sec, nanosec, frame_id, gauge_id, depth, lateral, stress = wire.stamped(
+                data, wire.EARTH_PRESSURE)
         except ValueError as err:
             self.diagnostics.set("gauges", WARN, f"gauge reading dropped: {err}")
             return

@@ -11,15 +11,17 @@ import struct
 
 ENCAPSULATION = {0: ">", 1: "<"}
 """Byte order of CDR_BE and CDR_LE (the second byte of the encapsulation header)."""
-IMU_ACCELERATION = (25, 3)
+IMU_ACCELERATION = (0, 25, 3)
 """sensor_msgs/Imu: after the header, 25 float64 (orientation, its covariance, angular velocity
 and its covariance), then linear_acceleration x, y, z."""
-TWIST_LINEAR_X = (0, 1)
+TWIST_LINEAR_X = (0, 0, 1)
 """geometry_msgs/TwistStamped: twist.linear.x first after the header."""
-WRENCH_FORCE = (0, 3)
+WRENCH_FORCE = (0, 0, 3)
 """geometry_msgs/WrenchStamped: wrench.force x, y, z first after the header."""
-FLUID_PRESSURE = (0, 1)
+FLUID_PRESSURE = (0, 0, 1)
 """sensor_msgs/FluidPressure: fluid_pressure first after the header."""
+EARTH_PRESSURE = (1, 0, 3)
+"""soilcomp_ros/EarthPressure: gauge_id after the header, then depth, lateral_offset, stress."""
 
 
 def _order(data: bytes) -> str:
@@ -52,15 +54,15 @@ def _doubles(data: bytes, order: str, offset: int, skip: int, count: int) -> tup
     return struct.unpack_from(f"{order}{count}d", data, start)
 
 
-def stamped(data: bytes, layout: tuple[int, int]) -> tuple:
-    """Return (stamp sec, nanosec, frame_id, *values) of a serialized stamped message.
+def stamped(data: bytes, layout: tuple[int, int, int]) -> tuple:
+    """Return (stamp sec, nanosec, frame_id, *strings, *values) of a serialized message.
 
     Parameters
     ----------
     data : bytes
-        The message as CDR.
-    layout : (int, int)
-        float64 values to skip after the std_msgs/Header and values to read, e.g.
+        The message as CDR: a std_msgs/Header first.
+    layout : (int, int, int)
+        Strings to read after the header, then float64 values to skip and to read, e.g.
         `IMU_ACCELERATION`.
 
     Raises
@@ -68,27 +70,13 @@ def stamped(data: bytes, layout: tuple[int, int]) -> tuple:
     ValueError
         On data that is not a whole plain-CDR message.
     """
+    strings, skip, count = layout
     try:
         order, sec, nanosec, frame_id, offset = _header(data)
-        return (sec, nanosec, frame_id, *_doubles(data, order, offset, *layout))
+        texts = []
+        for _ in range(strings):
+            text, offset = _string(data, order, offset)
+            texts.append(text)
+        return (sec, nanosec, frame_id, *texts, *_doubles(data, order, offset, skip, count))
     except (struct.error, ValueError) as err:
         raise ValueError(f"unreadable message ({len(data)} bytes): {err}") from None
-
-
-def earth_pressure(data: bytes) -> tuple[int, int, str, str, float, float, float]:
-    """Return the stamp, frame_id, gauge_id, depth, lateral offset and stress of a reading.
-
-    The fields of a serialized soilcomp_ros/EarthPressure, as (sec, nanosec, frame_id,
-    gauge_id, depth, lateral_offset, stress).
-
-    Raises
-    ------
-    ValueError
-        On data that is not a whole plain-CDR message.
-    """
-    try:
-        order, sec, nanosec, frame_id, offset = _header(data)
-        gauge_id, offset = _string(data, order, offset)
-        return (sec, nanosec, frame_id, gauge_id, *_doubles(data, order, offset, 0, 3))
-    except (struct.error, ValueError) as err:
-        raise ValueError(f"unreadable EarthPressure ({len(data)} bytes): {err}") from None

@@ -108,7 +108,7 @@ def test_a_truncated_gauge_message_is_dropped_with_a_warning(h, model):
     time.sleep(1.1)                                   # the next second of /diagnostics
     reading = EarthPressure(gauge_id="gauge_20cm_mid", depth=0.2, stress=5e4)
     h.publish("/soil/earth_pressure", serialize_message(reading)[:30])   # raw CDR bytes
-    h.wait_check("comparator: gauges", WARN, "gauge reading dropped: unreadable EarthPressure")
+    h.wait_check("comparator: gauges", WARN, "gauge reading dropped: unreadable message")
     h.gauge(h.now_ns(), "gauge_20cm_mid", 0.2, 0.0, 5e4)   # and the next reading is taken
 
 

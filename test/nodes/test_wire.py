@@ -40,8 +40,8 @@ def test_earth_pressure_fields_from_cdr_equal_the_message(sec, nanosec, frame_id
     msg = EarthPressure(gauge_id=gauge_id, depth=values[0], lateral_offset=values[1],
                         stress=values[2], frequency=1.5, temperature=-2.5)
     msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id = sec, nanosec, frame_id
-    assert wire.earth_pressure(serialize_message(msg)) == (sec, nanosec, frame_id, gauge_id,
-                                                           *values)
+    got = wire.stamped(serialize_message(msg), wire.EARTH_PRESSURE)
+    assert got == (sec, nanosec, frame_id, gauge_id, *values)
 
 
 @settings(max_examples=30, deadline=None)
@@ -70,7 +70,8 @@ def test_big_endian_cdr_is_read_too():
         data = store.serialize_cdr(reading, "soilcomp_ros/msg/EarthPressure",
                                    little_endian=little)
         assert data[1] == int(little)
-        assert wire.earth_pressure(data) == (5, 7, "vtn416", "g_20cm", 0.2, -0.16, 41e3)
+        got = wire.stamped(data, wire.EARTH_PRESSURE)
+        assert got == (5, 7, "vtn416", "g_20cm", 0.2, -0.16, 41e3)
 
 
 @pytest.mark.parametrize("cut", [0, 3, 10, 30, 240])   # 240: within the acceleration
