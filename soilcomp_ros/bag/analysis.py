@@ -627,9 +627,7 @@ class OfflineChain:
             return
         readings, degraded = result
         try:
-            loads = self.model.loads(readings)
-            patches = self.model.patches(loads.total_n, loads.lateral_shift_m,
-                                         loads.longitudinal_shift_m, readings.inflation_pa)
+            loads, patches = self.model.loads_and_patches(readings)
             profiles = self.model.profiles(patches)
         except ValueError as err:
             self.errors[str(err)] += 1

@@ -72,6 +72,11 @@ CAN_PARAMS = (
 )
 
 
+def can_hardware_id(config: dict) -> str:
+    """Return the id of the bus :data:`CAN_PARAMS` name, e.g. ``can:socketcan:can0``."""
+    return f"can:{config['can_interface']}:{config['can_channel']}"
+
+
 def open_can_bus(config: dict) -> can.BusABC:
     """Open the python-can bus named by the :data:`CAN_PARAMS` values in ``config``."""
     options = {"bitrate": config["can_bitrate"]} if config["can_bitrate"] else {}

@@ -8,12 +8,13 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from soilcomp_ros.graph import interrupt_on_signals
-from soilcomp_ros.pipeline.params import Param
+from soilcomp_ros.pipeline.params import Param, build_model
 
 #: QoS of subscriptions to sensor topics: sensor-data QoS (REP 2003: best effort accepts
 #: reliable publishers) with a deeper queue than its 5, because a collector's scan arrives
@@ -48,6 +49,36 @@ def declare(node, params) -> dict:
         values[param.name] = node.declare_parameter(
             param.name, param.default, param.descriptor()).value
     return values
+
+
+class ModelNode(Node):
+    """A node of the estimation chain: its declared parameters, QoS, physics model, diagnostics.
+
+    Parameters
+    ----------
+    name : str
+        Node name.
+    params : sequence of Param
+        The node's parameters; MODEL_PARAMS and LOSSLESS among them.
+
+    Attributes
+    ----------
+    params : dict
+        The parameter values by name.
+    sensor_qos, graph_qos
+        QoS of the sensor subscriptions and of the graph's own topics (:func:`qos_profiles`).
+    model : CompactionModel
+        The physics core the parameters describe.
+    diagnostics : Diagnostics
+        The node's /diagnostics, hardware id the vehicle's name.
+    """
+
+    def __init__(self, name: str, params) -> None:
+        super().__init__(name)
+        self.params = declare(self, params)
+        self.sensor_qos, self.graph_qos = qos_profiles(self.params["lossless"])
+        self.model = build_model(self.params)
+        self.diagnostics = Diagnostics(self, self.model.vehicle.name)
 
 
 def stamp_seconds(stamp) -> float:

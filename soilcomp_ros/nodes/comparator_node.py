@@ -13,7 +13,6 @@ import sys
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
-from rclpy.node import Node
 from std_msgs.msg import Header
 
 from soilcomp_ros.graph import resolve_config
@@ -24,18 +23,16 @@ from soilcomp_ros.nodes.common import (
     LOSSLESS,
     OK,
     WARN,
-    Diagnostics,
+    ModelNode,
     Param,
-    declare,
     node_main,
-    qos_profiles,
     stamp_seconds,
 )
 from soilcomp_ros.physics.agreement import RunningAgreement
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.physics.model import Profiles
 from soilcomp_ros.pipeline.gauges import PENDING_LIMIT, GaugePredictor
-from soilcomp_ros.pipeline.params import MODEL_PARAMS, build_model
+from soilcomp_ros.pipeline.params import MODEL_PARAMS
 
 PARAMS = (*MODEL_PARAMS, LOSSLESS,
           Param("gauge_layout", "fields/seed000_gauges.yaml",
@@ -53,19 +50,16 @@ TOPICS = ("in  /soilcomp/stress_profiles soilcomp_ros/StressProfiles",
           "out /diagnostics diagnostic_msgs/DiagnosticArray (risk, gauge r and bias)")
 
 
-class ComparatorNode(Node):
+class ComparatorNode(ModelNode):
     """Compaction risk from predicted stress, and agreement of predictions with the gauges."""
 
     def __init__(self):
-        super().__init__("comparator")
-        p = declare(self, PARAMS)
-        sensor_qos, graph_qos = qos_profiles(p["lossless"])
-        self.model = build_model(p)
+        super().__init__("comparator", PARAMS)
+        p, sensor_qos, graph_qos = self.params, self.sensor_qos, self.graph_qos
         if self.model.strength is None:
             raise ValueError(f"parameter soil_config: soil {self.model.soil.name!r} has no "
                              "precompression-stress profile to compare with")
         self.classes = p["risk_classes"]
-        self.diagnostics = Diagnostics(self, self.model.vehicle.name)
         self.publisher = self.create_publisher(CompactionRisk, "/soilcomp/risk", graph_qos)
         self.create_subscription(StressProfiles, "/soilcomp/stress_profiles", self.on_profiles,
                                  graph_qos)

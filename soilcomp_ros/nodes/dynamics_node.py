@@ -13,7 +13,6 @@ import time
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Header
 
@@ -25,13 +24,11 @@ from soilcomp_ros.nodes.common import (
     OK,
     STALE,
     WARN,
-    Diagnostics,
+    ModelNode,
     Param,
-    declare,
     node_main,
-    qos_profiles,
 )
-from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, build_model, input_limits
+from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, input_limits
 from soilcomp_ros.pipeline.readings import RateLimiter, ReadingsAssembler, Rejected
 
 PARAMS = (*MODEL_PARAMS, *INPUT_PARAMS, LOSSLESS,
@@ -46,19 +43,16 @@ TOPICS = ("in  /vehicle/imu sensor_msgs/Imu (accelerations incl. gravity, REP 14
           "out /diagnostics diagnostic_msgs/DiagnosticArray")
 
 
-class DynamicsNode(Node):
+class DynamicsNode(ModelNode):
     """Loads and contact patches of every running gear from the vehicle's sensors."""
 
     def __init__(self):
-        super().__init__("dynamics")
-        p = declare(self, PARAMS)
-        sensor_qos, graph_qos = qos_profiles(p["lossless"])
+        super().__init__("dynamics", PARAMS)
+        p, sensor_qos, graph_qos = self.params, self.sensor_qos, self.graph_qos
         self.rate = RateLimiter(p["publish_rate"])
-        self.model = build_model(p)
         self.vehicle = self.model.vehicle
         self.frame_id = p["frame_id"]
         self.inputs = ReadingsAssembler(self.vehicle, input_limits(p))
-        self.diagnostics = Diagnostics(self, self.vehicle.name)
         self.loads_pub = self.create_publisher(VehicleLoads, "/soilcomp/loads", graph_qos)
         self.patches_pub = self.create_publisher(ContactPatches, "/soilcomp/contact_patches",
                                                  graph_qos)
@@ -139,9 +133,7 @@ class DynamicsNode(Node):
             return
         readings, degraded = result
         try:
-            loads = self.model.loads(readings)
-            patches = self.model.patches(loads.total_n, loads.lateral_shift_m,
-                                         loads.longitudinal_shift_m, readings.inflation_pa)
+            loads, patches = self.model.loads_and_patches(readings)
         except ValueError as err:
             self.diagnostics.set("estimate", ERROR, f"no estimate for this sample: {err}")
             return

@@ -23,6 +23,7 @@ from soilcomp_ros.nodes.bridge import (
     BRIDGE_PARAMS,
     CAN_PARAMS,
     SensorBridge,
+    can_hardware_id,
     open_can_bus,
     symmetric_limits,
 )
@@ -58,7 +59,7 @@ class HitchBridge(SensorBridge):
 
     def hardware_id(self) -> str:
         """Name the bus, e.g. ``can:socketcan:can0``."""
-        return f"can:{self.config['can_interface']}:{self.config['can_channel']}"
+        return can_hardware_id(self.config)
 
     def open_reader(self, sink):
         """Open the CAN bus with the load-pin decoder."""

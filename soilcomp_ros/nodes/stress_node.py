@@ -7,8 +7,6 @@ included) and one for the whole vehicle with all running gears superposed on one
 """
 import sys
 
-from rclpy.node import Node
-
 from soilcomp_ros.msg import ContactPatches, StressProfiles
 from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import (
@@ -16,12 +14,10 @@ from soilcomp_ros.nodes.common import (
     LOSSLESS,
     OK,
     WARN,
-    Diagnostics,
-    declare,
+    ModelNode,
     node_main,
-    qos_profiles,
 )
-from soilcomp_ros.pipeline.params import MODEL_PARAMS, build_model
+from soilcomp_ros.pipeline.params import MODEL_PARAMS
 
 PARAMS = (*MODEL_PARAMS, LOSSLESS)
 TOPICS = ("in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",
@@ -29,19 +25,15 @@ TOPICS = ("in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",
           "out /diagnostics diagnostic_msgs/DiagnosticArray")
 
 
-class StressNode(Node):
+class StressNode(ModelNode):
     """Stress profiles under every running gear and under the whole vehicle."""
 
     def __init__(self):
-        super().__init__("stress")
-        p = declare(self, PARAMS)
-        self.model = build_model(p)
-        _, graph_qos = qos_profiles(p["lossless"])
-        self.diagnostics = Diagnostics(self, self.model.vehicle.name)
+        super().__init__("stress", PARAMS)
         self.publisher = self.create_publisher(StressProfiles, "/soilcomp/stress_profiles",
-                                               graph_qos)
+                                               self.graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
-                                 graph_qos)
+                                 self.graph_qos)
         self.published = 0
 
     def on_patches(self, msg: ContactPatches) -> None:

@@ -18,7 +18,13 @@ import time
 
 from sensor_msgs.msg import FluidPressure
 
-from soilcomp_ros.nodes.bridge import BRIDGE_PARAMS, CAN_PARAMS, SensorBridge, open_can_bus
+from soilcomp_ros.nodes.bridge import (
+    BRIDGE_PARAMS,
+    CAN_PARAMS,
+    SensorBridge,
+    can_hardware_id,
+    open_can_bus,
+)
 from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, OK, WARN, Param, node_main
 from soilcomp_ros.pipeline.guards import Limits
 from soilcomp_ros.protocols.can_reader import CanReader
@@ -58,7 +64,7 @@ class TpmsBridge(SensorBridge):
 
     def hardware_id(self) -> str:
         """Name the bus, e.g. ``can:socketcan:can0``."""
-        return f"can:{self.config['can_interface']}:{self.config['can_channel']}"
+        return can_hardware_id(self.config)
 
     def open_reader(self, sink):
         """Open the CAN bus with a TPMS decoder."""

@@ -23,6 +23,7 @@ from soilcomp_ros.nodes.bridge import (
     BRIDGE_PARAMS,
     CAN_PARAMS,
     SensorBridge,
+    can_hardware_id,
     open_can_bus,
     symmetric_limits,
 )
@@ -81,7 +82,7 @@ class VboxBridge(SensorBridge):
         """Name the transport, e.g. ``can:socketcan:can0`` or ``nmea:/dev/ttyUSB0``."""
         if self.config["source"] == "nmea":
             return f"nmea:{self.config['serial_port']}"
-        return f"can:{self.config['can_interface']}:{self.config['can_channel']}"
+        return can_hardware_id(self.config)
 
     def setup(self) -> None:
         """Check ``source``."""

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import gamma
 
+from soilcomp_ros.physics.checks import check_finite, check_positive
 from soilcomp_ros.physics.sinkage import BekkerParameters, bekker_sinkage
 from soilcomp_ros.physics.tires import TireSize
 
@@ -57,7 +58,7 @@ class CellLattice:
                  cell_m: float = DEFAULT_CELL_M) -> CellLattice:
         """Return the smallest lattice covering a centred ``length_m x width_m`` rectangle (m)."""
         for name, value in (("length_m", length_m), ("width_m", width_m), ("cell_m", cell_m)):
-            _check_positive(name, value)
+            check_positive(name, value)
         return cls(cell_m, _half_count(length_m, cell_m), _half_count(width_m, cell_m))
 
     @property
@@ -134,16 +135,6 @@ class ContactPatch:
     def centroid_y_m(self) -> float:
         """Lateral position of the load resultant, m (+ left)."""
         return float(self.cell_load_n.sum(axis=0) @ self.lattice.y_m / self.load_n)
-
-
-def _check_positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-
-
-def _check_finite(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
 
 
 def _half_count(extent_m: float, cell_m: float) -> int:
@@ -268,7 +259,7 @@ def _column_scale(column_n: np.ndarray, lattice: CellLattice, load_n: float,
     moves by ``lateral_shift_m`` (:func:`_lateral_tilt`); total load is kept. Without a shift
     the scale is one number.
     """
-    _check_finite("lateral_shift_m", lateral_shift_m)
+    check_finite("lateral_shift_m", lateral_shift_m)
     if lateral_shift_m == 0.0:
         return load_n / column_n.sum()
     tilt = _lateral_tilt(column_n, _centres(lattice)[1], lateral_shift_m)
@@ -408,7 +399,7 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
     for name, value in (("vertical_load_n", vertical_load_n), ("inflation_pa", inflation_pa),
                         ("cone_index_pa", cone_index_pa),
                         ("departure_exponent", departure_exponent)):
-        _check_positive(name, value)
+        check_positive(name, value)
     if not (math.isfinite(carcass_stiffness_pa) and carcass_stiffness_pa >= 0.0):
         raise ValueError(f"carcass_stiffness_pa must be finite and >= 0, "
                          f"got {carcass_stiffness_pa!r}")
@@ -437,7 +428,7 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
     theta1 = brentq(equilibrium, hard_road_angle_rad / 2.0, math.pi / 2.0, xtol=1e-10)
     area = (theta1 + theta2) * radius * width
     n = keller_superellipse_n(tire) if superellipse_n is None else superellipse_n
-    _check_positive("superellipse_n", n)
+    check_positive("superellipse_n", n)
     half_length = area / superellipse_area(1.0, width / 2.0, n)
     lattice = _lattice_for(2.0 * half_length, width, cells)
     _, _, cover = _superellipse_quadrant(lattice, half_length, width / 2.0, n)
@@ -498,7 +489,7 @@ def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
     """
     for name, value in (("load_n", load_n), ("inflation_pa", inflation_pa),
                         ("recommended_inflation_pa", recommended_inflation_pa)):
-        _check_positive(name, value)
+        check_positive(name, value)
     p_kpa, load_kn = inflation_pa / 1e3, load_n / 1e3
     log_ratio = math.log(inflation_pa / recommended_inflation_pa)
     width, diameter = tire.width_m, tire.diameter_m
@@ -586,7 +577,7 @@ def track_contact(x_m, normal_stress_pa, width_m: float, *,
     if not (stress.min() >= 0.0 and 0.0 < stress.max() < math.inf):
         raise ValueError(f"normal_stress_pa must be finite, >= 0 and not all zero, "
                          f"got {normal_stress_pa!r}")
-    _check_positive("width_m", width_m)
+    check_positive("width_m", width_m)
     length = float(x[-1] - x[0])
     lattice = _lattice_for(length, width_m, cells)
     centre = 0.5 * (x[0] + x[-1])

@@ -320,6 +320,12 @@ class CompactionModel:
         """Return the loads per gear for one instant of readings (seed 000 eq. 5, 16)."""
         return self._split(readings)
 
+    def loads_and_patches(self, readings: Readings) -> tuple[GearLoads, list[ContactPatch]]:
+        """Return the loads (:meth:`loads`) and contact patches (:meth:`patches`) of readings."""
+        loads = self._split(readings)
+        return loads, self.patches(loads.total_n, loads.lateral_shift_m,
+                                   loads.longitudinal_shift_m, readings.inflation_pa)
+
     def patches(self, total_n, lateral_shift_m, longitudinal_shift_m,
                 inflation_pa: Mapping[str, float]) -> list[ContactPatch]:
         """Return the contact patch of every gear, gear order.
@@ -421,9 +427,7 @@ class CompactionModel:
         Evaluation
             Loads, patches, per-gear, per-axle and vehicle stress profiles (Pa), risk.
         """
-        loads = self.loads(readings)
-        patches = self.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
-                               readings.inflation_pa)
+        loads, patches = self.loads_and_patches(readings)
         profiles = self.profiles(patches)
         return Evaluation(loads, patches, profiles.per_gear, profiles.planes, profiles.vehicle,
                           self.line_columns, self.risk(profiles))

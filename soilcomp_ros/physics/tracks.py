@@ -15,15 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-
-
-def _finite(name: str, value: float) -> None:
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+from soilcomp_ros.physics.checks import check_finite, check_positive
 
 
 def roller_loads(roller_x_m, vertical_n: float, resultant_x_m: float) -> np.ndarray:
@@ -49,8 +41,8 @@ def roller_loads(roller_x_m, vertical_n: float, resultant_x_m: float) -> np.ndar
         Load per roller, N, >= 0, summing to ``vertical_n``.
     """
     x = np.asarray(roller_x_m, dtype=float)
-    _positive("vertical_n", vertical_n)
-    _finite("resultant_x_m", resultant_x_m)
+    check_positive("vertical_n", vertical_n)
+    check_finite("resultant_x_m", resultant_x_m)
     if x.size < 2 or not np.all(np.isfinite(x)):
         raise ValueError(f"roller_x_m must hold >= 2 finite positions, got {roller_x_m!r}")
     if not x.min() <= resultant_x_m <= x.max():
@@ -124,8 +116,8 @@ def linear_track_stress(roller_loads_n, track_length_m: float, track_width_m: fl
         The line sigma_N(x), Pa.
     """
     loads = np.asarray(roller_loads_n, dtype=float)
-    _positive("track_length_m", track_length_m)
-    _positive("track_width_m", track_width_m)
+    check_positive("track_length_m", track_length_m)
+    check_positive("track_width_m", track_width_m)
     if n_tracks < 1:
         raise ValueError(f"n_tracks must be >= 1, got {n_tracks!r}")
     if loads.size < 2 or not np.all(np.isfinite(loads)) or np.any(loads < 0) \
@@ -173,12 +165,12 @@ def uniform_cog_offset_m(hook_force_n: float, load_n: float, hitch_height_m: flo
     float
         e, m (forward of the track centre).
     """
-    _positive("load_n", load_n)
+    check_positive("load_n", load_n)
     for name, value in (("hook_force_n", hook_force_n), ("hitch_height_m", hitch_height_m),
                         ("hook_angle_rad", hook_angle_rad), ("hook_distance_m", hook_distance_m),
                         ("rolling_coefficient", rolling_coefficient),
                         ("rolling_shift_m", rolling_shift_m)):
-        _finite(name, value)
+        check_finite(name, value)
     phi = hook_force_n / load_n
     lever = hitch_height_m * math.cos(hook_angle_rad) + hook_distance_m * math.sin(hook_angle_rad)
     return phi * lever + rolling_coefficient * rolling_shift_m
@@ -186,10 +178,10 @@ def uniform_cog_offset_m(hook_force_n: float, load_n: float, hitch_height_m: flo
 
 def _check_profile(x_m, load_n: float, width_m: float, half_length_m: float,
                    offset_m: float) -> np.ndarray:
-    _positive("load_n", load_n)
-    _positive("width_m", width_m)
-    _positive("half_length_m", half_length_m)
-    _finite("offset_m", offset_m)
+    check_positive("load_n", load_n)
+    check_positive("width_m", width_m)
+    check_positive("half_length_m", half_length_m)
+    check_finite("offset_m", offset_m)
     x = np.asarray(x_m, dtype=float)
     if not np.all(np.isfinite(x)) or np.any(np.abs(x) > half_length_m):
         raise ValueError(f"x_m must be finite and within +-{half_length_m:g} m, got {x_m!r}")
@@ -274,7 +266,7 @@ def eq28_point_pressures(hook_force_n: float) -> np.ndarray:
     numpy.ndarray
         Pressure at A1 (front), A2 (middle), A3 (rear), Pa.
     """
-    _finite("hook_force_n", hook_force_n)
+    check_finite("hook_force_n", hook_force_n)
     if not 0 <= hook_force_n <= 80e3:
         raise ValueError(f"hook_force_n must be in [0, 80e3] N (the regression's range), "
                          f"got {hook_force_n!r}")

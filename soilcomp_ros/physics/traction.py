@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from soilcomp_ros.physics.checks import check_positive
 from soilcomp_ros.physics.sinkage import BekkerParameters, bekker_sinkage
 from soilcomp_ros.physics.soil import Soil
 
@@ -29,11 +30,6 @@ def _displacement(j_m) -> np.ndarray:
     return j
 
 
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-
-
 def shear_ratio_janosi_hanamoto(j_m, k_m: float) -> np.ndarray:
     """Janosi-Hanamoto tau / tau_max = 1 - exp(-j / K) (seed 002 eq. 12).
 
@@ -44,7 +40,7 @@ def shear_ratio_janosi_hanamoto(j_m, k_m: float) -> np.ndarray:
     k_m : float
         Shear deformation modulus K (m), > 0.
     """
-    _positive("k_m", k_m)
+    check_positive("k_m", k_m)
     return -np.expm1(-_displacement(j_m) / k_m)
 
 
@@ -58,7 +54,7 @@ def shear_ratio_wong(j_m, kw_m: float) -> np.ndarray:
     kw_m : float
         Shear displacement at the maximum shear stress K_W (m), > 0.
     """
-    _positive("kw_m", kw_m)
+    check_positive("kw_m", kw_m)
     u = _displacement(j_m) / kw_m
     return u * np.exp(1.0 - u)
 
@@ -79,7 +75,7 @@ def shear_ratio_oida(j_m, kw_m: float, kr: float) -> np.ndarray:
     kr : float
         Ratio of residual to maximum shear strength K_R (-), 0 < K_R < 1.
     """
-    _positive("kw_m", kw_m)
+    check_positive("kw_m", kw_m)
     if not (math.isfinite(kr) and 0.0 < kr < 1.0):
         raise ValueError(f"kr must be in (0, 1), got {kr!r}")
     s = math.sqrt(1.0 - kr)
@@ -108,7 +104,7 @@ class ShearLaw:
     def __post_init__(self) -> None:
         if self.name not in SHEAR_LAWS:
             raise ValueError(f"shear law name must be one of {SHEAR_LAWS}, got {self.name!r}")
-        _positive("k_m", self.k_m)
+        check_positive("k_m", self.k_m)
         if (self.name == "oida") != (self.kr is not None):
             raise ValueError(f"kr is required by 'oida' and only by it, got kr={self.kr!r}")
         if self.kr is not None and not (math.isfinite(self.kr) and 0.0 < self.kr < 1.0):
@@ -143,7 +139,7 @@ def _track_profile(x_m, normal_stress_pa, width_m) -> tuple[np.ndarray, np.ndarr
         raise ValueError(f"x_m must start >= 0 and increase (m from the track front), got {x!r}")
     if np.any(sigma < 0.0):
         raise ValueError(f"normal_stress_pa must be >= 0, got min {sigma.min()!r}")
-    _positive("width_m", width_m)
+    check_positive("width_m", width_m)
     return x, sigma
 
 
@@ -159,7 +155,7 @@ def max_tractive_force(area_m2: float, normal_stress_pa: float, soil: Soil) -> f
     soil : Soil
         Cohesion and friction angle.
     """
-    _positive("area_m2", area_m2)
+    check_positive("area_m2", area_m2)
     if not (math.isfinite(normal_stress_pa) and normal_stress_pa >= 0.0):
         raise ValueError(f"normal_stress_pa must be finite and >= 0, got {normal_stress_pa!r}")
     return area_m2 * (soil.cohesion_pa + normal_stress_pa * math.tan(soil.friction_angle_rad))

@@ -349,9 +349,7 @@ def instant_patches(model, ns, degraded="", accel_y=0.8):
     readings = Readings(speed_mps=1.7, accel_x_mps2=0.4, accel_y_mps2=accel_y,
                         drawbar_force_n=15e3,
                         inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
-    loads = model.loads(readings)
-    patches = model.patches(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
-                            readings.inflation_pa)
+    loads, patches = model.loads_and_patches(readings)
     header = Header(stamp=stamp(ns), frame_id="base_link")
     msg = convert.patches_msg(header, model.vehicle, loads, patches, readings.inflation_pa,
                               degraded)

@@ -109,7 +109,8 @@ def test_a_truncated_gauge_message_is_dropped_with_a_warning(h, model):
     reading = EarthPressure(gauge_id="gauge_20cm_mid", depth=0.2, stress=5e4)
     h.publish("/soil/earth_pressure", serialize_message(reading)[:30])   # raw CDR bytes
     h.wait_check("comparator: gauges", WARN, "gauge reading dropped: unreadable message")
-    h.gauge(h.now_ns(), "gauge_20cm_mid", 0.2, 0.0, 5e4)   # and the next reading is taken
+    h.gauge(h.now_ns(), "gauge_99cm_nowhere", 0.99, 0.0, 5e4)   # the next one is still read
+    h.wait_check("comparator: gauges", WARN, "'gauge_99cm_nowhere' is not in the layout")
 
 
 def test_nan_speed_and_time_going_backwards_are_ignored(h, model):

@@ -84,10 +84,8 @@ class Reference:
             if self.rate.due(s):
                 self.due.append(key(stamp(ns)))
                 if self.predictor:
-                    loads = self.model.loads(readings)
-                    self._compared(self.predictor.set_patches(self.model.patches(
-                        loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
-                        readings.inflation_pa), stamp_s=s))
+                    patches = self.model.loads_and_patches(readings)[1]
+                    self._compared(self.predictor.set_patches(patches, stamp_s=s))
         elif kind == "speed":
             assert self.assembler.speed(s, *values) is None
             if self.predictor:
