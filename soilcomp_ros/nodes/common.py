@@ -32,6 +32,9 @@ OK, WARN, ERROR, STALE = (int.from_bytes(level, "little") for level in (
     DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR, DiagnosticStatus.STALE))
 
 
+#: Order of the levels when the worst of a period is kept (STALE's value is above ERROR's).
+_RANK = {OK: 0, WARN: 1, STALE: 2, ERROR: 3}
+
 LOSSLESS = Param("lossless", False,
                  "reliable keep-all QoS on every topic (bag replay as fast as possible): a slow "
                  "node then delays the graph instead of losing messages")
@@ -90,7 +93,8 @@ class Diagnostics:
     """Publishes the node's checks on /diagnostics, once a second and on every escalation.
 
     Each check reports the worst status it had since the last publication, so that a bad
-    sample followed by good ones is still seen; a rise in level is published at once.
+    sample followed by good ones is still seen; a rise in level is published at once. An ERROR
+    counts as worse than a STALE: a rejected sample names its reason, a silence does not.
 
     Parameters
     ----------
@@ -113,9 +117,10 @@ class Diagnostics:
         status = (level, message, values)
         self._current[check] = status
         latched = self._latched.get(check)
-        if latched is None or level >= latched[0]:
+        rank = _RANK[level]
+        if latched is None or rank >= _RANK[latched[0]]:
             self._latched[check] = status
-        if latched is None or level > latched[0]:
+        if latched is None or rank > _RANK[latched[0]]:
             self.publish()
             # one call site per severity: rclpy refuses two severities from one line
             if level == WARN:

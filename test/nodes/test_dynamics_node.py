@@ -26,8 +26,8 @@ from test.nodes.graph_harness import (
 INPUTS = ["/vehicle/imu", "/vehicle/ground_speed", "/vehicle/hitch_force",
           "/vehicle/tire_pressure"]
 OUTPUTS = ["/soilcomp/loads", "/soilcomp/contact_patches"]
-# short sensor timeouts; an IMU timeout longer than the pause between two tests: a STALE imu
-# would mask the ERROR of the next test in its second (/diagnostics reports each second's worst)
+# short sensor timeouts; an IMU timeout longer than the usual pause between two tests (a
+# STALE imu at the start of a test must not hide its ERRORs: /diagnostics ranks ERROR higher)
 TIMEOUTS = """dynamics:
   ros__parameters:
     hitch_timeout: 0.4
