@@ -202,10 +202,11 @@ def make_executor(node):
 
     The events executor dispatches messages as they arrive, from C++: several times less
     overhead per message than rebuilding a wait set for each, and callbacks in arrival order.
-    It takes no guard conditions, so a node with any (a sensor bridge's reader hand-over) and
-    an rclpy without it get the SingleThreadedExecutor.
+    It takes no guard conditions, so a node with any (a sensor bridge's reader hand-over), a
+    node whose ``events_executor`` is False and an rclpy without it get the
+    SingleThreadedExecutor.
     """
-    if not list(node.guards):
+    if not list(node.guards) and getattr(node, "events_executor", True):
         try:
             from rclpy.experimental import EventsExecutor
 

@@ -53,6 +53,10 @@ TOPICS = ("in  /soilcomp/stress_profiles soilcomp_ros/StressProfiles",
 class ComparatorNode(ModelNode):
     """Compaction risk from predicted stress, and agreement of predictions with the gauges."""
 
+    #: rclpy's EventsExecutor left stress profiles untaken in rare runs (a risk missing while
+    #: the node lived and logged nothing): this node waits on a wait set instead.
+    events_executor = False
+
     def __init__(self):
         super().__init__("comparator", PARAMS)
         p, sensor_qos, graph_qos = self.params, self.sensor_qos, self.graph_qos
