@@ -18,7 +18,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
-from functools import cache, partial
+from functools import cache
 from io import StringIO
 from pathlib import Path
 
@@ -474,20 +474,19 @@ class Recorder:
             raw=True)
         LOG.info("recording %s (%s)", topic, msgtype)
 
-    def drain(self, executor=None, idle_s: float = 0.3, timeout_s: float = 10.0) -> None:
-        """Spin until no message has arrived for ``idle_s`` (s), at most ``timeout_s`` (s).
+    def drain(self, executor, idle_s: float = 0.3, timeout_s: float = 10.0) -> None:
+        """Spin ``executor`` until no message has arrived for ``idle_s`` (s), at most ``timeout_s``.
 
         Call before ``close`` so that what DDS delivered (and acknowledged to the publishers)
-        is written too. ``executor``: the one that spins the node (default: rclpy's global).
+        is written too.
         """
-        import rclpy
+        from soilcomp_ros.nodes.executor import spin_once
 
-        spin_once = executor.spin_once if executor else partial(rclpy.spin_once, self.node)
         end = time.monotonic() + timeout_s
         idle_since = time.monotonic()
         while time.monotonic() < end and time.monotonic() - idle_since < idle_s:
             before = sum(self.counts.values())
-            spin_once(timeout_sec=idle_s / 4)
+            spin_once(executor, self.node, idle_s / 4)
             if sum(self.counts.values()) != before:
                 idle_since = time.monotonic()
 
@@ -578,6 +577,8 @@ def main(argv=None) -> int:
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
+    from soilcomp_ros.nodes.executor import make_executor, spin_once
+
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
@@ -590,11 +591,11 @@ def main(argv=None) -> int:
                             "/" if args.all else args.namespace, args.split,
                             compression=args.compression)
         print(f"recording to {args.output}", flush=True)
-        executor = _make_executor()
+        executor = make_executor(node)
         executor.add_node(node)
         deadline = time.monotonic() + args.duration if args.duration else None
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
-            executor.spin_once(timeout_sec=0.1)
+            spin_once(executor, node, 0.1)
         recorder.drain(executor)
     except BagError as err:
         LOG.error("%s", err)
@@ -606,22 +607,6 @@ def main(argv=None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return code
-
-
-def _make_executor():
-    """Return rclpy's EventsExecutor, or a SingleThreadedExecutor where rclpy lacks it.
-
-    The events executor dispatches each message from C++: several times less CPU per message
-    than the wait set the SingleThreadedExecutor rebuilds for each. The recorder's node has
-    only subscriptions, timers and services (no guard condition, which it does not support).
-    """
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-
-        return SingleThreadedExecutor()
-    return EventsExecutor()
 
 
 def _print_counts(counts) -> None:

@@ -7,13 +7,14 @@ import sys
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from soilcomp_ros.graph import interrupt_on_signals
+from soilcomp_ros.nodes.executor import make_executor, spin_once
 from soilcomp_ros.pipeline.params import Param, build_model
 
 #: QoS of subscriptions to sensor topics: sensor-data QoS (REP 2003: best effort accepts
@@ -197,32 +198,14 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
     return 0
 
 
-def make_executor(node):
-    """Return an executor for ``node``: rclpy's EventsExecutor where possible.
-
-    The events executor dispatches messages as they arrive, from C++: several times less
-    overhead per message than rebuilding a wait set for each, and callbacks in arrival order.
-    It takes no guard conditions, so a node with any (a sensor bridge's reader hand-over), a
-    node whose ``events_executor`` is False and an rclpy without it get the
-    SingleThreadedExecutor.
-    """
-    if not list(node.guards) and getattr(node, "events_executor", True):
-        try:
-            from rclpy.experimental import EventsExecutor
-
-            return EventsExecutor()
-        except (ImportError, AttributeError):
-            pass
-    return SingleThreadedExecutor()
-
-
 def _spin_until_signalled(node) -> None:
     """Spin ``node`` until SIGINT or SIGTERM.
 
     The signal only sets a flag: an exception raised by the handler in the middle of taking a
     message comes out of rclpy as a RuntimeError (pybind11 cannot convert the message) and
     would crash the node on a plain Ctrl-C. The spin returns at least every 0.2 s to look at
-    the flag (under use_sim_time with /clock stopped no timer would end a wait).
+    the flag (under use_sim_time with /clock stopped no timer would end a wait); after an idle
+    spin it takes what the executor left queued (:mod:`soilcomp_ros.nodes.executor`).
     """
     signalled = []
 
@@ -233,8 +216,14 @@ def _spin_until_signalled(node) -> None:
         signal.signal(signum, request_stop)
     executor = make_executor(node)
     executor.add_node(node)
+    late = 0
     try:
         while not signalled and rclpy.ok():
-            executor.spin_once(timeout_sec=0.2)
+            taken = spin_once(executor, node)
+            if taken:
+                late += taken
+                node.get_logger().warning(
+                    f"{taken} messages were still queued after an idle spin and are handled "
+                    f"late ({late} so far): the executor missed their arrival")
     finally:
         executor.shutdown()

@@ -13,6 +13,8 @@ import sys
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
+from rclpy.clock import Clock, ClockType
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Header
 
 from soilcomp_ros.graph import resolve_config
@@ -41,6 +43,11 @@ PARAMS = (*MODEL_PARAMS, LOSSLESS,
                 "compare gauges only while the running gear is this close along the track", "m",
                 (0.1, 100.0)))
 
+PATCHES_WAITING = 20
+"""Serialized ContactPatches the comparator keeps before it places them anyway."""
+PATCHES_WAIT_S = 0.25
+"""Longest wait of serialized ContactPatches (s, steady clock) for a risk or a gauge sample."""
+
 TOPICS = ("in  /soilcomp/stress_profiles soilcomp_ros/StressProfiles",
           "in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",
           "in  /vehicle/ground_speed geometry_msgs/TwistStamped",
@@ -53,10 +60,6 @@ TOPICS = ("in  /soilcomp/stress_profiles soilcomp_ros/StressProfiles",
 class ComparatorNode(ModelNode):
     """Compaction risk from predicted stress, and agreement of predictions with the gauges."""
 
-    #: rclpy's EventsExecutor left stress profiles untaken in rare runs (a risk missing while
-    #: the node lived and logged nothing): this node waits on a wait set instead.
-    events_executor = False
-
     def __init__(self):
         super().__init__("comparator", PARAMS)
         p, sensor_qos, graph_qos = self.params, self.sensor_qos, self.graph_qos
@@ -68,6 +71,7 @@ class ComparatorNode(ModelNode):
         self.create_subscription(StressProfiles, "/soilcomp/stress_profiles", self.on_profiles,
                                  graph_qos)
         self.published = 0
+        self.waiting_patches = []    # serialized ContactPatches not yet given to the predictor
         self.layout = load_gauge_layout(resolve_config(p["gauge_layout"])) \
             if p["gauge_layout"] else None
         if self.layout is None:
@@ -79,7 +83,9 @@ class ComparatorNode(ModelNode):
         self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
                                                     graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
-                                 graph_qos)
+                                 graph_qos, raw=True)
+        self.create_timer(PATCHES_WAIT_S, self._take_patches,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos,
                                  raw=True)
         self.create_subscription(EarthPressure, "/soil/earth_pressure", self.on_gauge, sensor_qos,
@@ -107,18 +113,36 @@ class ComparatorNode(ModelNode):
         self.diagnostics.set("risk", level, risk.overall.reason
                              + (f" (degraded: {msg.degraded_reason})" if msg.degraded else ""),
                              published=self.published, risk_level=int(risk.overall.level))
+        self._take_patches()
 
-    def on_patches(self, msg: ContactPatches) -> None:
-        """Hand the patches to the gauge predictor; compare the readings they complete."""
-        try:
-            patches = convert.patches_from_msg(msg, self.model.vehicle)
-        except ValueError as err:
-            self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
-            return
-        self._compare(self.predictor.set_patches, patches, stamp_seconds(msg.header.stamp))
+    def on_patches(self, data: bytes) -> None:
+        """Keep serialized ContactPatches for the gauge predictor, handled after the risk.
+
+        The stress node computes from the same message meanwhile: decoding it here and placing
+        its patches now would take CPU from that, on the path to the CompactionRisk. The
+        patches go to the predictor after the next risk is published, before the next speed
+        or gauge sample (so the predictor sees every input in arrival order), and at the
+        latest after ``PATCHES_WAIT_S`` or once ``PATCHES_WAITING`` wait.
+        """
+        self.waiting_patches.append(data)
+        if len(self.waiting_patches) > PATCHES_WAITING:
+            self._take_patches()
+
+    def _take_patches(self) -> None:
+        """Hand the waiting patches to the gauge predictor; compare the readings they complete."""
+        waiting, self.waiting_patches = self.waiting_patches, []
+        for data in waiting:
+            try:
+                msg = deserialize_message(data, ContactPatches)
+                patches = convert.patches_from_msg(msg, self.model.vehicle)
+            except (ValueError, RuntimeError) as err:   # rclpy: RuntimeError on bad CDR
+                self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
+                continue
+            self._compare(self.predictor.set_patches, patches, stamp_seconds(msg.header.stamp))
 
     def on_speed(self, data: bytes) -> None:
         """Integrate the ground speed (serialized TwistStamped); compare what it completes."""
+        self._take_patches()
         try:
             sec, nanosec, _, speed = wire.stamped(data, wire.TWIST_LINEAR_X)
         except ValueError as err:
@@ -129,6 +153,7 @@ class ComparatorNode(ModelNode):
 
     def on_gauge(self, data: bytes) -> None:
         """Take one gauge reading (serialized EarthPressure), compared once speed catches up."""
+        self._take_patches()
         try:
             sec, nanosec, frame_id, gauge_id, depth, lateral, stress = wire.stamped(
                 data, wire.EARTH_PRESSURE)

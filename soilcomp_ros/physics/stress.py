@@ -160,6 +160,28 @@ def superpose(name: str, profiles: Sequence[StressProfile]) -> StressProfile:
                          first.concentration_factor, first.plane_x_m)
 
 
+FOLD_CACHE = 8
+"""Sub-lattices whose kernel columns an InfluenceKernel keeps (a few patch sizes recur)."""
+
+
+@dataclass(frozen=True)
+class _Fold:
+    """The kernel columns one sub-lattice uses, and the map of its cells onto them."""
+
+    even_kernel: np.ndarray
+    even_index: np.ndarray
+    even_size: int
+    odd_kernel: np.ndarray | None = None
+    odd_index: np.ndarray | None = None
+    odd_size: int = 0
+    ahead: np.ndarray | None = None
+    """Flat indices of the cells off the centre row (the odd part's loads)."""
+    sign: np.ndarray | None = None
+    """+1 for the cells ahead, -1 for those behind, in ``ahead`` order."""
+    mirror_index: np.ndarray | None = None
+    """Column of each cell's mirror image across y = 0 (a mirrored kernel only)."""
+
+
 class InfluenceKernel:
     """Precomputed Frohlich influence of every lattice cell on a fixed set of points.
 
@@ -171,6 +193,8 @@ class InfluenceKernel:
     O(points x cells) once; :meth:`stresses` is then one matrix-vector product over half the
     lattice for patches symmetric in x (all tire models; see ``_split_even_odd``), and two for
     others (tracks) unless every plane passes through the patch centre, where K(x) = K(-x).
+    Where, in addition, the lateral offsets are symmetric about the patch centre, K holds only
+    those >= 0 and the product takes the patch and its mirror image (see ``_mirror_take``).
 
     Parameters
     ----------
@@ -207,9 +231,12 @@ class InfluenceKernel:
         self.shape = (self.x_planes_m.size, self.depths_m.size, self.lateral_m.size)
         centred = bool(np.all(self.x_planes_m == gear_x_m))
         x_cells = lattice.x_m[lattice.half_nx:] if centred else lattice.x_m
+        y = self.lateral_m - gear_y_m
+        mirror = _mirror_of(y) if centred else None
+        kept = np.arange(y.size) if mirror is None else np.flatnonzero(y >= 0.0)
         px, pz, py = (a.reshape(-1, 1) for a in
-                      np.meshgrid(self.x_planes_m - gear_x_m, self.depths_m,
-                                  self.lateral_m - gear_y_m, indexing="ij"))
+                      np.meshgrid(self.x_planes_m - gear_x_m, self.depths_m, y[kept],
+                                  indexing="ij"))
         cx = np.repeat(x_cells, lattice.y_m.size)[None, :]
         cy = np.tile(lattice.y_m, x_cells.size)[None, :]
         parts = []
@@ -226,21 +253,32 @@ class InfluenceKernel:
         self._even = np.concatenate(even, axis=1).reshape(2 * px.size, -1).astype(dtype)
         self._odd = (None if odd[0] is None else
                      np.concatenate(odd, axis=1).reshape(2 * px.size, -1).astype(dtype))
-        self._folds: dict[tuple[float, int, int], tuple[np.ndarray, ...]] = {}
+        self._take = None if mirror is None else _mirror_take(self.shape, y, kept, mirror)
+        """Where each point's stress is in the product of a mirrored kernel (None: not one)."""
+        self._folds: dict[tuple[float, int, int], _Fold] = {}
 
-    def _fold(self, sub: CellLattice) -> tuple[np.ndarray, ...]:
-        """Return the indices that sum cell loads on ``sub`` into the kernel's load vectors.
+    def _fold(self, sub: CellLattice) -> _Fold:
+        """Return the columns of K a patch on ``sub`` uses and how its cells sum into them.
 
         A cell goes to the kernel cell its centre falls in: the same cell on a lattice of the
         kernel's cell size (an embedding), a block of cells on a coarser kernel lattice. The
-        even vector holds ``L_0`` and ``L_i + L_-i``, the odd one ``L_i - L_-i`` (i >= 1, see
-        ``_split_even_odd``); ``sign`` is +1 ahead, -1 behind, 0 on the centre row. Cached per
-        sub-lattice (a patch keeps its lattice from one sample to the next).
+        even load vector holds ``L_0`` and ``L_i + L_-i``, the odd one ``L_i - L_-i`` (i >= 1,
+        see ``_split_even_odd``); ``sign`` is +1 ahead, -1 behind, 0 on the centre row. Only
+        the kernel columns that some cell of ``sub`` reaches are kept, as contiguous copies:
+        the product then reads no column that would multiply zero (a kernel grown with a
+        margin, a patch smaller than the coarse lattice). Cached per sub-lattice (a patch
+        keeps its lattice from one sample to the next), the ``FOLD_CACHE`` latest.
         """
         key = (sub.cell_m, sub.half_nx, sub.half_ny)
-        fold = self._folds.get(key)
-        if fold is not None:
-            return fold
+        fold = self._folds.pop(key, None)
+        if fold is None:
+            fold = self._new_fold(sub)
+            while len(self._folds) >= FOLD_CACHE:
+                del self._folds[next(iter(self._folds))]
+        self._folds[key] = fold                  # the most recent last
+        return fold
+
+    def _new_fold(self, sub: CellLattice) -> _Fold:
         own = self.lattice
         if sub.cell_m > own.cell_m * (1.0 + 1e-9):
             raise ValueError(f"patch lattice {sub} is coarser than the kernel lattice {own}")
@@ -249,11 +287,23 @@ class InfluenceKernel:
         if np.abs(ix).max() > own.half_nx or iy.min() < 0 or iy.max() >= own.shape[1]:
             raise ValueError(f"patch lattice {sub} does not fit the kernel lattice {own}")
         ny = own.shape[1]
-        even = (np.abs(ix)[:, None] * ny + iy[None, :]).ravel()
-        odd = (np.maximum(np.abs(ix) - 1, 0)[:, None] * ny + iy[None, :]).ravel()
-        sign = np.broadcast_to(np.sign(ix)[:, None], sub.shape).ravel().astype(float)
-        fold = self._folds[key] = (even, odd, sign)
-        return fold
+        even_columns, even = np.unique((np.abs(ix)[:, None] * ny + iy[None, :]).ravel(),
+                                       return_inverse=True)
+        if self._odd is None:
+            mirror = None
+            if self._take is not None:           # each cell's mirror image across y = 0
+                mirror = np.searchsorted(even_columns, (np.abs(ix)[:, None] * ny
+                                                        + (ny - 1 - iy)[None, :]).ravel())
+            return _Fold(self._even[:, even_columns], even, even_columns.size,
+                         mirror_index=mirror)
+        ahead = np.abs(ix) > 0                   # the centre row has no odd part
+        odd_columns, odd = np.unique(((np.abs(ix[ahead]) - 1)[:, None] * ny
+                                      + iy[None, :]).ravel(), return_inverse=True)
+        sign = np.sign(ix)[:, None] * np.ones(iy.size)
+        return _Fold(self._even[:, even_columns], even, even_columns.size,
+                     self._odd[:, odd_columns], odd, odd_columns.size,
+                     np.flatnonzero(np.broadcast_to(ahead[:, None], sub.shape).ravel()),
+                     sign[ahead].ravel())
 
     def stresses(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
         """Vertical and mean normal stress of a patch at the kernel's points.
@@ -274,14 +324,19 @@ class InfluenceKernel:
 
     def stacked(self, patch: ContactPatch) -> np.ndarray:
         """:meth:`stresses` as one array, Pa, shape (2, n_planes, n_depth, n_lateral)."""
-        even_index, odd_index, sign = self._fold(patch.lattice)
+        fold = self._fold(patch.lattice)
         loads = patch.cell_load_n.ravel()
-        even = np.bincount(even_index, loads, self._even.shape[1])
-        both = self._even @ even.astype(self._even.dtype)
-        if self._odd is not None:
-            odd = np.bincount(odd_index, loads * sign, self._odd.shape[1])
+        even = np.bincount(fold.even_index, loads, fold.even_size)
+        if fold.mirror_index is not None:        # the stress at -y is that of the mirror image
+            mirrored = np.bincount(fold.mirror_index, loads, fold.even_size)
+            both = fold.even_kernel @ np.stack([even, mirrored], axis=1).astype(
+                fold.even_kernel.dtype)
+            return both.ravel()[self._take].astype(float).reshape((2, *self.shape))
+        both = fold.even_kernel @ even.astype(fold.even_kernel.dtype)
+        if fold.odd_kernel is not None:
+            odd = np.bincount(fold.odd_index, loads[fold.ahead] * fold.sign, fold.odd_size)
             if odd.any():
-                both += self._odd @ odd.astype(self._odd.dtype)
+                both += fold.odd_kernel @ odd.astype(fold.odd_kernel.dtype)
         return both.astype(float).reshape((2, *self.shape))
 
     def profile(self, patch: ContactPatch, name: str, plane: int = 0) -> StressProfile:
@@ -304,6 +359,28 @@ class InfluenceKernel:
         vertical, mean = self.stresses(patch)
         return StressProfile(name, self.depths_m, self.lateral_m, vertical[plane], mean[plane],
                              self.concentration_factor, float(self.x_planes_m[plane]))
+
+
+def _mirror_of(y: np.ndarray) -> np.ndarray | None:
+    """Return the index of -y[j] for each y[j], or None if the offsets are not symmetric."""
+    mirror = np.abs(y[None, :] + y[:, None]).argmin(axis=1)
+    return mirror if np.allclose(y[mirror], -y, rtol=0.0, atol=1e-12) else None
+
+
+def _mirror_take(shape: tuple, y: np.ndarray, kept: np.ndarray, mirror: np.ndarray
+                 ) -> np.ndarray:
+    """Flat index of every point (component, plane, depth, lateral) in a mirrored product.
+
+    A mirrored kernel keeps the lateral offsets ``kept`` (y >= 0) only, and its product has two
+    columns: the patch and its mirror image across y = 0. Frohlich's kernel depends on dy
+    through dy**2 and |dy| alone, so the stress at -y is the mirror image's at +y: the kernel
+    over a lateral grid symmetric about the patch centre is half as large.
+    """
+    row = np.full(y.size, -1)
+    row[kept] = np.arange(kept.size)
+    half = np.where(y >= 0.0, row, row[mirror])
+    rows = np.arange(2 * shape[0] * shape[1])[:, None] * kept.size + half[None, :]
+    return (2 * rows + (y < 0.0)[None, :]).ravel()
 
 
 def _split_even_odd(matrix: np.ndarray,

@@ -174,6 +174,15 @@ def test_patches_for_the_wrong_gears_are_an_error(h, model):
     assert answered(h, model, 1.0)
 
 
+def test_truncated_patches_are_an_error_and_the_next_ones_are_placed(h, model):
+    ns = h.now_ns()
+    good = instant(model, ns)[0]
+    h.publish(PATCHES, serialize_message(good)[:200])            # raw CDR bytes, cut short
+    h.wait_check("comparator: gauges", ERROR, "contact patches unusable: failed to deserialize")
+    h.publish(PATCHES, good)
+    assert answered(h, model, 1.0)
+
+
 def test_a_repeated_gauge_reading_does_not_stop_the_node(h, model):
     ns = h.now_ns()
     h.publish(PATCHES, instant(model, ns)[0])

@@ -192,6 +192,35 @@ def test_folded_kernel_equals_the_unfolded_one():
         np.testing.assert_allclose(a[0], b[0], rtol=1e-12)
 
 
+def test_mirrored_kernel_equals_the_full_one_for_an_asymmetric_patch():
+    # a lateral grid symmetric about the patch keeps y >= 0 only; -y from the mirror image
+    lattice = CellLattice(0.02, 6, 5)
+    loads = np.random.default_rng(7).random(lattice.shape) * 50.0
+    patch = raw_patch(lattice, loads)
+    mirrored = InfluenceKernel(lattice, DEPTHS, LATERAL, 3.0, dtype=np.float64)
+    full = InfluenceKernel(lattice, DEPTHS, [*LATERAL, 0.37], 3.0, dtype=np.float64)
+    assert mirrored._even.shape[0] == 2 * DEPTHS.size * 3          # y = 0, 0.1, 0.2
+    assert full._even.shape[0] == 2 * DEPTHS.size * 6
+    for a, b in zip(mirrored.stresses(patch), full.stresses(patch), strict=True):
+        np.testing.assert_allclose(a[0], b[0][:, :-1], rtol=1e-12, atol=1e-9)
+    assert not np.allclose(mirrored.stresses(patch)[0][0][:, 0],
+                           mirrored.stresses(patch)[0][0][:, -1]), "the patch is asymmetric"
+
+
+def test_kernel_keeps_the_columns_of_a_few_recent_sub_lattices():
+    from soilcomp_ros.physics.stress import FOLD_CACHE
+
+    kernel = InfluenceKernel(CellLattice(0.02, 12, 8), [0.2], LATERAL, 3.0, dtype=np.float64)
+    for half_nx in range(1, FOLD_CACHE + 4):
+        sub = CellLattice(0.02, half_nx, 2)
+        stress = kernel.stresses(raw_patch(sub, np.ones(sub.shape)))[0]
+        reference = patch_profile(raw_patch(sub, np.ones(sub.shape)), [0.2], LATERAL, 3.0, "r")
+        np.testing.assert_allclose(stress[0], reference.vertical_pa, rtol=1e-12)
+    assert len(kernel._folds) == FOLD_CACHE
+    assert all(fold.even_kernel.shape[1] < kernel._even.shape[1]
+               for fold in kernel._folds.values()), "a sub-lattice uses only its columns"
+
+
 def test_smaller_patch_embeds_in_a_larger_lattice():
     patch = keller_contact(25e3, REAR, 180e3, 180e3)
     big = CellLattice(patch.lattice.cell_m, patch.lattice.half_nx + 7, patch.lattice.half_ny + 3)
