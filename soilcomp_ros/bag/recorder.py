@@ -577,7 +577,7 @@ def main(argv=None) -> int:
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
-    from soilcomp_ros.nodes.executor import make_executor, spin_once
+    from soilcomp_ros.nodes.executor import freeze_startup_heap, make_executor, spin_once
 
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -593,6 +593,7 @@ def main(argv=None) -> int:
         print(f"recording to {args.output}", flush=True)
         executor = make_executor(node)
         executor.add_node(node)
+        freeze_startup_heap()
         deadline = time.monotonic() + args.duration if args.duration else None
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
             spin_once(executor, node, 0.1)

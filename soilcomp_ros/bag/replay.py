@@ -149,6 +149,7 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
     from rclpy.node import Node
 
     from soilcomp_ros.bag.player import Player, PlayOptions, use_player_dds_profile
+    from soilcomp_ros.nodes.executor import freeze_startup_heap
 
     out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
@@ -186,6 +187,7 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
                 _wait_for(graph_ready, 60.0, "the graph's nodes and the recorder to subscribe")
                 processes = {**dict(zip(names, nodes, strict=True)), "recorder": recorder}
                 before = {n: cpu_seconds(p.pid) for n, p in processes.items()}
+                freeze_startup_heap()
                 before["player"] = time.process_time()
                 play_start = time.monotonic()
                 played = player.play()

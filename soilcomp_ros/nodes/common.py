@@ -14,7 +14,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from soilcomp_ros.graph import interrupt_on_signals
-from soilcomp_ros.nodes.executor import make_executor, spin_once
+from soilcomp_ros.nodes.executor import freeze_startup_heap, make_executor, spin_once
 from soilcomp_ros.pipeline.params import Param, build_model
 
 #: QoS of subscriptions to sensor topics: sensor-data QoS (REP 2003: best effort accepts
@@ -183,6 +183,7 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
     node = None
     try:
         node = node_factory()
+        freeze_startup_heap()
         _spin_until_signalled(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -8,6 +8,7 @@ silent). So whenever the executor has had nothing to do for one spin timeout, :f
 takes what the queues still hold (:func:`take_left_behind`): a message whose event went missing
 is handled one idle period late instead of never.
 """
+import gc
 import time
 
 from rclpy.executors import SingleThreadedExecutor
@@ -66,3 +67,14 @@ def spin_once(executor, node, timeout_s: float = SPIN_TIMEOUT_S) -> int:
     if isinstance(executor, SingleThreadedExecutor) or time.monotonic() - start < timeout_s:
         return 0
     return take_left_behind(node)
+
+
+def freeze_startup_heap() -> None:
+    """Collect once, then leave every object alive now out of Python's cyclic GC.
+
+    A node's start-up leaves a large heap (rclpy, numpy, the model and its kernels) that lives
+    as long as the process; every full collection walked it again, a tenth of the
+    comparator's CPU in a fast replay. Objects made later are collected as usual.
+    """
+    gc.collect()
+    gc.freeze()
