@@ -14,12 +14,11 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.serialization import deserialize_message
 from std_msgs.msg import Header
 
 from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressure, StressProfiles
-from soilcomp_ros.nodes import convert, wire
+from soilcomp_ros.nodes import convert, graph_wire, wire
 from soilcomp_ros.nodes.common import (
     ERROR,
     LOSSLESS,
@@ -28,7 +27,6 @@ from soilcomp_ros.nodes.common import (
     ModelNode,
     Param,
     node_main,
-    stamp_seconds,
 )
 from soilcomp_ros.physics.agreement import RunningAgreement
 from soilcomp_ros.physics.gauge import load_gauge_layout
@@ -69,7 +67,7 @@ class ComparatorNode(ModelNode):
         self.classes = p["risk_classes"]
         self.publisher = self.create_publisher(CompactionRisk, "/soilcomp/risk", graph_qos)
         self.create_subscription(StressProfiles, "/soilcomp/stress_profiles", self.on_profiles,
-                                 graph_qos)
+                                 graph_qos, raw=True)
         self.published = 0
         self.waiting_patches = []    # serialized ContactPatches not yet given to the predictor
         self.layout = load_gauge_layout(resolve_config(p["gauge_layout"])) \
@@ -91,21 +89,23 @@ class ComparatorNode(ModelNode):
         self.create_subscription(EarthPressure, "/soil/earth_pressure", self.on_gauge, sensor_qos,
                                  raw=True)
 
-    def on_profiles(self, msg: StressProfiles) -> None:
-        """Classify the profiles against soil strength and publish CompactionRisk."""
+    def on_profiles(self, data: bytes) -> None:
+        """Classify the profiles (serialized StressProfiles) and publish CompactionRisk."""
         try:
-            names = tuple(p.name for p in msg.profiles)
+            msg = graph_wire.read_profiles(data)
+            names = tuple(p.name for p in msg.items)
             if names != (*self.model.vehicle.gear_names, "vehicle"):
                 raise ValueError(f"stress profiles for {names}, vehicle has "
                                  f"{self.model.vehicle.gear_names} and 'vehicle'")
-            profiles = [convert.profile_from_msg(p) for p in msg.profiles]
+            profiles = [convert.profile_from_msg(p) for p in msg.items]
             for profile in profiles:             # also above risk_min_depth: no verdict on
                 _check_stress(profile)           # a corrupt profile
             risk = self.model.risk(Profiles(profiles[:-1], [], profiles[-1]))
         except ValueError as err:
             self.diagnostics.set("risk", ERROR, f"no verdict for this sample: {err}")
             return
-        self.publisher.publish(convert.risk_msg(msg.header, risk.overall, risk.per_gear,
+        header = Header(stamp=Time(sec=msg.sec, nanosec=msg.nanosec), frame_id=msg.frame_id)
+        self.publisher.publish(convert.risk_msg(header, risk.overall, risk.per_gear,
                                                 self.model.strength, self.classes,
                                                 msg.degraded_reason))
         self.published += 1
@@ -133,12 +133,12 @@ class ComparatorNode(ModelNode):
         waiting, self.waiting_patches = self.waiting_patches, []
         for data in waiting:
             try:
-                msg = deserialize_message(data, ContactPatches)
-                patches = convert.patches_from_msg(msg, self.model.vehicle)
-            except (ValueError, RuntimeError) as err:   # rclpy: RuntimeError on bad CDR
+                msg = graph_wire.read_patches(data)
+                patches = convert.patches_from_msg(msg.items, self.model.vehicle)
+            except ValueError as err:
                 self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
                 continue
-            self._compare(self.predictor.set_patches, patches, stamp_seconds(msg.header.stamp))
+            self._compare(self.predictor.set_patches, patches, msg.stamp_s)
 
     def on_speed(self, data: bytes) -> None:
         """Integrate the ground speed (serialized TwistStamped); compare what it completes."""

@@ -7,11 +7,9 @@ import numpy as np
 from soilcomp_ros.msg import (
     CompactionRisk,
     ContactPatch,
-    ContactPatches,
     RiskAssessment,
     RunningGearLoad,
     StressProfile,
-    StressProfiles,
     VehicleLoads,
 )
 from soilcomp_ros.physics.contact import CellLattice
@@ -38,27 +36,15 @@ def loads_msg(header, vehicle, loads, degraded_reason: str) -> VehicleLoads:
     return msg
 
 
-def patches_msg(header, vehicle, loads, patches, inflation_pa, degraded_reason: str
-                ) -> ContactPatches:
-    """Return a ContactPatches message from physics patches and the loads behind them."""
-    msg = ContactPatches(header=header, degraded=bool(degraded_reason),
-                         degraded_reason=degraded_reason)
-    for i, (gear, patch) in enumerate(zip(vehicle.gears, patches, strict=True)):
-        pressure = math.nan if isinstance(gear, Track) else inflation_pa[gear.name]
-        msg.patches.append(ContactPatch(
-            gear_name=gear.name, model=patch.model, area=patch.area_m2, length=patch.length_m,
-            width=patch.width_m, mean_stress=patch.mean_stress_pa,
-            peak_stress=patch.peak_stress_pa, sinkage=patch.sinkage_m,
-            load=float(loads.total_n[i]), lateral_shift=float(loads.lateral_shift_m[i]),
-            longitudinal_shift=float(loads.longitudinal_shift_m[i]),
-            inflation_pressure=float(pressure), cell_size=patch.lattice.cell_m,
-            half_cells_x=patch.lattice.half_nx, half_cells_y=patch.lattice.half_ny,
-            cell_load=doubles(patch.cell_load_n.ravel())))
-    return msg
+def patches_from_msg(patches, vehicle) -> list:
+    """Return the physics ContactPatch of every gear, gear order.
 
-
-def patches_from_msg(msg: ContactPatches, vehicle) -> list:
-    """Return the physics ContactPatch of every gear of a ContactPatches message, gear order.
+    Parameters
+    ----------
+    patches : sequence of ContactPatch messages or graph_wire.PatchFields
+        The ``patches`` of a ContactPatches message.
+    vehicle : Vehicle
+        Whose running gears the patches must be, in order.
 
     Raises
     ------
@@ -67,10 +53,10 @@ def patches_from_msg(msg: ContactPatches, vehicle) -> list:
         a non-finite or negative load, a resultant outside the patch, or cell loads that are
         non-finite, negative, of the wrong count, or do not sum to the patch load.
     """
-    names = tuple(p.gear_name for p in msg.patches)
+    names = tuple(p.gear_name for p in patches)
     if names != vehicle.gear_names:
         raise ValueError(f"contact patches for {names}, vehicle has {vehicle.gear_names}")
-    return [patch_from_msg(p) for p in msg.patches]
+    return [patch_from_msg(p) for p in patches]
 
 
 PATCH_FIELDS = ("area", "length", "width", "mean_stress", "peak_stress", "load",
@@ -127,23 +113,6 @@ def doubles(values) -> array.array:
     out = array.array("d")
     out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
     return out
-
-
-def profile_msg(profile) -> StressProfile:
-    """Return a StressProfile message from a physics StressProfile (Pa, m)."""
-    return StressProfile(
-        name=profile.name, depths=doubles(profile.depths_m),
-        lateral_offsets=doubles(profile.lateral_m),
-        vertical_stress=doubles(profile.vertical_pa.ravel()),
-        mean_normal_stress=doubles(profile.mean_normal_pa.ravel()),
-        concentration_factor=float(profile.concentration_factor))
-
-
-def profiles_msg(header, profiles, vehicle_profile, degraded_reason: str) -> StressProfiles:
-    """Return a StressProfiles message: every gear's profile, then the vehicle's."""
-    return StressProfiles(header=header,
-                          profiles=[profile_msg(p) for p in [*profiles, vehicle_profile]],
-                          degraded=bool(degraded_reason), degraded_reason=degraded_reason)
 
 
 def profile_grid(msg: StressProfile) -> tuple:

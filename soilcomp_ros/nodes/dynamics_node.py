@@ -17,7 +17,7 @@ from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Header
 
 from soilcomp_ros.msg import ContactPatches, VehicleLoads
-from soilcomp_ros.nodes import convert, wire
+from soilcomp_ros.nodes import convert, graph_wire, wire
 from soilcomp_ros.nodes.common import (
     ERROR,
     LOSSLESS,
@@ -137,10 +137,11 @@ class DynamicsNode(ModelNode):
         except ValueError as err:
             self.diagnostics.set("estimate", ERROR, f"no estimate for this sample: {err}")
             return
-        header = Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=self.frame_id)
         # the patches first: the stress node waits for them, nothing waits for the loads
-        self.patches_pub.publish(convert.patches_msg(header, self.vehicle, loads, patches,
-                                                     readings.inflation_pa, degraded))
+        self.patches_pub.publish(graph_wire.patches_cdr(
+            (sec, nanosec, self.frame_id), self.vehicle, loads, patches, readings.inflation_pa,
+            degraded))
+        header = Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=self.frame_id)
         self.loads_pub.publish(convert.loads_msg(header, self.vehicle, loads, degraded))
         self.published += 1
         self.diagnostics.set("estimate", WARN if degraded else OK,

@@ -8,7 +8,7 @@ included) and one for the whole vehicle with all running gears superposed on one
 import sys
 
 from soilcomp_ros.msg import ContactPatches, StressProfiles
-from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes import convert, graph_wire
 from soilcomp_ros.nodes.common import (
     ERROR,
     LOSSLESS,
@@ -33,19 +33,20 @@ class StressNode(ModelNode):
         self.publisher = self.create_publisher(StressProfiles, "/soilcomp/stress_profiles",
                                                self.graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
-                                 self.graph_qos)
+                                 self.graph_qos, raw=True)
         self.published = 0
 
-    def on_patches(self, msg: ContactPatches) -> None:
-        """Publish the stress profiles for one set of contact patches."""
+    def on_patches(self, data: bytes) -> None:
+        """Publish the stress profiles for one set of contact patches (serialized)."""
         try:
-            patches = convert.patches_from_msg(msg, self.model.vehicle)
+            msg = graph_wire.read_patches(data)
+            patches = convert.patches_from_msg(msg.items, self.model.vehicle)
             profiles = self.model.profiles(patches)
         except ValueError as err:
             self.diagnostics.set("profiles", ERROR, f"no profiles for this sample: {err}")
             return
-        self.publisher.publish(convert.profiles_msg(msg.header, profiles.per_gear,
-                                                    profiles.vehicle, msg.degraded_reason))
+        self.publisher.publish(graph_wire.profiles_cdr(
+            msg.stamp, [*profiles.per_gear, profiles.vehicle], msg.degraded_reason))
         self.published += 1
         self.diagnostics.set("profiles", WARN if msg.degraded else OK,
                              msg.degraded_reason or "profiles from fresh patches",

@@ -19,9 +19,9 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu
-from std_msgs.msg import Header
 
 from soilcomp_ros.graph import load_graph, node_command
 from soilcomp_ros.msg import (
@@ -31,7 +31,7 @@ from soilcomp_ros.msg import (
     StressProfiles,
     VehicleLoads,
 )
-from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes import graph_wire
 from soilcomp_ros.physics.loads import Readings
 from soilcomp_ros.physics.vehicle import Track
 from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, build_model, input_limits
@@ -350,7 +350,6 @@ def instant_patches(model, ns, degraded="", accel_y=0.8):
                         drawbar_force_n=15e3,
                         inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
     loads, patches = model.loads_and_patches(readings)
-    header = Header(stamp=stamp(ns), frame_id="base_link")
-    msg = convert.patches_msg(header, model.vehicle, loads, patches, readings.inflation_pa,
-                              degraded)
-    return msg, patches
+    data = graph_wire.patches_cdr((ns // 10**9, ns % 10**9, "base_link"), model.vehicle, loads,
+                                  patches, readings.inflation_pa, degraded)
+    return deserialize_message(data, ContactPatches), patches   # rclpy reads what nodes write

@@ -9,11 +9,10 @@ import time
 
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
-from std_msgs.msg import Header
+from rclpy.serialization import deserialize_message, serialize_message
 
-from soilcomp_ros.msg import EarthPressure, StressProfile
-from soilcomp_ros.nodes import convert
+from soilcomp_ros.msg import EarthPressure, StressProfile, StressProfiles
+from soilcomp_ros.nodes import graph_wire
 from soilcomp_ros.nodes.common import ERROR, WARN
 from test.nodes.graph_harness import (
     Harness,
@@ -21,7 +20,6 @@ from test.nodes.graph_harness import (
     instant_patches,
     reference_model,
     run_node,
-    stamp,
 )
 
 PROFILES, PATCHES, RISK = "/soilcomp/stress_profiles", "/soilcomp/contact_patches", "/soilcomp/risk"
@@ -52,9 +50,9 @@ def instant(model, ns, degraded="", accel_y=0.8):
     """Return (patches message, profiles message, physics profiles) of one instant at ``ns``."""
     patches_msg, patches = instant_patches(model, ns, degraded, accel_y)
     profiles = model.profiles(patches)
-    header = Header(stamp=stamp(ns), frame_id="base_link")
-    return (patches_msg, convert.profiles_msg(header, profiles.per_gear, profiles.vehicle,
-                                              degraded), profiles)
+    data = graph_wire.profiles_cdr((ns // 10**9, ns % 10**9, "base_link"),
+                                   [*profiles.per_gear, profiles.vehicle], degraded)
+    return patches_msg, deserialize_message(data, StressProfiles), profiles
 
 
 def answered(harness, model, timeout_s=0.3) -> bool:
@@ -178,7 +176,7 @@ def test_truncated_patches_are_an_error_and_the_next_ones_are_placed(h, model):
     ns = h.now_ns()
     good = instant(model, ns)[0]
     h.publish(PATCHES, serialize_message(good)[:200])            # raw CDR bytes, cut short
-    h.wait_check("comparator: gauges", ERROR, "contact patches unusable: failed to deserialize")
+    h.wait_check("comparator: gauges", ERROR, "contact patches unusable: unreadable ContactPatches")
     h.publish(PATCHES, good)
     assert answered(h, model, 1.0)
 
