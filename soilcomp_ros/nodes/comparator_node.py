@@ -104,10 +104,9 @@ class ComparatorNode(ModelNode):
         except ValueError as err:
             self.diagnostics.set("risk", ERROR, f"no verdict for this sample: {err}")
             return
-        header = Header(stamp=Time(sec=msg.sec, nanosec=msg.nanosec), frame_id=msg.frame_id)
-        self.publisher.publish(convert.risk_msg(header, risk.overall, risk.per_gear,
-                                                self.model.strength, self.classes,
-                                                msg.degraded_reason))
+        self.publisher.publish(graph_wire.risk_cdr(msg.stamp, risk.overall, risk.per_gear,
+                                                   self.model.strength, self.classes,
+                                                   msg.degraded_reason))
         self.published += 1
         level = WARN if msg.degraded or risk.overall.level else OK
         self.diagnostics.set("risk", level, risk.overall.reason

@@ -1,13 +1,10 @@
 """Physics-core results to and from the package's messages (one place for every field)."""
-import array
 import math
 
 import numpy as np
 
 from soilcomp_ros.msg import (
-    CompactionRisk,
     ContactPatch,
-    RiskAssessment,
     RunningGearLoad,
     StressProfile,
     VehicleLoads,
@@ -108,40 +105,12 @@ def _check_patch(msg: ContactPatch, values, lattice, cells) -> None:
                      "expected)")
 
 
-def doubles(values) -> array.array:
-    """Return ``values`` as the array.array('d') a float64[] field keeps (no per-item check)."""
-    out = array.array("d")
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-    return out
-
-
 def profile_grid(msg: StressProfile) -> tuple:
     """Return (depths_m, lateral_m, vertical_pa (n_depth, n_lateral)) of a StressProfile."""
     depths = np.asarray(msg.depths)
     lateral = np.asarray(msg.lateral_offsets)
     vertical = np.asarray(msg.vertical_stress).reshape(depths.size, lateral.size)
     return depths, lateral, vertical
-
-
-def assessment_msg(name: str, assessment) -> RiskAssessment:
-    """Return a RiskAssessment message from a physics RiskAssessment."""
-    return RiskAssessment(name=name, level=int(assessment.level),
-                          worst_depth=float(assessment.worst_depth_m),
-                          worst_ratio=float(assessment.worst_ratio),
-                          worst_stress=float(assessment.worst_stress_pa),
-                          reason=assessment.reason)
-
-
-def risk_msg(header, overall, per_gear, strength, classes_name: str, degraded_reason: str
-             ) -> CompactionRisk:
-    """Return a CompactionRisk message from physics assessments and the strength profile."""
-    return CompactionRisk(
-        header=header, overall=assessment_msg("overall", overall),
-        gears=[assessment_msg(name, a) for name, a in per_gear.items()],
-        strength_depths=doubles(strength.depths_m),
-        precompression_stress=doubles(strength.pc_pa),
-        risk_classes=classes_name, degraded=bool(degraded_reason),
-        degraded_reason=degraded_reason)
 
 
 def profile_from_msg(msg: StressProfile):

@@ -1,11 +1,12 @@
-"""ContactPatches and StressProfiles as CDR bytes, written and read without rclpy messages.
+"""The graph's messages on the way to the risk as CDR bytes, written and read without rclpy.
 
-Each sample crosses the graph as two large messages (about 30 kB each: every cell load and
-every stress). Built as rclpy messages, serialized, taken and turned back into Python objects,
-they cost the dynamics, stress and comparator nodes more than the physics between them, on the
-path from an IMU sample to its CompactionRisk. So their publishers write the CDR themselves
-(XCDR1, little endian, as rmw_fastrtps does) and their subscribers are raw and read it with
-numpy views. The byte layout follows the .msg files; tests compare it with rclpy's serializer.
+Each sample crosses the graph as two large messages (ContactPatches and StressProfiles, about
+30 kB each: every cell load and every stress) and ends as a CompactionRisk. Built as rclpy
+messages, serialized, taken and turned back into Python objects, they cost the dynamics,
+stress and comparator nodes more than the physics between them, on the path from an IMU
+sample to its CompactionRisk. So their publishers write the CDR themselves (XCDR1, little
+endian, as rmw_fastrtps does) and the graph's own subscribers are raw and read it with numpy
+views. The byte layout follows the .msg files; tests compare it with rclpy's serializer.
 """
 import struct
 from dataclasses import dataclass
@@ -50,11 +51,12 @@ class _Writer:
     def doubles(self, *values: float) -> None:
         self._put(struct.pack(f"<{len(values)}d", *values), 8)
 
-    def array(self, values: np.ndarray) -> None:
+    def array(self, values) -> None:
         """Put a float64[] field: its length, then its items (aligned only if any)."""
+        values = np.ascontiguousarray(values, dtype="<f8")
         self.count(values.size)
         if values.size:
-            self._put(np.ascontiguousarray(values, dtype="<f8").tobytes(), 8)
+            self._put(values.tobytes(), 8)
 
     def trailer(self, degraded_reason: str) -> bytes:
         """Put the ``degraded`` and ``degraded_reason`` that end both messages; return all."""
@@ -98,6 +100,32 @@ def profiles_cdr(stamp: tuple[int, int, str], profiles, degraded_reason: str) ->
             out.array(values.ravel())
         out.doubles(profile.concentration_factor)
     return out.trailer(degraded_reason)
+
+
+def risk_cdr(stamp: tuple[int, int, str], overall, per_gear, strength, classes_name: str,
+             degraded_reason: str) -> bytes:
+    """Return a serialized CompactionRisk of physics RiskAssessments and the strength profile.
+
+    ``per_gear`` maps each gear's name to its assessment; ``strength`` is the soil's
+    precompression-stress profile (depths_m, pc_pa).
+    """
+    out = _Writer()
+    out.header(*stamp)
+    _assessment(out, "overall", overall)
+    out.count(len(per_gear))
+    for name, assessment in per_gear.items():
+        _assessment(out, name, assessment)
+    out.array(strength.depths_m)
+    out.array(strength.pc_pa)
+    out.string(classes_name)
+    return out.trailer(degraded_reason)
+
+
+def _assessment(out: _Writer, name: str, assessment) -> None:
+    out.string(name)
+    out._put(bytes([int(assessment.level)]), 1)
+    out.doubles(assessment.worst_depth_m, assessment.worst_ratio, assessment.worst_stress_pa)
+    out.string(assessment.reason)
 
 
 @dataclass

@@ -8,7 +8,13 @@ from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 
 from soilcomp_ros.bag.common import build_typestore
-from soilcomp_ros.msg import ContactPatch, ContactPatches, StressProfile, StressProfiles
+from soilcomp_ros.msg import (
+    CompactionRisk,
+    ContactPatch,
+    ContactPatches,
+    StressProfile,
+    StressProfiles,
+)
 from soilcomp_ros.nodes import convert, graph_wire
 from soilcomp_ros.physics.loads import Readings
 from soilcomp_ros.physics.vehicle import Track
@@ -82,6 +88,29 @@ def test_profiles_written_are_read_by_rclpy_and_rclpys_are_read_back(model, sec,
         again = convert.profile_from_msg(got)
         np.testing.assert_array_equal(again.vertical_pa, want.vertical_pa)
         np.testing.assert_array_equal(again.lateral_m, want.lateral_m)
+
+
+@settings(max_examples=10, deadline=None)
+@given(*STAMPS, TEXT, TEXT, ACCEL, ACCEL)
+def test_risk_written_is_read_by_rclpy(model, sec, nanosec, frame, reason, ax, ay):
+    *_, profiles = evaluate(model, ax, ay)
+    risk = model.risk(profiles)
+    data = graph_wire.risk_cdr((sec, nanosec, frame), risk.overall, risk.per_gear,
+                               model.strength, "terranimo", reason)
+    msg = deserialize_message(data, CompactionRisk)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id) == \
+        (sec, nanosec, frame)
+    for got, (name, want) in zip([msg.overall, *msg.gears],
+                                 [("overall", risk.overall), *risk.per_gear.items()],
+                                 strict=True):
+        assert (got.name, got.level, got.worst_depth, got.worst_ratio, got.worst_stress,
+                got.reason) == (name, want.level, want.worst_depth_m, want.worst_ratio,
+                                want.worst_stress_pa, want.reason)
+    np.testing.assert_array_equal(msg.precompression_stress, model.strength.pc_pa)
+    np.testing.assert_array_equal(msg.strength_depths, model.strength.depths_m)
+    assert (msg.risk_classes, msg.degraded, msg.degraded_reason) == \
+        ("terranimo", bool(reason), reason)
+    assert len(serialize_message(msg)) == len(data)
 
 
 def test_empty_fields_and_big_endian_cdr_are_read():
