@@ -15,6 +15,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from soilcomp_ros.bag.analysis import offline
 from soilcomp_ros.bag.replay import DEFAULT_BAG, lost_messages, output_counts, replay, resolve_bag
 
@@ -43,9 +45,10 @@ def main(argv=None) -> int:
               f"after {result.graph_wall_s:.2f} s: {result.speed_factor:.1f} x real time; "
               f"recorded {sum(result.recorded.values())} outputs; lost {lost or 'none'}; "
               f"CPU s: {cpu}")
-    best = max(factors)
-    print(f"\nreplay factor: best {best:.1f} x, median {sorted(factors)[len(factors) // 2]:.1f} x"
-          f" (target >= {TARGET_FACTOR:g} x): {'PASS' if best >= TARGET_FACTOR else 'FAIL'}")
+    median = float(np.median(factors))
+    print(f"\nreplay factor: median {median:.1f} x, best {max(factors):.1f} x, worst "
+          f"{min(factors):.1f} x (target >= {TARGET_FACTOR:g} x, median): "
+          f"{'PASS' if median >= TARGET_FACTOR else 'FAIL'}")
     print(f"lost messages: {'none in any run: PASS' if not any(losses) else losses}")
     return 0
 
