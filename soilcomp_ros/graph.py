@@ -12,6 +12,27 @@ import yaml
 
 PACKAGE = "soilcomp_ros"
 GROUPS = ("monitor", "bridges")
+DDS_PROFILE = Path(__file__).with_name("fastdds.xml")
+
+
+def use_dds_profile() -> bool:
+    """Make this process's Fast DDS writers send heartbeats every 10 ms (fastdds.xml).
+
+    A reader acknowledges samples, and asks again for those it lost in transport, only on a
+    heartbeat: with the default 3 s period, lossless replay waits up to 3 s for each
+    acknowledgement, and a sample lost on a loaded machine arrives seconds late. Call before
+    ``rclpy.init``; nothing changes when a profile file is set in the environment already.
+
+    Returns
+    -------
+    bool
+        True when the package's profile was put in the environment.
+    """
+    if os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE") or \
+            os.environ.get("FASTDDS_DEFAULT_PROFILES_FILE"):
+        return False
+    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(DDS_PROFILE)
+    return True
 
 
 @dataclass(frozen=True)

@@ -7,9 +7,9 @@ def ros():
     """Initialise rclpy once for the test process (tests of several folders share it)."""
     import rclpy
 
-    from soilcomp_ros.bag.player import use_player_dds_profile
+    from soilcomp_ros.graph import use_dds_profile
 
-    use_player_dds_profile()   # before init: the player's reliable writers ack fast
+    use_dds_profile()   # before init: reliable writers of the test process ack fast
     rclpy.init()
     yield
     rclpy.try_shutdown()

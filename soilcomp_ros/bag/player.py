@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -41,34 +40,13 @@ from soilcomp_ros.bag.common import (
     playback_qos,
     starts_with_header,
 )
+from soilcomp_ros.graph import use_dds_profile
 
 _NS = 1_000_000_000
 CLOCK_TOPIC = "/clock"
 # A writer sees a reader before the reader has matched the writer; samples sent in between can
 # be dropped by a volatile reader. Waiting this long (s) after the match closes that window.
 SETTLE_S = 0.5
-DDS_PROFILE = Path(__file__).with_name("fastdds_player.xml")
-
-
-def use_player_dds_profile() -> bool:
-    """Make Fast DDS writers of this process send heartbeats every 10 ms (fastdds_player.xml).
-
-    Lossless replay waits for acknowledgements, which a reader sends on a heartbeat: with the
-    default 3 s period each wait lasts up to 3 s. Call before ``rclpy.init``; nothing changes
-    when a profile file is set in the environment already.
-
-    Returns
-    -------
-    bool
-        True when the player's profile was put in the environment.
-    """
-    if os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE") or \
-            os.environ.get("FASTDDS_DEFAULT_PROFILES_FILE"):
-        return False
-    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(DDS_PROFILE)
-    return True
-
-
 @dataclass
 class PlayOptions:
     """How to play a bag.
@@ -425,7 +403,7 @@ def main(argv=None) -> int:
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    use_player_dds_profile()
+    use_dds_profile()
     context = Context()  # its own context: main() also runs inside a process that uses rclpy
     rclpy.init(args=[], context=context)
     node = Node("soilcomp_player", context=context)

@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 
 from soilcomp_ros.bag.common import EXIT_OK, LOG, BagError
-from soilcomp_ros.graph import bags_dir, load_graph, start_nodes, stop_nodes
+from soilcomp_ros.graph import bags_dir, load_graph, start_nodes, stop_nodes, use_dds_profile
 
 DEFAULT_BAG = "seed000_6kmh"
 #: Graph outputs, recorded during a replay (the gauge readings are read from the bag itself).
@@ -148,7 +148,7 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
     import rclpy
     from rclpy.node import Node
 
-    from soilcomp_ros.bag.player import Player, PlayOptions, use_player_dds_profile
+    from soilcomp_ros.bag.player import Player, PlayOptions
     from soilcomp_ros.nodes.executor import freeze_startup_heap
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -166,7 +166,7 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
         recorder = None
         own_context = not rclpy.ok()       # a caller (a test) may have initialised rclpy
         if own_context:
-            use_player_dds_profile()
+            use_dds_profile()
             rclpy.init()
         node = Node("soilcomp_replay")
         try:

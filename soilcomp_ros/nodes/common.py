@@ -1,5 +1,6 @@
 """What every soilcomp_ros node shares: parameter specs, diagnostics, QoS, time and main()."""
 import argparse
+import faulthandler
 import math
 import signal
 import sys
@@ -13,7 +14,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from soilcomp_ros.graph import interrupt_on_signals
+from soilcomp_ros.graph import interrupt_on_signals, use_dds_profile
 from soilcomp_ros.nodes.executor import freeze_startup_heap, make_executor, spin_once
 from soilcomp_ros.pipeline.params import Param, build_model
 
@@ -178,8 +179,11 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
     parser.parse_args(remove_ros_args(argv)[1:])
     # SIGINT and SIGTERM interrupt the start as KeyboardInterrupt (set explicitly: a process
     # started in the background inherits SIGINT ignored), then end the spin between callbacks.
+    use_dds_profile()        # before init: a sample lost in transport is repaired in ms
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     interrupt_on_signals()
+    # `kill -USR1 <pid>` prints where every thread of a node that seems stuck is
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     node = None
     try:
         node = node_factory()

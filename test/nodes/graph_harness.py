@@ -6,6 +6,7 @@ collects their outputs and /diagnostics in a background executor. ``reference_*`
 physics core and the input pipeline from the same YAML files, to check the nodes against.
 """
 import math
+import signal
 import subprocess
 import threading
 import time
@@ -332,8 +333,13 @@ class NodeProcesses:
         """Return whether every node is still running."""
         return all(p.poll() is None for p in self.processes)
 
-    def output(self) -> str:
-        """Return what the nodes printed so far."""
+    def output(self, stacks: bool = False) -> str:
+        """Return what the nodes printed so far (first, with ``stacks``, their threads' stacks)."""
+        if stacks:
+            for process in self.processes:
+                if process.poll() is None:
+                    process.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
         return "\n".join(f"--- {n}\n{log.read_text()}" for n, log in
                          zip(self.names, self.logs, strict=True))
 

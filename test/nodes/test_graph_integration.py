@@ -216,9 +216,7 @@ def test_graph_outputs_equal_the_physics_core_on_the_same_inputs(harness, model,
         reference = Reference(model, layout)
         warm_up(harness, reference, model)
         run(harness, schedule(model, 3.9, layout.sites), harness.now_ns(), on_event=reference.feed)
-        harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= len(reference.due),
-                         5.0, lambda: f"risk for {len(reference.due)} outputs: {harness.counts()}"
-                         f"; nodes alive: {nodes.alive()}; their logs:\n{nodes.output()[-3000:]}")
+        wait_for_every_risk(harness, reference, nodes)
         assert nodes.alive(), nodes.output()
         assert len(reference.due) - reference.compare_from == 36   # 10 Hz over 3.6 s of IMU
         check_outputs(harness, reference, model)
@@ -248,6 +246,13 @@ def check_gauges(harness, reference, layout):
                      lambda: f"gauge counts {agreement_counts()} != {counts}")
 
 
+def wait_for_every_risk(harness, reference, nodes) -> None:
+    """Wait until a risk came for every due sample; else fail with the nodes' logs and stacks."""
+    harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= len(reference.due), 5.0,
+                     lambda: f"risk for {len(reference.due)} outputs: {harness.counts()}; nodes "
+                     f"alive: {nodes.alive()}; their logs:\n{nodes.output(stacks=True)[-8000:]}")
+
+
 def test_sim_time_stamps_and_staleness_follow_clock(harness, model, tmp_path):
     # a 2 s silence watchdog: a feeder stalled by a loaded machine must not look like a
     # silent IMU while it feeds
@@ -265,9 +270,7 @@ def test_sim_time_stamps_and_staleness_follow_clock(harness, model, tmp_path):
         # the hitch falls silent: stale after hitch_timeout of sample time
         no_hitch = [e for e in schedule(model, 1.5, imu_start_s=0.0) if e[1] != "hitch"]
         last_ns = run(harness, no_hitch, sim_ns, True, reference.feed)
-        harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= len(reference.due),
-                         5.0, lambda: f"risk for {len(reference.due)} outputs: {harness.counts()}"
-                         f"; nodes alive: {nodes.alive()}; their logs:\n{nodes.output()[-3000:]}")
+        wait_for_every_risk(harness, reference, nodes)
         fed = [s for s in harness.statuses if s.stamp_s >= fed_from_s]
         # the IMU falls silent with /clock paused (a paused replay): STALE by wall time
         status = harness.wait_check("dynamics: imu", STALE, "timeout", 6.0)
