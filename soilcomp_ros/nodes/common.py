@@ -115,7 +115,11 @@ class Diagnostics:
         node.create_timer(1.0, self.publish)
 
     def set(self, check: str, level: int, message: str, **values) -> None:
-        """Set the status of ``check`` (level OK/WARN/ERROR/STALE, message, key values)."""
+        """Set the status of ``check`` (level OK/WARN/ERROR/STALE, message, key values).
+
+        A value may be a callable of no arguments: it is called at each publication (a
+        figure that changes with every sample, read only when it is published).
+        """
         status = (level, message, values)
         self._current[check] = status
         latched = self._latched.get(check)
@@ -142,7 +146,8 @@ class Diagnostics:
         for check, (level, message, values) in self._latched.items():
             status = DiagnosticStatus(level=bytes([level]), name=f"{prefix}: {check}",
                                       message=message, hardware_id=self._hardware_id)
-            status.values = [KeyValue(key=k, value=_format(v)) for k, v in values.items()]
+            status.values = [KeyValue(key=k, value=_format(v() if callable(v) else v))
+                             for k, v in values.items()]
             array.status.append(status)
         self._publisher.publish(array)
         self._latched = dict(self._current)

@@ -9,6 +9,7 @@ running correlation r and bias per gauge (seed 000 Tables 2-4) go to /diagnostic
 """
 import math
 import sys
+from functools import partial
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -76,6 +77,10 @@ class ComparatorNode(ModelNode):
             return
         self.predictor = GaugePredictor(self.model, self.layout, p["agreement_window"])
         self.agreement = {gauge_id: RunningAgreement() for gauge_id in self.predictor.sites}
+        # r, bias and count per gauge, read when /diagnostics is published, not per reading
+        self.agreement_values = {f"{gauge_id}.{key}": partial(getattr, a, name)
+                                 for gauge_id, a in self.agreement.items()
+                                 for key, name in (("r", "r"), ("bias_pa", "bias"), ("n", "n"))}
         self.headers = {}            # (sec, nanosec, frame_id) of each waiting reading
         self.reported_dropped = 0
         self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
@@ -194,16 +199,11 @@ class ComparatorNode(ModelNode):
             del self.headers[next(iter(self.headers))]
         if comparisons or dropped > self.reported_dropped:
             self.reported_dropped = dropped
-            values = {}
-            for gauge_id, a in self.agreement.items():
-                values[f"{gauge_id}.r"] = a.r
-                values[f"{gauge_id}.bias_pa"] = a.bias
-                values[f"{gauge_id}.n"] = a.n
             self.diagnostics.set("gauges", WARN if dropped else OK,
                                  f"{len(self.agreement)} gauges compared" + (
                                      f"; {dropped} readings dropped after waiting too long for "
                                      "ground speed and contact patches" if dropped else ""),
-                                 dropped=dropped, **values)
+                                 dropped=dropped, **self.agreement_values)
 
 
 def _check_stress(profile) -> None:
