@@ -2,13 +2,13 @@
 
 rclpy's EventsExecutor dispatches each message from C++ as rmw reports it: several times less
 overhead per message than the wait set the SingleThreadedExecutor rebuilds for each. It takes
-as many messages as rmw counts, though, and in rare runs of the graph a message stayed in a
-subscription's queue (a CompactionRisk missing at the end of a test, the comparator alive and
-silent). So whenever the executor has had nothing to do for one spin timeout, :func:`spin_once`
-takes what the queues still hold (:func:`take_left_behind`): a message whose event went missing
-is handled one idle period late instead of never.
+as many messages as rmw counts, though: should a message event go missing, the message would
+stay in its subscription's queue. So whenever the executor has run no subscription callback for
+one spin timeout, :func:`spin_once` takes what the queues still hold
+(:func:`take_left_behind`): such a message is handled one idle period late instead of never.
 """
 import gc
+import inspect
 import time
 
 from rclpy.executors import SingleThreadedExecutor
@@ -57,16 +57,50 @@ def take_left_behind(node) -> int:
 def spin_once(executor, node, timeout_s: float = SPIN_TIMEOUT_S) -> int:
     """Spin ``executor`` once; after an idle wait of ``timeout_s``, sweep ``node``'s queues.
 
+    Idle means that no subscription callback of ``node`` ran in the spin: a callback that
+    outlasts the timeout (a loaded machine) leaves the events queued behind it to the executor,
+    in their order of arrival.
+
     Returns
     -------
     int
         The number of messages the sweep took (0 for the wait-set executor, which loses none).
     """
+    counter = _callback_counter(node)
+    before = counter.calls
     start = time.monotonic()
     executor.spin_once(timeout_sec=timeout_s)
-    if isinstance(executor, SingleThreadedExecutor) or time.monotonic() - start < timeout_s:
+    if isinstance(executor, SingleThreadedExecutor) or counter.calls != before or \
+            time.monotonic() - start < timeout_s:
         return 0
     return take_left_behind(node)
+
+
+class _CallbackCounter:
+    """Subscription callbacks run on a node: every callback is wrapped to count itself."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def wrap(self, callback):
+        def counted(*args):
+            self.calls += 1
+            return callback(*args)
+        counted.counter = self
+        # rclpy picks message-only or message-and-info callbacks from the signature
+        counted.__signature__ = inspect.signature(callback)
+        return counted
+
+
+def _callback_counter(node) -> _CallbackCounter:
+    """Return the node's callback counter; wrap the callbacks of subscriptions new since."""
+    counter = getattr(node, "_soilcomp_callback_counter", None)
+    if counter is None:
+        counter = node._soilcomp_callback_counter = _CallbackCounter()
+    for sub in node.subscriptions:
+        if getattr(sub.callback, "counter", None) is not counter:
+            sub.callback = counter.wrap(sub.callback)
+    return counter
 
 
 def freeze_startup_heap() -> None:

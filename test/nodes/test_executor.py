@@ -5,6 +5,7 @@ import uuid
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 from std_msgs.msg import String
 
 from soilcomp_ros.nodes.executor import make_executor, spin_once, take_left_behind
@@ -73,3 +74,28 @@ def test_spin_once_sweeps_after_an_idle_wait_of_the_events_executor_only(pair):
         taken = spin_once(events, listener, 0.05)
     events.shutdown()
     assert taken == 2 and got == ["x", "y"]
+
+
+def test_a_callback_longer_than_the_timeout_is_no_idle_spin(pair):
+    talker, listener, topic = pair
+    got = []
+
+    def slow(msg):
+        got.append(msg.data)
+        time.sleep(0.15)
+
+    sub = listener.create_subscription(String, topic, slow, RELIABLE_DEPTH)
+    with_info = listener.create_subscription(String, topic + "_quiet", lambda m, info: None,
+                                             RELIABLE_DEPTH)
+    events = make_executor()
+    if isinstance(events, SingleThreadedExecutor):
+        pytest.skip("this rclpy has no EventsExecutor")
+    events.add_node(listener)
+    spin_once(events, listener, 0.05)                    # wraps the callbacks to count them
+    _queue(talker, sub, topic, ["a", "b"])
+    swept = [spin_once(events, listener, 0.1) for _ in range(8)]
+    events.shutdown()
+    assert got == ["a", "b"] and swept == [0] * 8, "the executor's own queue, in order"
+    # counting keeps what rclpy reads from a callback's signature
+    assert with_info.callback.counter is not None
+    assert with_info._callback_type is Subscription.CallbackType.WithMessageInfo
