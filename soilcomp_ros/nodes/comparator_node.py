@@ -134,6 +134,8 @@ class ComparatorNode(ModelNode):
 
     def _take_patches(self) -> None:
         """Hand the waiting patches to the gauge predictor; compare the readings they complete."""
+        if not self.waiting_patches:             # the usual case, at every gauge reading
+            return
         waiting, self.waiting_patches = self.waiting_patches, []
         for data in waiting:
             try:

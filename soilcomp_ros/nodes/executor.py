@@ -66,12 +66,14 @@ def spin_once(executor, node, timeout_s: float = SPIN_TIMEOUT_S) -> int:
     int
         The number of messages the sweep took (0 for the wait-set executor, which loses none).
     """
-    counter = _callback_counter(node)
+    counter = _CallbackCounter.of(node)
     before = counter.calls
     start = time.monotonic()
     executor.spin_once(timeout_sec=timeout_s)
     if isinstance(executor, SingleThreadedExecutor) or counter.calls != before or \
             time.monotonic() - start < timeout_s:
+        return 0
+    if counter.watch(node):                  # subscriptions made since: not counted so far
         return 0
     return take_left_behind(node)
 
@@ -82,6 +84,23 @@ class _CallbackCounter:
     def __init__(self) -> None:
         self.calls = 0
 
+    @classmethod
+    def of(cls, node) -> "_CallbackCounter":
+        """Return the node's counter, made (and its callbacks wrapped) on the first call."""
+        counter = getattr(node, "_soilcomp_callback_counter", None)
+        if counter is None:
+            counter = node._soilcomp_callback_counter = cls()
+            counter.watch(node)
+        return counter
+
+    def watch(self, node) -> bool:
+        """Wrap the callbacks of subscriptions not wrapped yet; return whether there were any."""
+        new = [sub for sub in node.subscriptions if getattr(sub.callback, "counter", None)
+               is not self]
+        for sub in new:
+            sub.callback = self.wrap(sub.callback)
+        return bool(new)
+
     def wrap(self, callback):
         def counted(*args):
             self.calls += 1
@@ -90,17 +109,6 @@ class _CallbackCounter:
         # rclpy picks message-only or message-and-info callbacks from the signature
         counted.__signature__ = inspect.signature(callback)
         return counted
-
-
-def _callback_counter(node) -> _CallbackCounter:
-    """Return the node's callback counter; wrap the callbacks of subscriptions new since."""
-    counter = getattr(node, "_soilcomp_callback_counter", None)
-    if counter is None:
-        counter = node._soilcomp_callback_counter = _CallbackCounter()
-    for sub in node.subscriptions:
-        if getattr(sub.callback, "counter", None) is not counter:
-            sub.callback = counter.wrap(sub.callback)
-    return counter
 
 
 def freeze_startup_heap() -> None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from soilcomp_ros.nodes.wire import _header, _string
+from soilcomp_ros.nodes.wire import read_header, read_string
 from soilcomp_ros.physics.vehicle import Track
 
 ENCAPSULATION_LE = b"\x00\x01\x00\x00"
@@ -30,7 +30,8 @@ class _Writer:
         self.parts = [ENCAPSULATION_LE]
         self.size = 0
 
-    def _put(self, data: bytes, alignment: int) -> None:
+    def put(self, data: bytes, alignment: int) -> None:
+        """Append ``data`` after the padding that aligns it to ``alignment``."""
         pad = -self.size % alignment
         if pad:
             self.parts.append(bytes(pad))
@@ -38,29 +39,29 @@ class _Writer:
         self.size += pad + len(data)
 
     def header(self, sec: int, nanosec: int, frame_id: str) -> None:
-        self._put(struct.pack("<iI", sec, nanosec), 4)
+        self.put(struct.pack("<iI", sec, nanosec), 4)
         self.string(frame_id)
 
     def string(self, text: str) -> None:
         data = text.encode() + b"\0"
-        self._put(struct.pack("<I", len(data)) + data, 4)
+        self.put(struct.pack("<I", len(data)) + data, 4)
 
     def count(self, n: int) -> None:
-        self._put(struct.pack("<I", n), 4)
+        self.put(struct.pack("<I", n), 4)
 
     def doubles(self, *values: float) -> None:
-        self._put(struct.pack(f"<{len(values)}d", *values), 8)
+        self.put(struct.pack(f"<{len(values)}d", *values), 8)
 
     def array(self, values) -> None:
         """Put a float64[] field: its length, then its items (aligned only if any)."""
         values = np.ascontiguousarray(values, dtype="<f8")
         self.count(values.size)
         if values.size:
-            self._put(values.tobytes(), 8)
+            self.put(values.tobytes(), 8)
 
     def trailer(self, degraded_reason: str) -> bytes:
         """Put the ``degraded`` and ``degraded_reason`` that end both messages; return all."""
-        self._put(b"\x01" if degraded_reason else b"\x00", 1)
+        self.put(b"\x01" if degraded_reason else b"\x00", 1)
         self.string(degraded_reason)
         return b"".join(self.parts)
 
@@ -83,7 +84,7 @@ def patches_cdr(stamp: tuple[int, int, str], vehicle, loads, patches, inflation_
                     loads.lateral_shift_m[i],
                     np.nan if isinstance(gear, Track) else inflation_pa[gear.name],
                     loads.longitudinal_shift_m[i], patch.lattice.cell_m)
-        out._put(struct.pack("<II", patch.lattice.half_nx, patch.lattice.half_ny), 4)
+        out.put(struct.pack("<II", patch.lattice.half_nx, patch.lattice.half_ny), 4)
         out.array(patch.cell_load_n.ravel())
     return out.trailer(degraded_reason)
 
@@ -123,7 +124,7 @@ def risk_cdr(stamp: tuple[int, int, str], overall, per_gear, strength, classes_n
 
 def _assessment(out: _Writer, name: str, assessment) -> None:
     out.string(name)
-    out._put(bytes([int(assessment.level)]), 1)
+    out.put(bytes([int(assessment.level)]), 1)
     out.doubles(assessment.worst_depth_m, assessment.worst_ratio, assessment.worst_stress_pa)
     out.string(assessment.reason)
 
@@ -193,21 +194,22 @@ class _Reader:
 
     def __init__(self, data: bytes) -> None:
         self.data = data
-        self.order, sec, nanosec, frame_id, self.offset = _header(data)
+        self.order, sec, nanosec, frame_id, self.offset = read_header(data)
         self.stamp = (sec, nanosec, frame_id)
 
-    def _take(self, fmt: str, alignment: int):
+    def take(self, fmt: str, alignment: int) -> tuple:
+        """Unpack ``fmt`` at the next offset aligned to ``alignment``."""
         start = (self.offset + alignment - 1) & -alignment
         values = struct.unpack_from(self.order + fmt, self.data, 4 + start)
         self.offset = start + struct.calcsize(fmt)
         return values
 
     def string(self) -> str:
-        text, self.offset = _string(self.data, self.order, self.offset)
+        text, self.offset = read_string(self.data, self.order, self.offset)
         return text
 
     def count(self) -> int:
-        return self._take("I", 4)[0]
+        return self.take("I", 4)[0]
 
     def array(self) -> np.ndarray:
         n = self.count()
@@ -219,7 +221,7 @@ class _Reader:
         return values
 
     def stamped(self, items: list) -> Stamped:
-        (degraded,) = self._take("?", 1)
+        (degraded,) = self.take("?", 1)
         return Stamped(*self.stamp, items, bool(degraded), self.string())
 
 
@@ -231,17 +233,7 @@ def read_patches(data: bytes) -> Stamped:
     ValueError
         On data that is not a whole plain-CDR ContactPatches.
     """
-    try:
-        cdr = _Reader(data)
-        patches = []
-        for _ in range(cdr.count()):
-            gear_name, model = cdr.string(), cdr.string()
-            scalars = cdr._take(f"{len(PATCH_SCALARS)}d", 8)
-            half_x, half_y = cdr._take("II", 4)
-            patches.append(PatchFields(gear_name, model, *scalars, half_x, half_y, cdr.array()))
-        return cdr.stamped(patches)
-    except (struct.error, ValueError) as err:
-        raise ValueError(f"unreadable ContactPatches ({len(data)} bytes): {err}") from None
+    return _read(data, "ContactPatches", _patch_fields)
 
 
 def read_profiles(data: bytes) -> Stamped:
@@ -252,13 +244,26 @@ def read_profiles(data: bytes) -> Stamped:
     ValueError
         On data that is not a whole plain-CDR StressProfiles.
     """
+    return _read(data, "StressProfiles", _profile_fields)
+
+
+def _read(data: bytes, type_name: str, read_item) -> Stamped:
+    """Read a header, a sequence of ``read_item(reader)`` items and the trailer."""
     try:
         cdr = _Reader(data)
-        profiles = []
-        for _ in range(cdr.count()):
-            name = cdr.string()
-            arrays = [cdr.array() for _ in range(4)]
-            profiles.append(ProfileFields(name, *arrays, cdr._take("d", 8)[0]))
-        return cdr.stamped(profiles)
+        return cdr.stamped([read_item(cdr) for _ in range(cdr.count())])
     except (struct.error, ValueError) as err:
-        raise ValueError(f"unreadable StressProfiles ({len(data)} bytes): {err}") from None
+        raise ValueError(f"unreadable {type_name} ({len(data)} bytes): {err}") from None
+
+
+def _patch_fields(cdr: _Reader) -> PatchFields:
+    gear_name, model = cdr.string(), cdr.string()
+    scalars = cdr.take(f"{len(PATCH_SCALARS)}d", 8)
+    half_x, half_y = cdr.take("II", 4)
+    return PatchFields(gear_name, model, *scalars, half_x, half_y, cdr.array())
+
+
+def _profile_fields(cdr: _Reader) -> ProfileFields:
+    name = cdr.string()
+    arrays = [cdr.array() for _ in range(4)]
+    return ProfileFields(name, *arrays, cdr.take("d", 8)[0])

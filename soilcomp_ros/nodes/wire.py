@@ -30,7 +30,7 @@ def _order(data: bytes) -> str:
     return ENCAPSULATION[data[1]]
 
 
-def _string(data: bytes, order: str, offset: int) -> tuple[str, int]:
+def read_string(data: bytes, order: str, offset: int) -> tuple[str, int]:
     """Return the string at ``offset`` (of the CDR body) and the offset after it."""
     offset = (offset + 3) & ~3
     (size,) = struct.unpack_from(order + "I", data, 4 + offset)
@@ -40,11 +40,11 @@ def _string(data: bytes, order: str, offset: int) -> tuple[str, int]:
     return bytes(data[start:start + size - 1]).decode(), offset + 4 + size
 
 
-def _header(data: bytes) -> tuple[str, int, int, str, int]:
+def read_header(data: bytes) -> tuple[str, int, int, str, int]:
     """Return (byte order, stamp sec, nanosec, frame_id, offset after the std_msgs/Header)."""
     order = _order(data)
     sec, nanosec = struct.unpack_from(order + "iI", data, 4)
-    frame_id, offset = _string(data, order, 8)
+    frame_id, offset = read_string(data, order, 8)
     return order, sec, nanosec, frame_id, offset
 
 
@@ -72,10 +72,10 @@ def stamped(data: bytes, layout: tuple[int, int, int]) -> tuple:
     """
     strings, skip, count = layout
     try:
-        order, sec, nanosec, frame_id, offset = _header(data)
+        order, sec, nanosec, frame_id, offset = read_header(data)
         texts = []
         for _ in range(strings):
-            text, offset = _string(data, order, offset)
+            text, offset = read_string(data, order, offset)
             texts.append(text)
         return (sec, nanosec, frame_id, *texts, *_doubles(data, order, offset, skip, count))
     except (struct.error, ValueError) as err:

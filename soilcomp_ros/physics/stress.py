@@ -170,10 +170,8 @@ class _Fold:
 
     even_kernel: np.ndarray
     even_index: np.ndarray
-    even_size: int
     odd_kernel: np.ndarray | None = None
     odd_index: np.ndarray | None = None
-    odd_size: int = 0
     ahead: np.ndarray | None = None
     """Flat indices of the cells off the centre row (the odd part's loads)."""
     sign: np.ndarray | None = None
@@ -294,14 +292,12 @@ class InfluenceKernel:
             if self._take is not None:           # each cell's mirror image across y = 0
                 mirror = np.searchsorted(even_columns, (np.abs(ix)[:, None] * ny
                                                         + (ny - 1 - iy)[None, :]).ravel())
-            return _Fold(self._even[:, even_columns], even, even_columns.size,
-                         mirror_index=mirror)
+            return _Fold(self._even[:, even_columns], even, mirror_index=mirror)
         ahead = np.abs(ix) > 0                   # the centre row has no odd part
         odd_columns, odd = np.unique(((np.abs(ix[ahead]) - 1)[:, None] * ny
                                       + iy[None, :]).ravel(), return_inverse=True)
         sign = np.sign(ix)[:, None] * np.ones(iy.size)
-        return _Fold(self._even[:, even_columns], even, even_columns.size,
-                     self._odd[:, odd_columns], odd, odd_columns.size,
+        return _Fold(self._even[:, even_columns], even, self._odd[:, odd_columns], odd,
                      np.flatnonzero(np.broadcast_to(ahead[:, None], sub.shape).ravel()),
                      sign[ahead].ravel())
 
@@ -326,15 +322,17 @@ class InfluenceKernel:
         """:meth:`stresses` as one array, Pa, shape (2, n_planes, n_depth, n_lateral)."""
         fold = self._fold(patch.lattice)
         loads = patch.cell_load_n.ravel()
-        even = np.bincount(fold.even_index, loads, fold.even_size)
+        columns = fold.even_kernel.shape[1]
+        even = np.bincount(fold.even_index, loads, columns)
         if fold.mirror_index is not None:        # the stress at -y is that of the mirror image
-            mirrored = np.bincount(fold.mirror_index, loads, fold.even_size)
+            mirrored = np.bincount(fold.mirror_index, loads, columns)
             both = fold.even_kernel @ np.stack([even, mirrored], axis=1).astype(
                 fold.even_kernel.dtype)
             return both.ravel()[self._take].astype(float).reshape((2, *self.shape))
         both = fold.even_kernel @ even.astype(fold.even_kernel.dtype)
         if fold.odd_kernel is not None:
-            odd = np.bincount(fold.odd_index, loads[fold.ahead] * fold.sign, fold.odd_size)
+            odd = np.bincount(fold.odd_index, loads[fold.ahead] * fold.sign,
+                              fold.odd_kernel.shape[1])
             if odd.any():
                 both += fold.odd_kernel @ odd.astype(fold.odd_kernel.dtype)
         return both.astype(float).reshape((2, *self.shape))

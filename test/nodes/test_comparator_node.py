@@ -172,7 +172,7 @@ def test_patches_for_the_wrong_gears_are_an_error(h, model):
     assert answered(h, model, 1.0)
 
 
-def test_truncated_patches_are_an_error_and_the_next_ones_are_placed(h, model):
+def test_truncated_patches_are_an_error_and_the_node_answers_on(h, model):
     ns = h.now_ns()
     good = instant(model, ns)[0]
     h.publish(PATCHES, serialize_message(good)[:200])            # raw CDR bytes, cut short
