@@ -207,8 +207,22 @@ class NmeaSerialReader(ThreadedReader):
         self._buffer = b""
 
     def read_once(self) -> Iterable[Any]:
-        """Read what arrived within one poll and decode every complete line."""
-        chunk = self._port.read(max(1, self._port.in_waiting))
+        """Read what arrived within one poll and decode every complete line.
+
+        A port whose read failed is closed, and opened again by the next call: a USB adapter
+        unplugged and plugged back in (or a ``/dev/serial/by-id`` link that udev points at the
+        new device) is read again without restarting the node. The partial line held from
+        before the failure is dropped. Failures raise, so the loop reports them as
+        ``TRANSPORT`` records.
+        """
+        if not self._port.is_open:
+            self._port.open()
+        try:
+            chunk = self._port.read(max(1, self._port.in_waiting))
+        except (serial.SerialException, OSError):
+            self._port.close()
+            self._buffer = b""
+            raise
         if not chunk:
             return []
         stamp_s = time.time()

@@ -119,3 +119,30 @@ def test_pty_runaway_line_is_reported_and_dropped(pty_pair):
             got.append(out.get(timeout=2))
     assert got[0].kind is ErrorKind.MALFORMED and "longer than 256" in got[0].detail
     assert all(isinstance(r, ProtocolError) for r in got[:-1])
+
+
+def test_unplugged_port_is_opened_again_when_it_comes_back(tmp_path):
+    link = tmp_path / "gnss"  # like a /dev/serial/by-id link that udev re-points
+    master, slave = os.openpty()
+    link.symlink_to(os.ttyname(slave))
+    out = queue.Queue()
+    with NmeaSerialReader(str(link), out, poll_s=0.02):
+        os.write(master, f"{RMC}\r\n".encode())
+        assert isinstance(out.get(timeout=2), GnssMotion)
+        os.close(master)  # unplugged
+        os.close(slave)
+        assert out.get(timeout=2).kind is ErrorKind.TRANSPORT
+        master, slave = os.openpty()  # plugged back in, maybe as another /dev/pts/N
+        link.unlink()
+        link.symlink_to(os.ttyname(slave))
+        got = []
+        while not any(isinstance(r, ImuSample) for r in got):
+            os.write(master, f"{PACC}\r\n".encode())
+            try:
+                got.append(out.get(timeout=0.1))
+            except queue.Empty:
+                pass
+            assert len(got) < 100, got
+    os.close(master)
+    os.close(slave)
+    assert all(isinstance(r, ImuSample) or r.kind is ErrorKind.TRANSPORT for r in got)
