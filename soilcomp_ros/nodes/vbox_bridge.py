@@ -9,6 +9,9 @@ Output (reliable, system default QoS; stamps = node clock at reception, see ``br
 * ``/vehicle/ground_speed`` geometry_msgs/TwistStamped in ``frame_id``: twist.linear.x = speed
   over ground (m/s, taken as forward speed), linear.z = vertical velocity (m/s, up) when the
   box sends it, else 0; the other components are 0 (not measured).
+* ``/vehicle/wheel_slip`` soilcomp_ros/WheelSlip in ``frame_id``: the slip ratio, published
+  with the ground speed of the same cycle when the box sends it (CAN frame 0x3A0; NMEA has
+  none).
 * ``/vehicle/imu`` sensor_msgs/Imu in ``imu_frame_id`` (REP 145): linear acceleration is the
   specific force, gravity included (+9.81 m/s2 on z at rest), m/s2; angular velocity in rad/s
   (REP 103 senses); orientation is not measured (orientation_covariance[0] = -1). A field the
@@ -19,6 +22,7 @@ Output (reliable, system default QoS; stamps = node clock at reception, see ``br
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu
 
+from soilcomp_ros.msg import WheelSlip
 from soilcomp_ros.nodes.bridge import (
     BRIDGE_PARAMS,
     CAN_PARAMS,
@@ -49,6 +53,7 @@ PARAMS = CAN_PARAMS + (
 )
 TOPICS = (
     "publishes /vehicle/ground_speed geometry_msgs/TwistStamped (twist.linear.x m/s)",
+    "publishes /vehicle/wheel_slip soilcomp_ros/WheelSlip (slip_ratio 1 - v_ground/v_wheel)",
     "publishes /vehicle/imu sensor_msgs/Imu (REP 145, gravity included, rad/s)",
     "publishes /diagnostics diagnostic_msgs/DiagnosticArray",
 )
@@ -76,6 +81,7 @@ class VboxBridge(SensorBridge):
         super().__init__("vbox_bridge", PARAMS, _limits, **kwargs)
         self._speed_pub = self.create_publisher(
             TwistStamped, "/vehicle/ground_speed", GRAPH_QOS_DEPTH)
+        self._slip_pub = self.create_publisher(WheelSlip, "/vehicle/wheel_slip", GRAPH_QOS_DEPTH)
         self._imu_pub = self.create_publisher(Imu, "/vehicle/imu", GRAPH_QOS_DEPTH)
 
     def hardware_id(self) -> str:
@@ -106,7 +112,7 @@ class VboxBridge(SensorBridge):
             self._publish_imu(record, stamp)
 
     def _publish_speed(self, record: GnssMotion, stamp) -> None:
-        values = _present(record, ("speed_mps", "vertical_velocity_mps"))
+        values = _present(record, ("speed_mps", "vertical_velocity_mps", "slip"))
         if "speed_mps" not in values or not self.accept(values):
             return
         msg = TwistStamped()
@@ -114,6 +120,10 @@ class VboxBridge(SensorBridge):
         msg.twist.linear.x = values["speed_mps"]
         msg.twist.linear.z = values.get("vertical_velocity_mps", 0.0)
         self._speed_pub.publish(msg)
+        if "slip" in values:
+            slip = WheelSlip(slip_ratio=values["slip"])
+            slip.header = msg.header
+            self._slip_pub.publish(slip)
 
     def _publish_imu(self, record: ImuSample, stamp) -> None:
         accel, rates = _present(record, _ACCEL), _present(record, _RATES)

@@ -45,8 +45,6 @@ class Readings:
         Vertical hitch force acting downward on the tractor, N.
     inflation_pa : Mapping[str, float]
         Measured inflation pressure per gear name, Pa; gears missing here use their nominal.
-    slip : float
-        Travel reduction (slip), dimensionless in [0, 1).
     """
 
     speed_mps: float = 0.0
@@ -56,18 +54,15 @@ class Readings:
     drawbar_force_n: float = 0.0
     drawbar_vertical_n: float = 0.0
     inflation_pa: Mapping[str, float] = field(default_factory=dict)
-    slip: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("speed_mps", "accel_x_mps2", "accel_y_mps2", "accel_z_mps2",
-                     "drawbar_force_n", "drawbar_vertical_n", "slip"):
+                     "drawbar_force_n", "drawbar_vertical_n"):
             value = getattr(self, name)
             if not math.isfinite(value):
                 raise ValueError(f"{name} must be finite, got {value!r}")
         if self.speed_mps < 0:
             raise ValueError(f"speed_mps must be >= 0, got {self.speed_mps!r}")
-        if not 0 <= self.slip < 1:
-            raise ValueError(f"slip must be in [0, 1), got {self.slip!r}")
         if self.accel_z_mps2 <= -G_MPS2:
             raise ValueError(f"accel_z_mps2 must be > -g, got {self.accel_z_mps2!r}")
         for gear, pressure in self.inflation_pa.items():

@@ -9,6 +9,7 @@ import pytest
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu
 
+from soilcomp_ros.msg import WheelSlip
 from soilcomp_ros.nodes.common import ERROR, OK, WARN
 from soilcomp_ros.nodes.vbox_bridge import VboxBridge
 
@@ -97,6 +98,29 @@ def test_bad_frames_give_diagnostics_and_no_message(probe, can_bridge):
     gnss_cycle(bus)  # the bridge keeps running
     assert probe.spin_until(lambda: speeds)
     assert speeds[0].twist.linear.x == pytest.approx(12.34 * KNOT)
+
+
+def slip_frame(ratio):
+    """Build the project's 0x3A0 frame: wheel speed 0, SlipRatio 0.0001 per bit (Motorola)."""
+    return bytes(2) + round(ratio * 10000).to_bytes(2, "big", signed=True) + bytes(4)
+
+
+def test_slip_is_published_with_the_speed_of_its_cycle(probe, can_bridge):
+    bridge, bus, speeds, _ = can_bridge
+    slips = probe.listen(WheelSlip, "/vehicle/wheel_slip")
+    gnss_cycle(bus)  # a cycle without the slip frame: speed only
+    assert probe.spin_until(lambda: speeds)
+    send(bus, 0x3A0, slip_frame(0.125))
+    gnss_cycle(bus)
+    assert probe.spin_until(lambda: slips)
+    assert slips[0].slip_ratio == pytest.approx(0.125)
+    assert len(speeds) == 2 and slips[0].header == speeds[1].header
+    send(bus, 0x3A0, slip_frame(1.5))  # beyond the range of a ratio (vbox.dbc: [-1, 1])
+    gnss_cycle(bus)
+    probe.wait_check(bridge, "values", WARN, "SlipRatio=1.5")
+    assert probe.spin_until(lambda: len(speeds) == 3)  # the frame is dropped, not the cycle
+    probe.spin_for(0.1)
+    assert len(slips) == 1
 
 
 def test_silent_device_goes_warn_and_recovers(probe, can_bridge):

@@ -131,7 +131,7 @@ def test_pipelayer_tool_force_below_ground():
 
 
 @pytest.mark.parametrize(("kwargs", "name"), [
-    ({"accel_x_mps2": math.nan}, "accel_x_mps2"), ({"slip": 1.0}, "slip"),
+    ({"accel_x_mps2": math.nan}, "accel_x_mps2"), ({"drawbar_force_n": math.inf}, "drawbar"),
     ({"speed_mps": -1.0}, "speed_mps"), ({"accel_z_mps2": -10.0}, "accel_z_mps2"),
     ({"inflation_pa": {"rear_left": 0.0}}, "inflation_pa"),
 ])
