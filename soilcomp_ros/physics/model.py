@@ -2,8 +2,9 @@
 
 :class:`CompactionModel` precomputes everything that does not change per sample: the load
 split of the vehicle, one fine Frohlich influence kernel per gear (its own planes, its lateral
-grid with the inner/mid/outer lines, seed 000 sec. 4.3.2) and one coarse kernel per gear for
-the vehicle profile (all gears superposed on one soil volume).
+grid with the inner/mid/outer lines, seed 000 sec. 4.3.2; gears with the same tire or track and
+the same grid, such as the left and right wheels of an axle, share one) and one coarse kernel
+per gear for the vehicle profile (all gears superposed on one soil volume).
 :meth:`CompactionModel.evaluate` is then two matrix-vector products per gear.
 
 Planes are vertical sections across the travel direction: one through each wheel axle and,
@@ -185,11 +186,18 @@ def _patch_size(gear: Wheel | Track) -> tuple[float, float]:
 
 
 class _GearStress:
-    """Fine kernel over the gear's own planes and span, coarse kernel for the vehicle."""
+    """Fine kernel over the gear's own planes and span, coarse kernel for the vehicle.
+
+    ``fine_kernels`` is shared by the gears of one model: a fine kernel depends only on the
+    lattice and the points in the gear's own frame, so twins (the two wheels of an axle, whose
+    grids are symmetric about their centres) use one, which is also read once per sample.
+    """
 
     def __init__(self, gear: Wheel | Track, depths_m: np.ndarray, v: float, cell_m: float,
-                 vehicle_cell_m: float, plane_x_m: np.ndarray, vehicle_y_m: np.ndarray) -> None:
+                 vehicle_cell_m: float, plane_x_m: np.ndarray, vehicle_y_m: np.ndarray,
+                 fine_kernels: dict) -> None:
         self.gear = gear
+        self._fine_kernels = fine_kernels
         nominal, lines = _lateral_grid(gear.width_m, 1.0 if gear.y_m >= 0 else -1.0)
         # every vehicle-grid point within the gear's span gets the fine kernel
         local = np.round(vehicle_y_m - gear.y_m, 9)
@@ -213,8 +221,12 @@ class _GearStress:
         """Index of the gear's own planes and span in the (2, plane, depth, y) vehicle arrays."""
 
     def _fine_kernel(self, lattice: CellLattice) -> InfluenceKernel:
-        return InfluenceKernel(lattice, self._depths, self.lateral_m, self._v, self._own_x,
-                               dtype=np.float32)
+        key = (lattice, self.lateral_m.tobytes(), self._own_x.tobytes())
+        kernel = self._fine_kernels.get(key)
+        if kernel is None:
+            kernel = self._fine_kernels[key] = InfluenceKernel(
+                lattice, self._depths, self.lateral_m, self._v, self._own_x, dtype=np.float32)
+        return kernel
 
     def own(self, patch: ContactPatch) -> np.ndarray:
         """Vertical and mean normal stress in the own planes, Pa, (2, n_own, n_depth, n_lat)."""
@@ -299,10 +311,11 @@ class CompactionModel:
         lateral = [_lateral_grid(g.width_m, 1.0 if g.y_m >= 0 else -1.0)[0] + g.y_m
                    for g in vehicle.gears]
         self.vehicle_y_m = np.unique(np.round(np.concatenate(lateral), 9))
+        fine_kernels = {}
         self._gears = [
             _GearStress(g, self.depths_m, v, TRACK_CELL_M if isinstance(g, Track)
                         else wheel_cell_m,
-                        vehicle_cell_m, self.plane_x_m, self.vehicle_y_m)
+                        vehicle_cell_m, self.plane_x_m, self.vehicle_y_m, fine_kernels)
             for g in vehicle.gears]
         self.concentration_factor = self._gears[0].fine.concentration_factor
         self.line_columns = {s.gear.name: s.lines for s in self._gears}

@@ -10,6 +10,8 @@ Risk classes are bands of the ratio stress / Pc (see /work/shared/notes/compacti
 
 from __future__ import annotations
 
+import math
+from bisect import bisect_right
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -205,12 +207,16 @@ class Classifier:
 
     def __call__(self, stress_pa) -> RiskAssessment:
         """Return the RiskAssessment of a stress field (Pa), shape (n_depth, ...)."""
-        stress = _checked_stress(self.depths_m, stress_pa)
-        pc = self.pc_pa.reshape((-1,) + (1,) * (stress.ndim - 1))
-        ratios = stress / pc
-        worst_index = tuple(int(i) for i in np.unravel_index(np.argmax(ratios), ratios.shape))
-        worst_ratio = float(ratios[worst_index])
-        level = RiskLevel(int(self.classes.level_of(worst_ratio)))
+        stress = np.asarray(stress_pa, dtype=float)
+        if stress.ndim == 0 or stress.shape[0] != self.depths_m.size:
+            _checked_stress(self.depths_m, stress)          # raises, naming the shapes
+        ratios = stress / self.pc_pa.reshape((-1,) + (1,) * (stress.ndim - 1))
+        flat = int(ratios.argmax())                          # the first NaN, if any
+        worst_ratio = float(ratios.flat[flat])
+        if not (worst_ratio < math.inf and ratios.min() >= 0.0):
+            _checked_stress(self.depths_m, stress)          # raises: NaN, inf or < 0
+        worst_index = _unravel(flat, ratios.shape)
+        level = RiskLevel(self.classes.levels[bisect_right(self.classes.bounds, worst_ratio)])
         worst_stress = float(stress[worst_index])
         worst_pc = float(self.pc_pa[worst_index[0]])
         worst_depth = float(self.depths_m[worst_index[0]])
@@ -229,6 +235,15 @@ class Classifier:
             reason=reason,
             classes=self.classes,
         )
+
+
+def _unravel(flat: int, shape: tuple) -> tuple[int, ...]:
+    """``np.unravel_index`` of one flat index, in Python ints."""
+    index = []
+    for size in shape[:0:-1]:
+        flat, i = divmod(flat, size)
+        index.append(i)
+    return (flat, *index[::-1])
 
 
 def stress_at_depth(depths_m, stress_pa, depth_m: float) -> float:

@@ -330,11 +330,13 @@ class InfluenceKernel:
                 fold.even_kernel.dtype)
             return both.ravel()[self._take].astype(float).reshape((2, *self.shape))
         both = fold.even_kernel @ even.astype(fold.even_kernel.dtype)
-        if fold.odd_kernel is not None:
+        cells = patch.cell_load_n
+        # the odd part of a patch symmetric in x is zero: tested exactly, since its sum in
+        # floating point would only be rounding noise, not worth a product
+        if fold.odd_kernel is not None and not (cells == cells[::-1]).all():
             odd = np.bincount(fold.odd_index, loads[fold.ahead] * fold.sign,
                               fold.odd_kernel.shape[1])
-            if odd.any():
-                both += fold.odd_kernel @ odd.astype(fold.odd_kernel.dtype)
+            both += fold.odd_kernel @ odd.astype(fold.odd_kernel.dtype)
         return both.astype(float).reshape((2, *self.shape))
 
     def profile(self, patch: ContactPatch, name: str, plane: int = 0) -> StressProfile:

@@ -241,6 +241,21 @@ def test_offset_plane_sees_the_patch_from_the_side():
     np.testing.assert_allclose(vertical[1], vertical[2], rtol=1e-5)
 
 
+def test_off_centre_plane_of_a_patch_symmetric_in_x_needs_no_odd_part():
+    # the odd part of K multiplies L_i - L_-i, exactly zero here: skipped, and still exact
+    patch = keller_contact(30e3, REAR, 160e3, 180e3, lateral_shift_m=0.02)
+    assert np.array_equal(patch.cell_load_n, patch.cell_load_n[::-1])
+    depths, lateral = np.array([0.1, 0.4]), np.array([-0.3, 0.0, 0.25])
+    vertical, _ = InfluenceKernel(patch.lattice, depths, lateral, 2.0, x_planes_m=(1.3,),
+                                  dtype=np.float64).stresses(patch)
+    dx = patch.cell_x_m.ravel() - 1.3
+    dy = patch.cell_y_m.ravel()[None, :] - lateral[:, None]
+    for i, z in enumerate(depths):
+        r2 = dx**2 + dy**2 + z**2
+        direct = (2.0 * patch.cell_load_n.ravel() * z**2 / (2 * math.pi * r2**2)).sum(axis=1)
+        np.testing.assert_allclose(vertical[0, i], direct, rtol=1e-10)
+
+
 @pytest.mark.parametrize("plane", [0.0, 0.7, -2.0])
 def test_kernel_matches_direct_summation_for_an_asymmetric_track(plane):
     # a track patch is not symmetric in x: off-centre planes need the odd part of K too
