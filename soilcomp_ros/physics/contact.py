@@ -226,16 +226,22 @@ def _lateral_tilt(column_n: np.ndarray, y_m: np.ndarray, shift_m: float) -> np.n
     zeroth is the centroid error.
     """
     loaded = column_n > 0.0
-    y_loaded = y_m[loaded]
-    target = column_n @ y_m / column_n.sum() + shift_m
-    if not y_loaded.min() < target < y_loaded.max():
+    y_loaded, weight = y_m[loaded], column_n[loaded]
+    load = weight.sum()
+    target = weight @ y_loaded / load + shift_m
+    if not y_loaded[0] < target < y_loaded[-1]:
         raise ValueError(f"lateral_shift_m {shift_m!r} moves the load resultant outside the "
-                         f"loaded width ({y_loaded.min():.3f} m to {y_loaded.max():.3f} m)")
-    weight, offset = column_n[loaded], y_loaded - target
+                         f"loaded width ({y_loaded[0]:.3f} m to {y_loaded[-1]:.3f} m)")
+    offset = y_loaded - target
     moments = np.array([weight, weight * offset, weight * offset**2])
     from_top, from_bottom = y_loaded - y_loaded[-1], y_loaded - y_loaded[0]
-    k, low, high = 0.0, -math.inf, math.inf
     tolerance = 1e-9 * (y_loaded[-1] - y_loaded[0])
+    # the first Newton step in closed form: at k = 0 the error is -shift_m and the variance
+    # that of the untilted loads (> 0: the target lies strictly inside the loaded columns)
+    k, low, high = 0.0, -math.inf, math.inf
+    if abs(shift_m) > tolerance:
+        low, high = (0.0, high) if shift_m > 0.0 else (low, 0.0)
+        k = shift_m / (float(moments[2].sum()) / load - shift_m**2)
     for _ in range(100):
         # k (y - y_edge) <= 0, y_edge the loaded edge where k y is largest: no overflow
         exponent = k * (from_top if k >= 0.0 else from_bottom)
@@ -307,7 +313,8 @@ def _superellipse_quadrant(lattice: CellLattice, half_length_m: float, half_widt
     x, rear, _ = _quadrant(lattice)
     half_length = half_length_m * _unit_half_length(lattice, half_width_m, n)
     sub_half = half_length[1:, None, :]
-    inside = (sub_half - rear).clip(0.0, h)
+    inside = sub_half - rear
+    np.minimum(np.maximum(inside, 0.0, out=inside), h, out=inside)  # clip, cheaper when small
     np.minimum(2.0 * sub_half[:, 0, :], h, out=inside[:, 0, :])
     cover = inside.sum(axis=0) / (_Y_SUBSAMPLES * h)
     if not cover[0, 0] > 0.0:  # the centre cell is covered most
