@@ -168,8 +168,11 @@ FOLD_CACHE = 8
 class _Fold:
     """The kernel columns one sub-lattice uses, and the map of its cells onto them."""
 
+    even_columns: np.ndarray
+    """Columns of K in ``even_kernel``, ascending."""
     even_kernel: np.ndarray
     even_index: np.ndarray
+    odd_columns: np.ndarray | None = None
     odd_kernel: np.ndarray | None = None
     odd_index: np.ndarray | None = None
     ahead: np.ndarray | None = None
@@ -178,6 +181,22 @@ class _Fold:
     """+1 for the cells ahead, -1 for those behind, in ``ahead`` order."""
     mirror_index: np.ndarray | None = None
     """Column of each cell's mirror image across y = 0 (a mirrored kernel only)."""
+
+
+def _columns_of(ids: np.ndarray, kernel: np.ndarray, hosts) -> tuple:
+    """Return (columns, their copy of ``kernel``, the index of every id in them).
+
+    The columns and copy of the first ``hosts`` entry ``(columns, copy)`` that holds every id
+    are shared: two patches on slightly different sub-lattices (the left and right wheels of
+    an axle) then read the same memory, once per sample. Otherwise ``ids``' own columns are
+    copied.
+    """
+    for columns, copy in hosts:
+        index = np.searchsorted(columns, ids).clip(max=columns.size - 1)
+        if np.array_equal(columns[index], ids):
+            return columns, copy, index
+    columns, index = np.unique(ids, return_inverse=True)
+    return columns, kernel[:, columns], index
 
 
 class InfluenceKernel:
@@ -264,13 +283,20 @@ class InfluenceKernel:
         see ``_split_even_odd``); ``sign`` is +1 ahead, -1 behind, 0 on the centre row. Only
         the kernel columns that some cell of ``sub`` reaches are kept, as contiguous copies:
         the product then reads no column that would multiply zero (a kernel grown with a
-        margin, a patch smaller than the coarse lattice). Cached per sub-lattice (a patch
-        keeps its lattice from one sample to the next), the ``FOLD_CACHE`` latest.
+        margin, a patch smaller than the coarse lattice). A sub-lattice whose columns a cached
+        one holds shares that one's copy, and a new copy replaces the cached folds it holds:
+        patches a cell longer or shorter (the two wheels of an axle) read the same memory.
+        Cached per sub-lattice (a patch keeps its lattice from one sample to the next), the
+        ``FOLD_CACHE`` latest.
         """
         key = (sub.cell_m, sub.half_nx, sub.half_ny)
         fold = self._folds.pop(key, None)
         if fold is None:
             fold = self._new_fold(sub)
+            for other_key, other in list(self._folds.items()):
+                if other.even_kernel is not fold.even_kernel and \
+                        np.isin(other.even_columns, fold.even_columns).all():
+                    del self._folds[other_key]   # next used, it shares the new copy
             while len(self._folds) >= FOLD_CACHE:
                 del self._folds[next(iter(self._folds))]
         self._folds[key] = fold                  # the most recent last
@@ -285,19 +311,22 @@ class InfluenceKernel:
         if np.abs(ix).max() > own.half_nx or iy.min() < 0 or iy.max() >= own.shape[1]:
             raise ValueError(f"patch lattice {sub} does not fit the kernel lattice {own}")
         ny = own.shape[1]
-        even_columns, even = np.unique((np.abs(ix)[:, None] * ny + iy[None, :]).ravel(),
-                                       return_inverse=True)
+        folds = list(self._folds.values())[::-1]          # the most recent first
+        even_columns, even_kernel, even = _columns_of(
+            (np.abs(ix)[:, None] * ny + iy[None, :]).ravel(), self._even,
+            [(f.even_columns, f.even_kernel) for f in folds])
         if self._odd is None:
             mirror = None
             if self._take is not None:           # each cell's mirror image across y = 0
                 mirror = np.searchsorted(even_columns, (np.abs(ix)[:, None] * ny
                                                         + (ny - 1 - iy)[None, :]).ravel())
-            return _Fold(self._even[:, even_columns], even, mirror_index=mirror)
+            return _Fold(even_columns, even_kernel, even, mirror_index=mirror)
         ahead = np.abs(ix) > 0                   # the centre row has no odd part
-        odd_columns, odd = np.unique(((np.abs(ix[ahead]) - 1)[:, None] * ny
-                                      + iy[None, :]).ravel(), return_inverse=True)
+        odd_columns, odd_kernel, odd = _columns_of(
+            ((np.abs(ix[ahead]) - 1)[:, None] * ny + iy[None, :]).ravel(), self._odd,
+            [(f.odd_columns, f.odd_kernel) for f in folds])
         sign = np.sign(ix)[:, None] * np.ones(iy.size)
-        return _Fold(self._even[:, even_columns], even, self._odd[:, odd_columns], odd,
+        return _Fold(even_columns, even_kernel, even, odd_columns, odd_kernel, odd,
                      np.flatnonzero(np.broadcast_to(ahead[:, None], sub.shape).ravel()),
                      sign[ahead].ravel())
 

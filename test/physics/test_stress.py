@@ -210,15 +210,38 @@ def test_mirrored_kernel_equals_the_full_one_for_an_asymmetric_patch():
 def test_kernel_keeps_the_columns_of_a_few_recent_sub_lattices():
     from soilcomp_ros.physics.stress import FOLD_CACHE
 
-    kernel = InfluenceKernel(CellLattice(0.02, 12, 8), [0.2], LATERAL, 3.0, dtype=np.float64)
-    for half_nx in range(1, FOLD_CACHE + 4):
-        sub = CellLattice(0.02, half_nx, 2)
+    kernel = InfluenceKernel(CellLattice(0.02, 12, 12), [0.2], LATERAL, 3.0, dtype=np.float64)
+    for k in range(1, FOLD_CACHE + 4):       # long and narrow to short and wide: none holds another
+        sub = CellLattice(0.02, k, FOLD_CACHE + 4 - k)
         stress = kernel.stresses(raw_patch(sub, np.ones(sub.shape)))[0]
         reference = patch_profile(raw_patch(sub, np.ones(sub.shape)), [0.2], LATERAL, 3.0, "r")
         np.testing.assert_allclose(stress[0], reference.vertical_pa, rtol=1e-12)
     assert len(kernel._folds) == FOLD_CACHE
     assert all(fold.even_kernel.shape[1] < kernel._even.shape[1]
                for fold in kernel._folds.values()), "a sub-lattice uses only its columns"
+
+
+@pytest.mark.parametrize("x_planes", [(0.0,), (0.0, 1.5)])
+def test_sub_lattices_one_holds_share_its_columns(x_planes):
+    # the two wheels of an axle: patches a cell longer or shorter read one copy of the columns
+    kernel = InfluenceKernel(CellLattice(0.02, 12, 8), [0.2, 0.5], LATERAL, 3.0,
+                             x_planes_m=x_planes, dtype=np.float64)
+    rng = np.random.default_rng(3)
+
+    def check(sub):
+        patch = raw_patch(sub, rng.random(sub.shape))
+        reference = InfluenceKernel(sub, [0.2, 0.5], LATERAL, 3.0, x_planes_m=x_planes,
+                                    dtype=np.float64)
+        np.testing.assert_allclose(kernel.stacked(patch), reference.stacked(patch), rtol=1e-12)
+        return kernel._folds[(sub.cell_m, sub.half_nx, sub.half_ny)]
+
+    small, large = CellLattice(0.02, 6, 4), CellLattice(0.02, 7, 4)
+    first_small = check(small)
+    first_large = check(large)                # holds the small one's columns: replaces it
+    assert len(kernel._folds) == 1
+    assert check(small).even_kernel is first_large.even_kernel is not first_small.even_kernel
+    assert check(large) is first_large
+    assert check(CellLattice(0.02, 5, 4)).even_kernel is first_large.even_kernel
 
 
 def test_smaller_patch_embeds_in_a_larger_lattice():
