@@ -247,10 +247,20 @@ def check_gauges(harness, reference, layout):
 
 
 def wait_for_every_risk(harness, reference, nodes) -> None:
-    """Wait until a risk came for every due sample; else fail with the nodes' logs and stacks."""
-    harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= len(reference.due), 5.0,
-                     lambda: f"risk for {len(reference.due)} outputs: {harness.counts()}; nodes "
-                     f"alive: {nodes.alive()}; their logs:\n{nodes.output(stacks=True)[-8000:]}")
+    """Wait for a risk for every sample due after the warm-up; else fail with logs and stacks.
+
+    Samples of the warm-up may be lost between two nodes whose reader and writer had not
+    matched yet (durability volatile): the harness matching the nodes says nothing of that.
+    """
+    due = set(reference.due[reference.compare_from:])
+
+    def missing():
+        return due - {key(m.header.stamp) for m in harness.received["/soilcomp/risk"]}
+
+    harness.wait_for(lambda: not missing(), 5.0,
+                     lambda: f"risk for {len(missing())} of the {len(due)} samples due after "
+                     f"the warm-up: {harness.counts()}; nodes alive: {nodes.alive()}; their "
+                     f"logs:\n{nodes.output(stacks=True)[-8000:]}")
 
 
 def test_sim_time_stamps_and_staleness_follow_clock(harness, model, tmp_path):
