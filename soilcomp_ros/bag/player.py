@@ -107,10 +107,15 @@ class PlayOptions:
 
 @dataclass
 class PlayResult:
-    """What a playback did: messages published per topic, wall time, warnings."""
+    """What a playback did: messages published per topic, wall time, warnings.
+
+    ``started_s`` is the monotonic time (s) at which publishing began, once the subscribers
+    had matched and settled; ``wall_s`` is the playing time from then on (s).
+    """
 
     counts: dict[str, int] = field(default_factory=dict)
     wall_s: float = 0.0
+    started_s: float = 0.0
     clock_messages: int = 0
     skipped_topics: dict[str, str] = field(default_factory=dict)
     gaps: int = 0
@@ -270,7 +275,7 @@ class Player:
         self.wait_for_subscribers()
         total = sum(c.msgcount for c in self._connections) * (opts.loops or 1)
         show = sys.stderr.isatty() if opts.progress is None else opts.progress
-        started = time.monotonic()
+        started = self.result.started_s = time.monotonic()
         with tqdm(total=total, unit="msg", file=sys.stderr, disable=not show,
                   desc=self.bag.name) as bar:
             passes = 0

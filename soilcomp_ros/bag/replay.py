@@ -44,7 +44,12 @@ FAST_CLOCK_HZ = 10.0
 
 @dataclass
 class ReplayResult:
-    """What a replay did: counts played and recorded, where the recording went, wall time."""
+    """What a replay did: counts played and recorded, where the recording went, wall time.
+
+    ``play_wall_s`` is the player's time from its first message to its last, ``graph_wall_s``
+    the time from the first message played to the graph's last output (s): neither holds the
+    start of the nodes nor the player's wait for their subscriptions (``wall_s`` holds all).
+    """
 
     played: dict = field(default_factory=dict)
     recorded: dict = field(default_factory=dict)
@@ -172,11 +177,13 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
         try:
             recorder = _start_recorder(recording, log)
             names = [s.name for s in specs]
+            outputs = _OutputTimes(node)
 
             def graph_ready():
                 _check_alive(nodes, names)
                 need = {**SUBSCRIBERS, **GRAPH_SUBSCRIBERS}
-                return all(node.count_subscribers(t) >= n for t, n in need.items())
+                return outputs.matched() and \
+                    all(node.count_subscribers(t) >= n for t, n in need.items())
 
             options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
                                   wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
@@ -189,13 +196,12 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
                 before = {n: cpu_seconds(p.pid) for n, p in processes.items()}
                 freeze_startup_heap()
                 before["player"] = time.process_time()
-                play_start = time.monotonic()
                 played = player.play()
                 result.played, result.play_wall_s = dict(played.counts), played.wall_s
                 result.bag_duration_s = player.duration_s
             _check_alive(nodes, names)
-            last_output = _drain(node, nodes, names)
-            result.graph_wall_s = max(last_output - play_start, result.play_wall_s)
+            last_output = _drain(node, nodes, names, outputs)
+            result.graph_wall_s = max(last_output - played.started_s, result.play_wall_s)
             result.cpu_s = {n: cpu_seconds(p.pid) - before[n] for n, p in processes.items()}
             result.cpu_s["player"] = time.process_time() - before["player"]
             result.recorded = _stop_recorder(recorder)
@@ -211,26 +217,53 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
     return result
 
 
-def _drain(node, nodes, names, quiet_s: float = 1.0, timeout_s: float = 120.0) -> float:
-    """Wait until the graph's output has been quiet for ``quiet_s``; return when it last came.
+class _OutputTimes:
+    """A subscription to the graph's last output: when the latest CompactionRisk arrived.
 
-    Times are ``time.monotonic()`` wall time.
+    Made before playing, so that it has matched the comparator when the first risk comes. The
+    replay's node is spun only while draining: the risks of the playback wait in its queue,
+    and the time of each is its DDS reception time, not the time its callback ran.
+    """
+
+    def __init__(self, node) -> None:
+        from soilcomp_ros.msg import CompactionRisk
+
+        self.last_s = None
+        """Monotonic time (s) at which the latest risk was received; None before the first."""
+        self._wall_minus_monotonic_s = time.time() - time.monotonic()
+        self.subscription = node.create_subscription(
+            CompactionRisk, "/soilcomp/risk", self._arrived, 1000)
+
+    def _arrived(self, _msg, info) -> None:
+        received_s = info["received_timestamp"] * 1e-9 - self._wall_minus_monotonic_s
+        self.last_s = received_s if self.last_s is None else max(self.last_s, received_s)
+
+    def matched(self) -> bool:
+        """Whether the comparator's publisher has matched the subscription."""
+        return self.subscription.get_publisher_count() > 0
+
+
+def _drain(node, nodes, names, outputs: _OutputTimes, quiet_s: float = 1.0,
+           timeout_s: float = 120.0) -> float:
+    """Wait until no risk has come for ``quiet_s``; return when the last one came.
+
+    Times are ``time.monotonic()`` wall time; the drain's start when no risk came at all.
     """
     import rclpy
 
-    from soilcomp_ros.msg import CompactionRisk
+    start = time.monotonic()
+    deadline = start + timeout_s
 
-    last = [time.monotonic()]
-    subscription = node.create_subscription(
-        CompactionRisk, "/soilcomp/risk", lambda _: last.__setitem__(0, time.monotonic()), 100)
-    deadline = time.monotonic() + timeout_s
+    def quiet_since() -> float:
+        return start if outputs.last_s is None else max(start, outputs.last_s)
+
     try:
-        while time.monotonic() - last[0] < quiet_s and time.monotonic() < deadline:
+        while time.monotonic() - quiet_since() < quiet_s and time.monotonic() < deadline:
             _check_alive(nodes, names)
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
-        node.destroy_subscription(subscription)
-    return last[0]
+        node.destroy_subscription(outputs.subscription)
+    return start if outputs.last_s is None else outputs.last_s
 
 
 def output_counts(run) -> dict:

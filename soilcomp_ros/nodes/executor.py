@@ -3,11 +3,9 @@
 rclpy's EventsExecutor dispatches each message from C++ as rmw reports it: several times less
 overhead per message than the wait set the SingleThreadedExecutor rebuilds for each. It takes
 as many messages as rmw counts, though: should a message event go missing, the message would
-stay in its subscription's queue. So whenever no subscription callback of the node has run for
+stay in its subscription's queue. So whenever the executor has run no subscription callback for
 one spin timeout, :func:`spin_once` takes what the queues still hold
 (:func:`take_left_behind`): such a message is handled one idle period late instead of never.
-Timers and ``/clock`` (under ``use_sim_time``) may wake the executor in between: they are no
-sign of messages waiting, so they do not hold the sweep back.
 """
 import gc
 import inspect
@@ -57,12 +55,11 @@ def take_left_behind(node) -> int:
 
 
 def spin_once(executor, node, timeout_s: float = SPIN_TIMEOUT_S) -> int:
-    """Spin ``executor`` once; after ``timeout_s`` without callbacks, sweep ``node``'s queues.
+    """Spin ``executor`` once; after an idle wait of ``timeout_s``, sweep ``node``'s queues.
 
-    Without callbacks means that no subscription callback of ``node`` (but the ``/clock`` one)
-    has ended for ``timeout_s``, over however many spins timers or ``/clock`` made: a backlog
-    of events keeps callbacks running, and a callback that outlasts the timeout (a loaded
-    machine) leaves the events queued behind it to the executor, in their order of arrival.
+    Idle means that no subscription callback of ``node`` ran in the spin: a callback that
+    outlasts the timeout (a loaded machine) leaves the events queued behind it to the executor,
+    in their order of arrival.
 
     Returns
     -------
@@ -70,24 +67,22 @@ def spin_once(executor, node, timeout_s: float = SPIN_TIMEOUT_S) -> int:
         The number of messages the sweep took (0 for the wait-set executor, which loses none).
     """
     counter = _CallbackCounter.of(node)
+    before = counter.calls
+    start = time.monotonic()
     executor.spin_once(timeout_sec=timeout_s)
-    if isinstance(executor, SingleThreadedExecutor):
+    if isinstance(executor, SingleThreadedExecutor) or counter.calls != before or \
+            time.monotonic() - start < timeout_s:
         return 0
-    now = time.monotonic()
-    if now - max(counter.last_s, counter.swept_s) < timeout_s:
-        return 0
-    counter.swept_s = now
     if counter.watch(node):                  # subscriptions made since: not counted so far
         return 0
     return take_left_behind(node)
 
 
 class _CallbackCounter:
-    """When subscription callbacks of a node last ran: each callback is wrapped to say so."""
+    """Subscription callbacks run on a node: every callback is wrapped to count itself."""
 
     def __init__(self) -> None:
-        self.last_s = self.swept_s = time.monotonic()
-        """Monotonic end of the latest counted callback, and of the latest sweep (s)."""
+        self.calls = 0
 
     @classmethod
     def of(cls, node) -> "_CallbackCounter":
@@ -103,21 +98,17 @@ class _CallbackCounter:
         new = [sub for sub in node.subscriptions if getattr(sub.callback, "counter", None)
                is not self]
         for sub in new:
-            sub.callback = self.wrap(sub.callback, counted=sub.topic_name != "/clock")
+            sub.callback = self.wrap(sub.callback)
         return bool(new)
 
-    def wrap(self, callback, counted: bool = True):
-        """Return ``callback`` noting its end time (if ``counted``), with its signature."""
-        def noted(*args):
-            try:
-                return callback(*args)
-            finally:
-                if counted:
-                    self.last_s = time.monotonic()
-        noted.counter = self
+    def wrap(self, callback):
+        def counted(*args):
+            self.calls += 1
+            return callback(*args)
+        counted.counter = self
         # rclpy picks message-only or message-and-info callbacks from the signature
-        noted.__signature__ = inspect.signature(callback)
-        return noted
+        counted.__signature__ = inspect.signature(callback)
+        return counted
 
 
 def freeze_startup_heap() -> None:

@@ -69,3 +69,32 @@ def test_default_bag_with_its_recorded_timing_loses_nothing(ros, tmp_path):
     result = replay(bag, tmp_path, rate=2.0, progress=False)
     assert 14.0 < result.play_wall_s < 30.0, "timed playback at rate 2 takes about 14.4 s"
     assert lost_messages(result, output_counts(offline(bag))) == {}
+
+
+def test_the_graph_s_last_output_is_timed_at_its_arrival_not_at_the_drain(ros):
+    # the replay's node is not spun while the bag plays: a risk that came during playback is
+    # timed by its DDS reception, so the replay factor does not count the wait for the drain
+    import time
+
+    from rclpy.node import Node
+
+    from soilcomp_ros.bag.replay import _drain, _OutputTimes
+    from soilcomp_ros.msg import CompactionRisk
+
+    node, comparator = Node("drain_test"), Node("drain_test_comparator")
+    try:
+        outputs = _OutputTimes(node)
+        publisher = comparator.create_publisher(CompactionRisk, "/soilcomp/risk", 10)
+        deadline = time.monotonic() + 10.0
+        while not (outputs.matched() and publisher.get_subscription_count()):
+            assert time.monotonic() < deadline, "the risk subscription never matched"
+            time.sleep(0.02)
+        time.sleep(0.2)
+        sent_s = time.monotonic()
+        publisher.publish(CompactionRisk())
+        time.sleep(0.5)                                   # playback goes on, nothing spins
+        last_s = _drain(node, [], [], outputs, quiet_s=0.3)
+    finally:
+        comparator.destroy_node()
+        node.destroy_node()
+    assert sent_s <= last_s < sent_s + 0.1

@@ -76,30 +76,6 @@ def test_spin_once_sweeps_after_an_idle_wait_of_the_events_executor_only(pair):
     assert taken == 2 and got == ["x", "y"]
 
 
-def test_timers_and_clock_waking_the_executor_do_not_hold_the_sweep_back(pair):
-    # under use_sim_time, /clock and the timers it drives wake the executor far more often
-    # than the spin timeout: a message left behind must still be swept up
-    talker, listener, topic = pair
-    got, ticks = [], []
-    sub = listener.create_subscription(String, topic, lambda m: got.append(m.data),
-                                       RELIABLE_DEPTH)
-    clock = listener.create_subscription(String, "/clock", lambda m: None, RELIABLE_DEPTH)
-    _queue(talker, sub, topic, ["x", "y"])
-    events = make_executor()
-    if isinstance(events, SingleThreadedExecutor):
-        pytest.skip("this rclpy has no EventsExecutor")
-    talker.create_timer(0.02, lambda: ticks.append(1))   # wakes every 20 ms
-    events.add_node(talker)                              # the listener's events: "missed"
-    taken = 0
-    deadline = time.monotonic() + 5.0
-    while not taken and time.monotonic() < deadline:
-        taken = spin_once(events, listener, 0.1)
-        clock.callback(String(data="tick"))              # /clock's callback is not activity
-    events.shutdown()
-    assert taken == 2 and got == ["x", "y"]
-    assert len(ticks) >= 3, "the timer woke the executor several times per spin timeout"
-
-
 def test_a_callback_longer_than_the_timeout_is_no_idle_spin(pair):
     talker, listener, topic = pair
     got = []
