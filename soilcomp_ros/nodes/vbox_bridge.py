@@ -75,7 +75,7 @@ def _present(record, names) -> dict:
 
 
 class VboxBridge(SensorBridge):
-    """Publish ground speed and IMU readings of a VBOX-kind box (CAN or NMEA serial)."""
+    """Publish ground speed, wheel slip and IMU readings of a VBOX-kind box (CAN or NMEA)."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("vbox_bridge", PARAMS, _limits, **kwargs)
@@ -105,7 +105,7 @@ class VboxBridge(SensorBridge):
         return CanReader(open_can_bus(self.config), [VboxCanDecoder()], sink, own_bus=True)
 
     def publish_sample(self, record, stamp) -> None:
-        """Publish a GnssMotion as TwistStamped, an ImuSample as Imu."""
+        """Publish a GnssMotion as TwistStamped (and WheelSlip), an ImuSample as Imu."""
         if isinstance(record, GnssMotion):
             self._publish_speed(record, stamp)
         elif isinstance(record, ImuSample):

@@ -227,8 +227,11 @@ def _lateral_tilt(column_n: np.ndarray, y_m: np.ndarray, shift_m: float) -> np.n
     """
     loaded = column_n > 0.0
     y_loaded, weight = y_m[loaded], column_n[loaded]
+    if not y_loaded.size:
+        raise ValueError("no loaded column to shift")
     load = weight.sum()
-    target = weight @ y_loaded / load + shift_m
+    centroid = weight @ y_loaded / load
+    target = centroid + shift_m
     if not y_loaded[0] < target < y_loaded[-1]:
         raise ValueError(f"lateral_shift_m {shift_m!r} moves the load resultant outside the "
                          f"loaded width ({y_loaded[0]:.3f} m to {y_loaded[-1]:.3f} m)")
@@ -236,12 +239,14 @@ def _lateral_tilt(column_n: np.ndarray, y_m: np.ndarray, shift_m: float) -> np.n
     moments = np.array([weight, weight * offset, weight * offset**2])
     from_top, from_bottom = y_loaded - y_loaded[-1], y_loaded - y_loaded[0]
     tolerance = 1e-9 * (y_loaded[-1] - y_loaded[0])
-    # the first Newton step in closed form: at k = 0 the error is -shift_m and the variance
-    # that of the untilted loads (> 0: the target lies strictly inside the loaded columns)
+    # the first Newton step in closed form: at k = 0 the error is -shift_m and the derivative
+    # the variance of the untilted loads; the loop below safeguards the steps after it
     k, low, high = 0.0, -math.inf, math.inf
     if abs(shift_m) > tolerance:
         low, high = (0.0, high) if shift_m > 0.0 else (low, 0.0)
-        k = shift_m / (float(moments[2].sum()) / load - shift_m**2)
+        variance = float(weight @ (y_loaded - centroid) ** 2) / load
+        if variance > 0.0:
+            k = shift_m / variance
     for _ in range(100):
         # k (y - y_edge) <= 0, y_edge the loaded edge where k y is largest: no overflow
         exponent = k * (from_top if k >= 0.0 else from_bottom)

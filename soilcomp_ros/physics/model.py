@@ -18,7 +18,8 @@ error small (test_model checks it against fine summation).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import weakref
+from collections.abc import Mapping, MutableMapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -188,14 +189,16 @@ def _patch_size(gear: Wheel | Track) -> tuple[float, float]:
 class _GearStress:
     """Fine kernel over the gear's own planes and span, coarse kernel for the vehicle.
 
-    ``fine_kernels`` is shared by the gears of one model: a fine kernel depends only on the
-    lattice and the points in the gear's own frame, so twins (the two wheels of an axle, whose
-    grids are symmetric about their centres) use one, which is also read once per sample.
+    ``fine_kernels`` (a weak-valued dict) is shared by the gears of one model: a fine kernel
+    depends only on the lattice and the points in the gear's own frame, so twins (the two
+    wheels of an axle, whose grids are symmetric about their centres) use one, and on patches
+    of the same or nearly the same lattice read its columns once per sample. A kernel that
+    no gear uses any more (it grew) is freed.
     """
 
     def __init__(self, gear: Wheel | Track, depths_m: np.ndarray, v: float, cell_m: float,
                  vehicle_cell_m: float, plane_x_m: np.ndarray, vehicle_y_m: np.ndarray,
-                 fine_kernels: dict) -> None:
+                 fine_kernels: MutableMapping) -> None:
         self.gear = gear
         self._fine_kernels = fine_kernels
         nominal, lines = _lateral_grid(gear.width_m, 1.0 if gear.y_m >= 0 else -1.0)
@@ -224,8 +227,9 @@ class _GearStress:
         key = (lattice, self.lateral_m.tobytes(), self._own_x.tobytes())
         kernel = self._fine_kernels.get(key)
         if kernel is None:
-            kernel = self._fine_kernels[key] = InfluenceKernel(
-                lattice, self._depths, self.lateral_m, self._v, self._own_x, dtype=np.float32)
+            kernel = InfluenceKernel(lattice, self._depths, self.lateral_m, self._v,
+                                     self._own_x, dtype=np.float32)
+            self._fine_kernels[key] = kernel
         return kernel
 
     def own(self, patch: ContactPatch) -> np.ndarray:
@@ -311,7 +315,7 @@ class CompactionModel:
         lateral = [_lateral_grid(g.width_m, 1.0 if g.y_m >= 0 else -1.0)[0] + g.y_m
                    for g in vehicle.gears]
         self.vehicle_y_m = np.unique(np.round(np.concatenate(lateral), 9))
-        fine_kernels = {}
+        fine_kernels = weakref.WeakValueDictionary()
         self._gears = [
             _GearStress(g, self.depths_m, v, TRACK_CELL_M if isinstance(g, Track)
                         else wheel_cell_m,

@@ -183,20 +183,31 @@ class _Fold:
     """Column of each cell's mirror image across y = 0 (a mirrored kernel only)."""
 
 
+SHARE_MARGIN = 1.25
+"""Largest ratio of a shared copy's columns to those a sub-lattice uses itself."""
+
+
 def _columns_of(ids: np.ndarray, kernel: np.ndarray, hosts) -> tuple:
     """Return (columns, their copy of ``kernel``, the index of every id in them).
 
-    The columns and copy of the first ``hosts`` entry ``(columns, copy)`` that holds every id
-    are shared: two patches on slightly different sub-lattices (the left and right wheels of
-    an axle) then read the same memory, once per sample. Otherwise ``ids``' own columns are
-    copied.
+    The columns and copy of the first ``hosts`` entry ``(columns, copy)`` that holds every id,
+    with at most ``SHARE_MARGIN`` times as many columns, are shared: two patches on slightly
+    different sub-lattices (the left and right wheels of an axle) then read the same memory,
+    once per sample. Otherwise ``ids``' own columns are copied.
     """
+    own = np.unique(ids)
     for columns, copy in hosts:
-        index = np.searchsorted(columns, ids).clip(max=columns.size - 1)
-        if np.array_equal(columns[index], ids):
-            return columns, copy, index
-    columns, index = np.unique(ids, return_inverse=True)
-    return columns, kernel[:, columns], index
+        if own.size <= columns.size <= SHARE_MARGIN * own.size:
+            index = np.searchsorted(columns, ids).clip(max=columns.size - 1)
+            if np.array_equal(columns[index], ids):
+                return columns, copy, index
+    return own, kernel[:, own], np.searchsorted(own, ids)
+
+
+def _holds(columns: np.ndarray, other: np.ndarray) -> bool:
+    """Whether ``columns`` hold all of ``other``, with at most ``SHARE_MARGIN`` times more."""
+    return other.size <= columns.size <= SHARE_MARGIN * other.size and \
+        bool(np.isin(other, columns).all())
 
 
 class InfluenceKernel:
@@ -282,12 +293,12 @@ class InfluenceKernel:
         even load vector holds ``L_0`` and ``L_i + L_-i``, the odd one ``L_i - L_-i`` (i >= 1,
         see ``_split_even_odd``); ``sign`` is +1 ahead, -1 behind, 0 on the centre row. Only
         the kernel columns that some cell of ``sub`` reaches are kept, as contiguous copies:
-        the product then reads no column that would multiply zero (a kernel grown with a
-        margin, a patch smaller than the coarse lattice). A sub-lattice whose columns a cached
-        one holds shares that one's copy, and a new copy replaces the cached folds it holds:
-        patches a cell longer or shorter (the two wheels of an axle) read the same memory.
-        Cached per sub-lattice (a patch keeps its lattice from one sample to the next), the
-        ``FOLD_CACHE`` latest.
+        the product reads no column of a kernel grown with a margin, or of a coarse lattice
+        larger than the patch. A sub-lattice whose columns a cached copy holds, with at most
+        ``SHARE_MARGIN`` times as many, shares that copy, and a new copy replaces the cached
+        folds it so holds: patches a cell longer or shorter (the two wheels of an axle) read
+        the same memory. Cached per sub-lattice (a patch keeps its lattice from one sample to
+        the next), the ``FOLD_CACHE`` latest.
         """
         key = (sub.cell_m, sub.half_nx, sub.half_ny)
         fold = self._folds.pop(key, None)
@@ -295,7 +306,7 @@ class InfluenceKernel:
             fold = self._new_fold(sub)
             for other_key, other in list(self._folds.items()):
                 if other.even_kernel is not fold.even_kernel and \
-                        np.isin(other.even_columns, fold.even_columns).all():
+                        _holds(fold.even_columns, other.even_columns):
                     del self._folds[other_key]   # next used, it shares the new copy
             while len(self._folds) >= FOLD_CACHE:
                 del self._folds[next(iter(self._folds))]

@@ -112,9 +112,9 @@ def test_slip_is_published_with_the_speed_of_its_cycle(probe, can_bridge):
     assert probe.spin_until(lambda: speeds)
     send(bus, 0x3A0, slip_frame(0.125))
     gnss_cycle(bus)
-    assert probe.spin_until(lambda: slips)
+    assert probe.spin_until(lambda: slips and len(speeds) == 2)  # two topics: either first
     assert slips[0].slip_ratio == pytest.approx(0.125)
-    assert len(speeds) == 2 and slips[0].header == speeds[1].header
+    assert slips[0].header == speeds[1].header
     send(bus, 0x3A0, slip_frame(1.5))  # beyond the range of a ratio (vbox.dbc: [-1, 1])
     gnss_cycle(bus)
     probe.wait_check(bridge, "values", WARN, "SlipRatio=1.5")

@@ -241,7 +241,23 @@ def test_sub_lattices_one_holds_share_its_columns(x_planes):
     assert len(kernel._folds) == 1
     assert check(small).even_kernel is first_large.even_kernel is not first_small.even_kernel
     assert check(large) is first_large
-    assert check(CellLattice(0.02, 5, 4)).even_kernel is first_large.even_kernel
+    if len(x_planes) > 1:
+        assert check(small).odd_kernel is first_large.odd_kernel
+    # a copy much larger than what a sub-lattice uses is not shared: it would cost every
+    # sample (72 columns for the 54 of a lattice two cells shorter)
+    assert check(CellLattice(0.02, 5, 4)).even_kernel is not first_large.even_kernel
+
+
+def test_a_fold_without_odd_columns_hosts_no_odd_part():
+    # a sub-lattice of the centre row only has no odd part: its empty copy holds nothing
+    kernel = InfluenceKernel(CellLattice(0.02, 4, 3), [0.2], LATERAL, 3.0, x_planes_m=(0.5,),
+                             dtype=np.float64)
+    rng = np.random.default_rng(5)
+    for sub in (CellLattice(0.02, 0, 2), CellLattice(0.02, 2, 2)):
+        patch = raw_patch(sub, rng.random(sub.shape))
+        reference = InfluenceKernel(sub, [0.2], LATERAL, 3.0, x_planes_m=(0.5,),
+                                    dtype=np.float64)
+        np.testing.assert_allclose(kernel.stacked(patch), reference.stacked(patch), rtol=1e-12)
 
 
 def test_smaller_patch_embeds_in_a_larger_lattice():
@@ -269,8 +285,10 @@ def test_off_centre_plane_of_a_patch_symmetric_in_x_needs_no_odd_part():
     patch = keller_contact(30e3, REAR, 160e3, 180e3, lateral_shift_m=0.02)
     assert np.array_equal(patch.cell_load_n, patch.cell_load_n[::-1])
     depths, lateral = np.array([0.1, 0.4]), np.array([-0.3, 0.0, 0.25])
-    vertical, _ = InfluenceKernel(patch.lattice, depths, lateral, 2.0, x_planes_m=(1.3,),
-                                  dtype=np.float64).stresses(patch)
+    kernel = InfluenceKernel(patch.lattice, depths, lateral, 2.0, x_planes_m=(1.3,),
+                             dtype=np.float64)
+    kernel._odd[:] = np.nan                  # a product with the odd part would show
+    vertical, _ = kernel.stresses(patch)
     dx = patch.cell_x_m.ravel() - 1.3
     dy = patch.cell_y_m.ravel()[None, :] - lateral[:, None]
     for i, z in enumerate(depths):
