@@ -219,7 +219,7 @@ class NmeaSerialReader(ThreadedReader):
             self._port.open()
         try:
             chunk = self._port.read(max(1, self._port.in_waiting))
-        except (serial.SerialException, OSError):
+        except OSError:                          # serial.SerialException is one
             self._port.close()
             self._buffer = b""
             raise
