@@ -254,16 +254,16 @@ def _drain(node, nodes, names, outputs: _OutputTimes, quiet_s: float = 1.0,
     start = time.monotonic()
     deadline = start + timeout_s
 
-    def quiet_since() -> float:
-        return start if outputs.last_s is None else max(start, outputs.last_s)
+    def last() -> float:
+        return start if outputs.last_s is None else outputs.last_s
 
     try:
-        while time.monotonic() - quiet_since() < quiet_s and time.monotonic() < deadline:
+        while time.monotonic() - max(start, last()) < quiet_s and time.monotonic() < deadline:
             _check_alive(nodes, names)
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
         node.destroy_subscription(outputs.subscription)
-    return start if outputs.last_s is None else outputs.last_s
+    return last()
 
 
 def output_counts(run) -> dict:

@@ -197,10 +197,8 @@ def _columns_of(ids: np.ndarray, kernel: np.ndarray, hosts) -> tuple:
     """
     own = np.unique(ids)
     for columns, copy in hosts:
-        if own.size <= columns.size <= SHARE_MARGIN * own.size:
-            index = np.searchsorted(columns, ids).clip(max=columns.size - 1)
-            if np.array_equal(columns[index], ids):
-                return columns, copy, index
+        if _holds(columns, own):
+            return columns, copy, np.searchsorted(columns, ids)
     return own, kernel[:, own], np.searchsorted(own, ids)
 
 
