@@ -46,6 +46,8 @@ from soilcomp_ros.bag.common import (
 METADATA = "metadata.yaml"
 ROOT_KEY = "rosbag2_bagfile_information"
 IGNORED_TOPICS = ("/rosout", "/parameter_events")
+#: Name of the recorder command's node (a replay waits for its subscriptions by it).
+NODE_NAME = "soilcomp_recorder"
 
 
 @dataclass
@@ -583,7 +585,7 @@ def main(argv=None) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
-    node = Node("soilcomp_recorder", parameter_overrides=[
+    node = Node(NODE_NAME, parameter_overrides=[
         Parameter("use_sim_time", Parameter.Type.BOOL, args.use_sim_time)])
     recorder, code = None, EXIT_OK
     try:

@@ -27,10 +27,9 @@ RECORDED_TOPICS = ("/soilcomp/loads", "/soilcomp/contact_patches", "/soilcomp/st
                    "/soilcomp/risk", "/soilcomp/gauge_prediction", "/diagnostics")
 #: Subscribers the played topics need before playback starts (the graph's nodes).
 SUBSCRIBERS = {"/vehicle/imu": 1, "/vehicle/ground_speed": 2, "/soil/earth_pressure": 1}
-#: Subscribers of the graph's own topics (the next node and the recorder) before data flows
-#: (the comparator's gauge topics exist only with a gauge layout: not waited for).
-GRAPH_SUBSCRIBERS = {"/soilcomp/loads": 1, "/soilcomp/contact_patches": 2,
-                     "/soilcomp/stress_profiles": 2, "/soilcomp/risk": 1}
+#: Subscribers among the graph's nodes of the graph's own topics before data flows (the
+#: recorder and the replay's own node not counted: ``graph_ready`` checks those apart).
+GRAPH_SUBSCRIBERS = {"/soilcomp/contact_patches": 1, "/soilcomp/stress_profiles": 1}
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
 EXIT_GRAPH_FAILED = 7
 #: Messages between acknowledgement waits in fast mode: the graph's readers keep all, so a
@@ -179,11 +178,9 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
             names = [s.name for s in specs]
             outputs = _OutputTimes(node)
 
-            def graph_ready():
+            def ready():
                 _check_alive(nodes, names)
-                need = {**SUBSCRIBERS, **GRAPH_SUBSCRIBERS}
-                return outputs.matched() and \
-                    all(node.count_subscribers(t) >= n for t, n in need.items())
+                return graph_ready(node) and outputs.matched()
 
             options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
                                   wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
@@ -191,7 +188,7 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
                                   clock_hz=FAST_CLOCK_HZ if fast else PlayOptions.clock_hz)
             # the player's publishers exist from here on, so the graph is complete
             with Player(node, bag, options) as player:
-                _wait_for(graph_ready, 60.0, "the graph's nodes and the recorder to subscribe")
+                _wait_for(ready, 60.0, "the graph's nodes and the recorder to subscribe")
                 processes = {**dict(zip(names, nodes, strict=True)), "recorder": recorder}
                 before = {n: cpu_seconds(p.pid) for n, p in processes.items()}
                 freeze_startup_heap()
@@ -215,6 +212,27 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
                 rclpy.try_shutdown()
     result.wall_s = time.monotonic() - started
     return result
+
+
+def graph_ready(node) -> bool:
+    """Whether the graph seen by ``node`` is subscribed as a replay needs before playing.
+
+    The graph's nodes subscribe to the played topics (``SUBSCRIBERS``) and to each other's
+    (``GRAPH_SUBSCRIBERS``), and the recorder to every recorded topic that has a publisher
+    (those of gauges come only with a gauge layout). ``node``'s own subscriptions do not count.
+    """
+    from soilcomp_ros.bag.recorder import NODE_NAME as RECORDER
+
+    def subscribers(topic) -> list[str]:
+        return [info.node_name for info in node.get_subscriptions_info_by_topic(topic)
+                if info.node_name != node.get_name()]
+
+    if any(node.count_subscribers(t) < n for t, n in SUBSCRIBERS.items()):
+        return False
+    if any(sum(name != RECORDER for name in subscribers(t)) < n
+           for t, n in GRAPH_SUBSCRIBERS.items()):
+        return False
+    return all(RECORDER in subscribers(t) for t in RECORDED_TOPICS if node.count_publishers(t))
 
 
 class _OutputTimes:

@@ -98,3 +98,48 @@ def test_the_graph_s_last_output_is_timed_at_its_arrival_not_at_the_drain(ros):
         comparator.destroy_node()
         node.destroy_node()
     assert sent_s <= last_s < sent_s + 0.1
+
+
+def test_playback_waits_for_the_recorder_not_for_the_replay_s_own_subscription(ros, tmp_path):
+    # the replay's node subscribes to the risk itself (to time it); that must not pass for
+    # the recorder's subscription, or a short fast bag plays out before the recorder is there
+    import time
+
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import Imu
+
+    from soilcomp_ros.bag.recorder import NODE_NAME, Recorder
+    from soilcomp_ros.bag.replay import RECORDED_TOPICS, _OutputTimes, graph_ready
+    from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressure, StressProfiles
+
+    node, graph, recorder_node = Node("soilcomp_replay"), Node("graph"), Node(NODE_NAME)
+    executor = SingleThreadedExecutor()
+    try:
+        outputs = _OutputTimes(node)
+        graph.create_publisher(CompactionRisk, "/soilcomp/risk", 10)
+        for msg_type, topic in ((Imu, "/vehicle/imu"), (TwistStamped, "/vehicle/ground_speed"),
+                                (TwistStamped, "/vehicle/ground_speed"),
+                                (EarthPressure, "/soil/earth_pressure"),
+                                (ContactPatches, "/soilcomp/contact_patches"),
+                                (StressProfiles, "/soilcomp/stress_profiles")):
+            graph.create_subscription(msg_type, topic, lambda _: None, 10)
+        deadline = time.monotonic() + 10.0
+        while not outputs.matched() or node.count_subscribers("/soilcomp/stress_profiles") < 1:
+            assert time.monotonic() < deadline, "the graph's endpoints never showed"
+            time.sleep(0.02)
+        time.sleep(0.3)
+        assert not graph_ready(node), "ready without a recorder"
+
+        recorder = Recorder(recorder_node, tmp_path / "recording", list(RECORDED_TOPICS))
+        executor.add_node(recorder_node)
+        while not graph_ready(node):
+            assert time.monotonic() < deadline, "the recorder's subscription never showed"
+            executor.spin_once(timeout_sec=0.05)
+        assert recorder.topics == ["/soilcomp/risk"]
+        recorder.close()
+    finally:
+        executor.shutdown()
+        for each in (recorder_node, graph, node):
+            each.destroy_node()
