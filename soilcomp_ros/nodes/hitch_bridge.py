@@ -17,6 +17,8 @@ x forward, y left, z up): the force the implement exerts ON THE TRACTOR at the h
 A pin frame flagged overload is not published (its value is clipped) and reported (sensor).
 """
 
+from functools import partial
+
 from geometry_msgs.msg import WrenchStamped
 
 from soilcomp_ros.nodes.bridge import (
@@ -64,7 +66,7 @@ class HitchBridge(SensorBridge):
     def open_reader(self, sink):
         """Open the CAN bus with the load-pin decoder."""
         decoder = LoadPinDecoder(max_skew_s=self.config["max_skew_s"])
-        return CanReader(open_can_bus(self.config), [decoder], sink, own_bus=True)
+        return CanReader(partial(open_can_bus, self.config), [decoder], sink)
 
     def publish_sample(self, record, stamp) -> None:
         """Publish one HitchForceSample as the force on the tractor."""

@@ -15,6 +15,7 @@ Check ``tires``: WARN naming every named tire without a valid reading for ``time
 """
 
 import time
+from functools import partial
 
 from sensor_msgs.msg import FluidPressure
 
@@ -68,7 +69,7 @@ class TpmsBridge(SensorBridge):
 
     def open_reader(self, sink):
         """Open the CAN bus with a TPMS decoder."""
-        return CanReader(open_can_bus(self.config), [TpmsDecoder()], sink, own_bus=True)
+        return CanReader(partial(open_can_bus, self.config), [TpmsDecoder()], sink)
 
     def publish_sample(self, record, stamp) -> None:
         """Publish one TirePressureSample."""

@@ -19,6 +19,8 @@ Output (reliable, system default QoS; stamps = node clock at reception, see ``br
   covariance 0 otherwise (unknown). No Imu is published when neither field is complete.
 """
 
+from functools import partial
+
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu
 
@@ -102,7 +104,7 @@ class VboxBridge(SensorBridge):
             decoder = NmeaDecoder(max_speed_mps=self.config["max_speed_mps"])
             return NmeaSerialReader(self.config["serial_port"], sink,
                                     baudrate=self.config["serial_baud"], decoder=decoder)
-        return CanReader(open_can_bus(self.config), [VboxCanDecoder()], sink, own_bus=True)
+        return CanReader(partial(open_can_bus, self.config), [VboxCanDecoder()], sink)
 
     def publish_sample(self, record, stamp) -> None:
         """Publish a GnssMotion as TwistStamped (and WheelSlip), an ImuSample as Imu."""

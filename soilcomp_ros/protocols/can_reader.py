@@ -3,12 +3,13 @@
 Any ``can.BusABC`` works (socketcan on the tractor, ``interface="virtual"`` in tests). With
 ``filter_ids`` (default) the bus is given acceptance filters for the decoders' ids, so other
 traffic on a shared bus never reaches Python; without it, frames no decoder claims come back
-as ``UNKNOWN_ID`` error records. CAN error frames become ``TRANSPORT`` records.
+as ``UNKNOWN_ID`` error records. CAN error frames become ``TRANSPORT`` records. A reader given
+a function that opens its bus opens it again after the bus failed (a USB adapter unplugged).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
 import can
@@ -31,8 +32,11 @@ class CanReader(ThreadedReader):
 
     Parameters
     ----------
-    bus : can.BusABC
-        Open bus; the reader does not shut it down unless ``own_bus``.
+    bus : can.BusABC or callable
+        An open bus, used as it is and never shut down by the reader; or a function returning
+        a newly opened bus (``open_can_bus``). The reader calls it at once, shuts its bus down
+        in :meth:`close`, and after a failed receive shuts the failed bus down and calls it
+        again on its next read (each failure is a ``TRANSPORT`` record, then a pause).
     decoders : sequence of FrameDecoder
         Decoders with disjoint ``frame_ids``.
     sink : callable or queue.Queue
@@ -41,19 +45,16 @@ class CanReader(ThreadedReader):
         Install acceptance filters for the decoders' ids on the bus.
     poll_s : float, optional
         Longest blocking receive, s (bounds the stop latency).
-    own_bus : bool, optional
-        Shut the bus down in :meth:`close`.
     """
 
     def __init__(
         self,
-        bus: can.BusABC,
+        bus: can.BusABC | Callable[[], can.BusABC],
         decoders: Sequence[FrameDecoder],
         sink: Sink,
         *,
         filter_ids: bool = True,
         poll_s: float = 0.05,
-        own_bus: bool = False,
     ) -> None:
         super().__init__(sink, source="can")
         if not decoders:
@@ -66,15 +67,45 @@ class CanReader(ThreadedReader):
             if clash:
                 raise ValueError(f"decoders claim the same frame ids: {sorted(clash)}")
             self._routes.update(dict.fromkeys(decoder.frame_ids, decoder))
-        self._bus = bus
         self._poll_s = poll_s
-        self._own_bus = own_bus
-        if filter_ids:
-            bus.set_filters([{"can_id": i, "can_mask": 0x1FFFFFFF} for i in sorted(self._routes)])
+        self._filters = [{"can_id": i, "can_mask": 0x1FFFFFFF} for i in sorted(self._routes)] \
+            if filter_ids else None
+        self._open_bus = None if isinstance(bus, can.BusABC) else bus
+        self._bus: can.BusABC | None = None
+        if self._open_bus is None:
+            self._use(bus)
+        else:
+            self._open()
+
+    def _use(self, bus: can.BusABC) -> None:
+        if self._filters is not None:
+            bus.set_filters(self._filters)
+        self._bus = bus
+
+    def _open(self) -> None:
+        bus = self._open_bus()
+        try:
+            self._use(bus)
+        except Exception:
+            bus.shutdown()
+            raise
 
     def read_once(self) -> Iterable[Any]:
-        """Receive at most one frame and return its decoded record, if any."""
-        message = self._bus.recv(timeout=self._poll_s)
+        """Receive at most one frame and return its decoded record, if any.
+
+        Raises
+        ------
+        can.CanError, OSError
+            The bus failed (shut down if the reader opened it, to be opened again next call).
+        """
+        if self._bus is None:
+            self._open()
+        try:
+            message = self._bus.recv(timeout=self._poll_s)
+        except (can.CanError, OSError):
+            if self._open_bus is not None:
+                self.close()
+            raise
         if message is None or message.is_remote_frame:
             return []
         if message.is_error_frame:
@@ -88,6 +119,7 @@ class CanReader(ThreadedReader):
         return [] if record is None else [record]
 
     def close(self) -> None:
-        """Shut the bus down when the reader owns it."""
-        if self._own_bus:
-            self._bus.shutdown()
+        """Shut the bus down if the reader opened it."""
+        if self._open_bus is not None and self._bus is not None:
+            bus, self._bus = self._bus, None
+            bus.shutdown()

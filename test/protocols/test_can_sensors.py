@@ -127,3 +127,46 @@ def test_tpms_round_trip_through_the_dbc(tire, hundreds_pa, temp_c):
     values = {**TPMS_OK, "TireIndex": tire, "Pressure": 100 * hundreds_pa, "Temperature": temp_c}
     s = TpmsDecoder().decode(*encode_frame(DB, "TPMS_TIRE", values), 0.0)
     assert (s.tire_index, s.pressure_pa, s.temperature_c) == (tire, 100 * hundreds_pa, temp_c)
+
+
+def test_a_failed_bus_is_shut_down_and_opened_again():
+    # an unplugged adapter: receiving on the bus fails until the reader opens a new one
+    import time
+    import uuid
+
+    channel = f"soilcomp-{uuid.uuid4().hex}"
+    opened = []
+
+    def open_bus():
+        opened.append(can.Bus(interface="virtual", channel=channel, receive_own_messages=False))
+        return opened[-1]
+
+    tx = can.Bus(interface="virtual", channel=channel, receive_own_messages=False)
+    frame = can.Message(arbitration_id=0x4F0, data=TPMS_GOLDEN, is_extended_id=False)
+    out = queue.Queue()
+    try:
+        with CanReader(open_bus, [TpmsDecoder()], out):
+            tx.send(frame)
+            assert isinstance(out.get(timeout=2), TirePressureSample)
+            opened[0].shutdown()                          # the interface is gone
+            failure = out.get(timeout=2)
+            assert failure.kind is ErrorKind.TRANSPORT and "closed bus" in failure.detail
+            deadline = time.monotonic() + 5.0
+            while len(opened) < 2:
+                assert time.monotonic() < deadline, "the bus was never opened again"
+                time.sleep(0.01)
+            tx.send(frame)
+            assert isinstance(out.get(timeout=2), TirePressureSample)
+        assert len(opened) == 2 and all(bus._is_shutdown for bus in opened)
+    finally:
+        tx.shutdown()
+
+
+def test_a_bus_given_open_is_reported_failed_not_opened_again(can_pair):
+    _, rx = can_pair
+    out = queue.Queue()
+    with CanReader(rx, [TpmsDecoder()], out):
+        rx.shutdown()
+        for _ in range(2):
+            failure = out.get(timeout=2)
+            assert failure.kind is ErrorKind.TRANSPORT and "closed bus" in failure.detail
