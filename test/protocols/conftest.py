@@ -57,19 +57,21 @@ class SerialLink:
 class ModbusLoopbackServer:
     """pymodbus server in its own thread; ``bank`` feeds the input registers.
 
-    ``transport="tcp"`` listens on 127.0.0.1:``port`` (a free port); ``transport="rtu"``
+    ``transport="tcp"`` listens on 127.0.0.1:``port`` (default a free one); ``transport="rtu"``
     serves RTU on one end of a :class:`SerialLink`, the client opens ``serial_port``.
     """
 
-    def __init__(self, size, device_id=1, transport="tcp"):
+    def __init__(self, size, device_id=1, transport="tcp", port=None):
         self.bank = [0] * size
         self.transport = transport
         self.port = self.serial_port = None
         self._link = None
         if transport == "tcp":
-            with socket.socket() as probe:
-                probe.bind(("127.0.0.1", 0))
-                self.port = probe.getsockname()[1]
+            self.port = port
+            if port is None:
+                with socket.socket() as probe:
+                    probe.bind(("127.0.0.1", 0))
+                    self.port = probe.getsockname()[1]
         else:
             self._link = SerialLink()
             self.serial_port = self._link.a
@@ -118,11 +120,11 @@ class ModbusLoopbackServer:
 
 @pytest.fixture
 def modbus_server():
-    """Start servers with ``modbus_server(size, device_id=1, transport="tcp"|"rtu")``."""
+    """Start servers with ``modbus_server(size, device_id=1, transport="tcp"|"rtu", port=None)``."""
     servers = []
 
-    def start(size, device_id=1, transport="tcp"):
-        server = ModbusLoopbackServer(size, device_id, transport).start()
+    def start(size, device_id=1, transport="tcp", port=None):
+        server = ModbusLoopbackServer(size, device_id, transport, port).start()
         servers.append(server)
         return server
 

@@ -129,6 +129,24 @@ def test_modbus_wrong_device_and_dead_server_keep_the_loop_alive(modbus_server):
     assert not reader.running
 
 
+def test_a_collector_that_comes_back_is_read_again(modbus_server):
+    m = Vtn416RegisterMap(1)
+    server = modbus_server(m.register_count)
+    server.bank[:] = m.encode(readings((800, 20, OK)))
+    out = queue.Queue()
+    client = ModbusTcpClient("127.0.0.1", port=server.port, timeout=0.3, retries=0)
+    with Vtn416Reader(client, out, register_map=m, period_s=0.01):
+        assert isinstance(out.get(timeout=3), GaugeScan)
+        server.stop()                                   # the collector's link is down
+        while not isinstance(out.get(timeout=5), ProtocolError):
+            pass
+        back = modbus_server(m.register_count, port=server.port)
+        back.bank[:] = m.encode(readings((900, 20, OK)))
+        while not isinstance(rec := out.get(timeout=5), GaugeScan) or \
+                rec.channels[0].frequency_hz != 900:
+            pass
+
+
 def test_reader_parameters_are_validated():
     client = ModbusTcpClient("127.0.0.1", port=1)
     with pytest.raises(ValueError, match="device_id"):
