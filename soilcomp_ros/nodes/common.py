@@ -192,6 +192,9 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
     node = None
     try:
         node = node_factory()
+        # the first log call of a process maps every loaded module to its file (rclpy finds
+        # its caller with inspect): 0.2 s, spent here and not at the first WARN of the run
+        node.get_logger().info("started")
         freeze_startup_heap()
         _spin_until_signalled(node)
     except (KeyboardInterrupt, ExternalShutdownException):
