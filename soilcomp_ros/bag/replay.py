@@ -227,10 +227,8 @@ def graph_ready(node) -> bool:
         return [info.node_name for info in node.get_subscriptions_info_by_topic(topic)
                 if info.node_name != node.get_name()]
 
-    if any(node.count_subscribers(t) < n for t, n in SUBSCRIBERS.items()):
-        return False
     if any(sum(name != RECORDER for name in subscribers(t)) < n
-           for t, n in GRAPH_SUBSCRIBERS.items()):
+           for t, n in {**SUBSCRIBERS, **GRAPH_SUBSCRIBERS}.items()):
         return False
     return all(RECORDER in subscribers(t) for t in RECORDED_TOPICS if node.count_publishers(t))
 

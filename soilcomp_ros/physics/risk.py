@@ -55,8 +55,13 @@ class RiskClasses:
                 f"levels must have len(bounds) + 1 non-decreasing entries, got {self.levels!r}"
             )
 
-    def level_of(self, ratio) -> np.ndarray:
-        """Return the risk level (int array) of stress / Pc ratio(s)."""
+    def level_of(self, ratio):
+        """Return the level of a stress / Pc ratio (RiskLevel), or of each of an array (int8).
+
+        A ratio equal to a bound falls in the upper band.
+        """
+        if np.ndim(ratio) == 0:             # one ratio: no array call (a node's hot path)
+            return RiskLevel(self.levels[bisect_right(self.bounds, ratio)])
         band = np.searchsorted(np.asarray(self.bounds), ratio, side="right")
         return np.asarray(self.levels, dtype=np.int8)[band]
 
@@ -216,7 +221,7 @@ class Classifier:
         if not (worst_ratio < math.inf and ratios.min() >= 0.0):
             _checked_stress(self.depths_m, stress)          # raises: NaN, inf or < 0
         worst_index = _unravel(flat, ratios.shape)
-        level = RiskLevel(self.classes.levels[bisect_right(self.classes.bounds, worst_ratio)])
+        level = self.classes.level_of(worst_ratio)
         worst_stress = float(stress[worst_index])
         worst_pc = float(self.pc_pa[worst_index[0]])
         worst_depth = float(self.depths_m[worst_index[0]])

@@ -93,19 +93,11 @@ class CanReader(ThreadedReader):
     def read_once(self) -> Iterable[Any]:
         """Receive at most one frame and return its decoded record, if any.
 
-        Raises
-        ------
-        can.CanError, OSError
-            The bus failed (shut down if the reader opened it, to be opened again next call).
+        A bus shut down after a failure (:meth:`failed`) is opened again first.
         """
         if self._bus is None:
             self._open()
-        try:
-            message = self._bus.recv(timeout=self._poll_s)
-        except (can.CanError, OSError):
-            if self._open_bus is not None:
-                self.close()
-            raise
+        message = self._bus.recv(timeout=self._poll_s)
         if message is None or message.is_remote_frame:
             return []
         if message.is_error_frame:
@@ -117,6 +109,10 @@ class CanReader(ThreadedReader):
                                   f"frame_id=0x{message.arbitration_id:X}", bytes(message.data))]
         record = decoder.decode(message.arbitration_id, bytes(message.data), message.timestamp)
         return [] if record is None else [record]
+
+    def failed(self) -> None:
+        """Shut a bus the reader opened down: the next read opens a new one."""
+        self.close()
 
     def close(self) -> None:
         """Shut the bus down if the reader opened it."""

@@ -209,20 +209,13 @@ class NmeaSerialReader(ThreadedReader):
     def read_once(self) -> Iterable[Any]:
         """Read what arrived within one poll and decode every complete line.
 
-        A port whose read failed is closed, and opened again by the next call: a USB adapter
+        A port closed after a failure (:meth:`failed`) is opened again first: a USB adapter
         unplugged and plugged back in (or a ``/dev/serial/by-id`` link that udev points at the
-        new device) is read again without restarting the node. The partial line held from
-        before the failure is dropped. Failures raise, so the loop reports them as
-        ``TRANSPORT`` records.
+        new device) is read again without restarting the node.
         """
         if not self._port.is_open:
             self._port.open()
-        try:
-            chunk = self._port.read(max(1, self._port.in_waiting))
-        except OSError:                          # serial.SerialException is one
-            self._port.close()
-            self._buffer = b""
-            raise
+        chunk = self._port.read(max(1, self._port.in_waiting))
         if not chunk:
             return []
         stamp_s = time.time()
@@ -237,6 +230,11 @@ class NmeaSerialReader(ThreadedReader):
             for line in lines
         ]
         return [r for r in records if r is not None]
+
+    def failed(self) -> None:
+        """Close the port (the next read opens it) and drop the partial line held."""
+        self._port.close()
+        self._buffer = b""
 
     def close(self) -> None:
         """Close the serial port."""

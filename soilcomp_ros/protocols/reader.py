@@ -4,8 +4,9 @@ A reader owns one transport, runs :meth:`ThreadedReader.read_once` in a daemon t
 hands every record (a sample or a :class:`~soilcomp_ros.protocols.records.ProtocolError`) to a
 sink: a callable, or a :class:`queue.Queue` filled with ``put_nowait`` (when the queue is full
 the oldest record is dropped and :attr:`ThreadedReader.dropped` counts it). ``start()`` returns
-at once; a transport exception becomes a ``TRANSPORT`` error record and the loop retries after
-``retry_s``; an exception in a callback sink is logged and counted, never fatal.
+at once; a transport exception becomes a ``TRANSPORT`` error record, the reader is told
+(:meth:`ThreadedReader.failed`, where it may close a transport it can open again) and the loop
+retries after ``retry_s``; an exception in a callback sink is logged and counted, never fatal.
 """
 
 from __future__ import annotations
@@ -59,6 +60,14 @@ class ThreadedReader(ABC):
     def close(self) -> None:
         """Release the transport; called by :meth:`stop` after the thread ends."""
 
+    @abstractmethod
+    def failed(self) -> None:
+        """Drop what a failed :meth:`read_once` left; called in the thread after it raised.
+
+        A reader that opens its transport in ``read_once`` when it is closed closes it here:
+        an unplugged adapter is then opened again once it is back.
+        """
+
     @property
     def running(self) -> bool:
         """True while the reader thread is alive."""
@@ -93,6 +102,10 @@ class ThreadedReader(ABC):
             except Exception as exc:  # a dead transport must not kill the loop
                 detail = f"{type(exc).__name__}: {exc}"
                 records = [ProtocolError(time.time(), self.source, ErrorKind.TRANSPORT, detail)]
+                try:
+                    self.failed()
+                except Exception:
+                    _LOG.exception("%s reader: cleaning up after %s failed", self.source, detail)
                 self._stop.wait(self._retry_s)
             for record in records:
                 self._deliver(record)

@@ -281,22 +281,6 @@ class Vtn416Reader(ThreadedReader):
         self._next_poll = max(self._next_poll + self._period_s, time.monotonic())
         if self._stop.is_set():
             return []
-        try:
-            registers = self._read_registers()
-        except Exception:
-            self._last_counter = None   # a collector back from a failure may count anew
-            raise
-        if isinstance(registers, ProtocolError):
-            return [registers]
-        scan = self._map.decode(registers, time.time(), device_id=self._device_id)
-        if isinstance(scan, GaugeScan):
-            if self._skip_repeated and scan.scan_counter == self._last_counter:
-                return []
-            self._last_counter = scan.scan_counter
-        return [scan]
-
-    def _read_registers(self) -> list[int] | ProtocolError:
-        """Return the map's registers (connecting first), or a DEVICE record for an exception."""
         if not self._client.connected and not self._client.connect():
             raise ConnectionError(f"cannot connect to {self._client}")
         registers: list[int] = []
@@ -305,13 +289,22 @@ class Vtn416Reader(ThreadedReader):
                 address, count=count, device_id=self._device_id
             )
             if response.isError():
-                return ProtocolError(
+                return [ProtocolError(
                     time.time(), SOURCE, ErrorKind.DEVICE,
                     f"device_id={self._device_id} address={address}: "
                     f"exception code {getattr(response, 'exception_code', '?')}",
-                )
+                )]
             registers += response.registers
-        return registers
+        scan = self._map.decode(registers, time.time(), device_id=self._device_id)
+        if isinstance(scan, GaugeScan):
+            if self._skip_repeated and scan.scan_counter == self._last_counter:
+                return []
+            self._last_counter = scan.scan_counter
+        return [scan]
+
+    def failed(self) -> None:
+        """Forget the scan counter: a collector back from a failure may count anew."""
+        self._last_counter = None
 
     def close(self) -> None:
         """Close the Modbus connection."""

@@ -22,6 +22,7 @@ class ScriptedReader(ThreadedReader):
         self._script = list(script)
         self.done = threading.Event()
         self.closed = False
+        self.failures = 0
 
     def read_once(self):
         if not self._script:
@@ -32,6 +33,9 @@ class ScriptedReader(ThreadedReader):
         if isinstance(step, Exception):
             raise step
         return step
+
+    def failed(self):
+        self.failures += 1
 
     def close(self):
         self.closed = True
@@ -53,6 +57,7 @@ def test_transport_exception_becomes_record_and_loop_continues():
     assert isinstance(err, ProtocolError) and err.kind is ErrorKind.TRANSPORT
     assert "OSError: cable unplugged" in err.detail
     assert after == "after"
+    assert reader.failures == 1, "the reader is told of its failure"
 
 
 def test_failing_callback_is_counted_not_fatal():
