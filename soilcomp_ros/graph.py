@@ -127,9 +127,26 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None) -> 
         command += ["--params-file", file]
     settings = {"use_sim_time": use_sim_time, **(overrides or {})}
     for name, value in settings.items():
-        text = str(value).lower() if isinstance(value, bool) else str(value)
-        command += ["-p", f"{spec.name}:{name}:={text}"]   # beats the files' node sections
+        command += ["-p", f"{spec.name}:{name}:={_override_text(value)}"]  # beats the files
     return command
+
+
+def _override_text(value) -> str:
+    """Return ``value`` as a ``-p`` override, which rcl reads as YAML.
+
+    A string that YAML would read as something else (empty, "true", "1.5") is quoted.
+    """
+    if isinstance(value, bool):
+        return str(value).lower()
+    text = str(value)
+    if isinstance(value, str):
+        try:
+            plain = bool(text) and yaml.safe_load(text) == text
+        except yaml.YAMLError:
+            plain = False
+        if not plain:
+            return "'" + text.replace("'", "''") + "'"
+    return text
 
 
 def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,

@@ -25,11 +25,8 @@ DEFAULT_BAG = "seed000_6kmh"
 #: Graph outputs, recorded during a replay (the gauge readings are read from the bag itself).
 RECORDED_TOPICS = ("/soilcomp/loads", "/soilcomp/contact_patches", "/soilcomp/stress_profiles",
                    "/soilcomp/risk", "/soilcomp/gauge_prediction", "/diagnostics")
-#: Subscribers the played topics need before playback starts (the graph's nodes).
-SUBSCRIBERS = {"/vehicle/imu": 1, "/vehicle/ground_speed": 2, "/soil/earth_pressure": 1}
-#: Subscribers among the graph's nodes of the graph's own topics before data flows (the
-#: recorder and the replay's own node not counted: ``graph_ready`` checks those apart).
-GRAPH_SUBSCRIBERS = {"/soilcomp/contact_patches": 1, "/soilcomp/stress_profiles": 1}
+#: Played topics the graph's nodes subscribe to (the player waits for their subscribers).
+PLAYED_INPUTS = ("/vehicle/imu", "/vehicle/ground_speed", "/soil/earth_pressure")
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
 EXIT_GRAPH_FAILED = 7
 #: Messages between acknowledgement waits in fast mode: the graph's readers keep all, so a
@@ -109,6 +106,15 @@ def _wait_for(condition, timeout_s: float, what: str) -> None:
         time.sleep(0.05)
 
 
+def _has_gauges(overrides: dict) -> bool:
+    """Whether the comparator compares gauges: the scenario's gauge_layout, else monitor.yaml's."""
+    from soilcomp_ros.bag.analysis import monitor_params
+
+    layout = overrides["gauge_layout"] if "gauge_layout" in overrides \
+        else monitor_params().get("gauge_layout")
+    return bool(layout)
+
+
 def _check_alive(processes, names) -> None:
     for process, name in zip(processes, names, strict=True):
         if process.poll() is not None:
@@ -177,13 +183,15 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
             recorder = _start_recorder(recording, log)
             names = [s.name for s in specs]
             outputs = _OutputTimes(node)
+            subscribers = graph_subscribers(_has_gauges(overrides))
 
             def ready():
                 _check_alive(nodes, names)
-                return graph_ready(node) and outputs.matched()
+                return graph_ready(node, subscribers, len(names)) and outputs.matched()
 
             options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
-                                  wait_for_subscribers=1, wait_topics=list(SUBSCRIBERS),
+                                  wait_for_subscribers=1,
+                                  wait_topics=[t for t in PLAYED_INPUTS if subscribers[t]],
                                   progress=progress, batch=FAST_BATCH,
                                   clock_hz=FAST_CLOCK_HZ if fast else PlayOptions.clock_hz)
             # the player's publishers exist from here on, so the graph is complete
@@ -214,23 +222,39 @@ def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
     return result
 
 
-def graph_ready(node) -> bool:
-    """Whether the graph seen by ``node`` is subscribed as a replay needs before playing.
+def graph_subscribers(gauges: bool) -> dict[str, int]:
+    """Return the subscribers each topic has among the graph's nodes once they are all up.
 
-    The graph's nodes subscribe to the played topics (``SUBSCRIBERS``) and to each other's
-    (``GRAPH_SUBSCRIBERS``), and the recorder to every recorded topic that has a publisher
-    (those of gauges come only with a gauge layout). ``node``'s own subscriptions do not count.
+    dynamics takes the IMU and the speed, stress the patches, the comparator the profiles and,
+    with gauges (a gauge layout), the speed, the gauge readings and the patches as well.
+    """
+    with_gauges = int(gauges)
+    return {"/vehicle/imu": 1, "/vehicle/ground_speed": 1 + with_gauges,
+            "/soil/earth_pressure": with_gauges, "/soilcomp/contact_patches": 1 + with_gauges,
+            "/soilcomp/stress_profiles": 1}
+
+
+def graph_ready(node, subscribers: dict[str, int], graph_nodes: int) -> bool:
+    """Whether the graph seen by ``node`` is connected as a replay needs before playing.
+
+    The graph's nodes subscribe to the played and to each other's topics (``subscribers``,
+    see :func:`graph_subscribers`); every recorded topic has its publisher (on /diagnostics,
+    each of the ``graph_nodes``) and the recorder's subscription: a topic whose publisher
+    shows late would be subscribed late by the recorder, and lost in a short fast replay.
+    ``node``'s own endpoints do not count.
     """
     from soilcomp_ros.bag.recorder import NODE_NAME as RECORDER
 
-    def subscribers(topic) -> list[str]:
-        return [info.node_name for info in node.get_subscriptions_info_by_topic(topic)
-                if info.node_name != node.get_name()]
+    def others(infos) -> list[str]:
+        return [info.node_name for info in infos if info.node_name != node.get_name()]
 
-    if any(sum(name != RECORDER for name in subscribers(t)) < n
-           for t, n in {**SUBSCRIBERS, **GRAPH_SUBSCRIBERS}.items()):
+    if any(sum(name != RECORDER for name in others(node.get_subscriptions_info_by_topic(t))) < n
+           for t, n in subscribers.items()):
         return False
-    return all(RECORDER in subscribers(t) for t in RECORDED_TOPICS if node.count_publishers(t))
+    return all(len(others(node.get_publishers_info_by_topic(t)))
+               >= (graph_nodes if t == "/diagnostics" else 1)
+               and RECORDER in others(node.get_subscriptions_info_by_topic(t))
+               for t in RECORDED_TOPICS)
 
 
 class _OutputTimes:

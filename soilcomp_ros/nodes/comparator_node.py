@@ -71,6 +71,9 @@ class ComparatorNode(ModelNode):
                                  graph_qos, raw=True)
         self.published = 0
         self.waiting_patches = []    # serialized ContactPatches not yet given to the predictor
+        # there with or without gauges: the node's topics do not depend on its configuration
+        self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
+                                                    graph_qos)
         self.layout = load_gauge_layout(resolve_config(p["gauge_layout"])) \
             if p["gauge_layout"] else None
         if self.layout is None:
@@ -83,8 +86,6 @@ class ComparatorNode(ModelNode):
                                  for key, name in (("r", "r"), ("bias_pa", "bias"), ("n", "n"))}
         self.headers = {}            # (sec, nanosec, frame_id) of each waiting reading
         self.reported_dropped = 0
-        self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
-                                                    graph_qos)
         self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
                                  graph_qos, raw=True)
         self.create_timer(PATCHES_WAIT_S, self._take_patches,

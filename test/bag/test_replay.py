@@ -102,44 +102,88 @@ def test_the_graph_s_last_output_is_timed_at_its_arrival_not_at_the_drain(ros):
 
 def test_playback_waits_for_the_recorder_not_for_the_replay_s_own_subscription(ros, tmp_path):
     # the replay's node subscribes to the risk itself (to time it); that must not pass for
-    # the recorder's subscription, or a short fast bag plays out before the recorder is there
+    # the recorder's subscription, nor may the recorder start without an output whose
+    # publisher shows late: a short fast bag would play out before it is recorded
     import time
 
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import TwistStamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import Imu
 
     from soilcomp_ros.bag.recorder import NODE_NAME, Recorder
-    from soilcomp_ros.bag.replay import RECORDED_TOPICS, _OutputTimes, graph_ready
-    from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressure, StressProfiles
+    from soilcomp_ros.bag.replay import (
+        RECORDED_TOPICS,
+        _OutputTimes,
+        graph_ready,
+        graph_subscribers,
+    )
+    from soilcomp_ros.msg import (
+        CompactionRisk,
+        ContactPatches,
+        EarthPressure,
+        StressProfiles,
+        VehicleLoads,
+    )
 
+    types = {**dict(zip(RECORDED_TOPICS, (VehicleLoads, ContactPatches, StressProfiles,
+                                          CompactionRisk, EarthPressure, DiagnosticArray),
+                        strict=True)),
+             "/vehicle/imu": Imu, "/vehicle/ground_speed": TwistStamped,
+             "/soil/earth_pressure": EarthPressure}
+    subscribers = graph_subscribers(gauges=False)
     node, graph, recorder_node = Node("soilcomp_replay"), Node("graph"), Node(NODE_NAME)
     executor = SingleThreadedExecutor()
+
+    def ready():
+        return graph_ready(node, subscribers, graph_nodes=1)
+
     try:
         outputs = _OutputTimes(node)
-        graph.create_publisher(CompactionRisk, "/soilcomp/risk", 10)
-        for msg_type, topic in ((Imu, "/vehicle/imu"), (TwistStamped, "/vehicle/ground_speed"),
-                                (TwistStamped, "/vehicle/ground_speed"),
-                                (EarthPressure, "/soil/earth_pressure"),
-                                (ContactPatches, "/soilcomp/contact_patches"),
-                                (StressProfiles, "/soilcomp/stress_profiles")):
-            graph.create_subscription(msg_type, topic, lambda _: None, 10)
+        for topic, n in subscribers.items():
+            for _ in range(n):
+                graph.create_subscription(types[topic], topic, lambda _: None, 10)
+        late = "/soilcomp/stress_profiles"
+        for topic in RECORDED_TOPICS:
+            if topic != late:
+                graph.create_publisher(types[topic], topic, 10)
         deadline = time.monotonic() + 10.0
-        while not outputs.matched() or node.count_subscribers("/soilcomp/stress_profiles") < 1:
+        while not outputs.matched() or not node.count_subscribers(late):
             assert time.monotonic() < deadline, "the graph's endpoints never showed"
             time.sleep(0.02)
         time.sleep(0.3)
-        assert not graph_ready(node), "ready without a recorder"
+        assert not ready(), "ready without a recorder"
 
         recorder = Recorder(recorder_node, tmp_path / "recording", list(RECORDED_TOPICS))
         executor.add_node(recorder_node)
-        while not graph_ready(node):
+        while len(recorder.topics) < len(RECORDED_TOPICS) - 1:
+            assert time.monotonic() < deadline, "the recorder never subscribed"
+            executor.spin_once(timeout_sec=0.05)
+        assert not ready(), "ready while an output has no publisher yet"
+
+        graph.create_publisher(types[late], late, 10)
+        while not ready():
             assert time.monotonic() < deadline, "the recorder's subscription never showed"
             executor.spin_once(timeout_sec=0.05)
-        assert recorder.topics == ["/soilcomp/risk"]
+        assert recorder.topics == sorted(RECORDED_TOPICS)
         recorder.close()
     finally:
         executor.shutdown()
         for each in (recorder_node, graph, node):
             each.destroy_node()
+
+
+def test_a_scenario_without_gauges_replays_without_gauge_predictions(ros, tmp_path):
+    # the comparator then subscribes to neither gauges nor speed: the replay must not wait
+    import shutil
+
+    bag = tmp_path / "no_gauges"
+    shutil.copytree(BAGS / "seed000_9kmh", bag)
+    scenario = yaml.safe_load((bag / "scenario.yaml").read_text())
+    scenario["gauge_layout"] = ""
+    (bag / "scenario.yaml").write_text(yaml.safe_dump(scenario))
+    result = replay(bag, tmp_path / "out", fast=True, progress=False)
+    expected = output_counts(offline(bag))
+    assert expected["/soilcomp/gauge_prediction"] == 0 and expected["/soilcomp/risk"] > 0
+    assert lost_messages(result, expected) == {}
