@@ -8,7 +8,7 @@ offline from the bag (so a lost message shows), and the CPU each process used.
 
     python bench/bench_replay.py [BAG] [--runs 3]
 
-Target (issue 5): 20 x real time or more with zero lost messages.
+Target: 20 x real time or more with zero lost messages.
 """
 import argparse
 import sys
@@ -17,8 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from soilcomp_ros.bag.analysis import offline
-from soilcomp_ros.bag.replay import DEFAULT_BAG, lost_messages, output_counts, replay, resolve_bag
+from soilcomp_ros.bag.replay import DEFAULT_BAG, replay_bag, resolve_bag
 
 TARGET_FACTOR = 20.0
 
@@ -30,13 +29,14 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", type=int, default=3, help="replays to run (default 3)")
     args = parser.parse_args(argv)
     bag = resolve_bag(args.bag)
-    expected = output_counts(offline(bag, progress=False))
-    print(f"bag {bag.name}: graph outputs expected from the offline chain: {expected}")
     factors, losses = [], []
     for run in range(args.runs):
         with tempfile.TemporaryDirectory() as out:
-            result = replay(bag, Path(out), fast=True, progress=False)
-        lost = lost_messages(result, expected)
+            result, _, _ = replay_bag(bag, Path(out), fast=True, progress=False)
+        if run == 0:
+            print(f"bag {bag.name}: graph outputs expected from the offline chain: "
+                  f"{result.expected}")
+        lost = result.lost
         factors.append(result.speed_factor)
         losses.append(lost)
         cpu = ", ".join(f"{name} {seconds:.2f}" for name, seconds in result.cpu_s.items())

@@ -33,6 +33,10 @@ float64 lateral_shift
 # Tire inflation pressure the patch was computed with (Pa); NaN for tracks.
 float64 inflation_pressure
 
+# Why the contact model was used outside the range its authors fitted it to, and how it was
+# extended (e.g. a very light wheel); empty when the patch lies within that range.
+string extrapolated
+
 # Shift of the load resultant along the patch from its centre (m, positive forward): the
 # eccentricity of a crawler track under hook pull; 0 for wheels.
 float64 longitudinal_shift

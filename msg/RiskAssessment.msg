@@ -3,11 +3,13 @@
 uint8 NO_RISK=0
 uint8 RISK=1
 uint8 HIGH_RISK=2
+# No verdict could be given (reason says why): unknown, never to be taken as no risk.
+uint8 NOT_ASSESSED=3
 
 # Name of the running gear, or "overall".
 string name
 
-# NO_RISK, RISK or HIGH_RISK.
+# NO_RISK, RISK, HIGH_RISK or NOT_ASSESSED.
 uint8 level
 
 # Depth at which stress is largest relative to soil strength (m, positive down).

@@ -11,3 +11,8 @@ bool degraded
 
 # Why the output is degraded; empty when it is not.
 string degraded_reason
+
+# Why this sample could not be estimated (its inputs were rejected, or the model failed);
+# empty when it was. When set, profiles is empty and the comparator publishes a NOT_ASSESSED
+# verdict with this reason, so that no sample passes without a verdict.
+string not_assessed_reason

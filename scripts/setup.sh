@@ -80,6 +80,8 @@ if [ $force = 1 ] || [ "$(cat .venv/.build 2>/dev/null)" != "$build_inputs" ] ||
       export AMENT_PREFIX_PATH="$venv_dir" CMAKE_PREFIX_PATH="$venv_dir"
     fi
     mkdir -p log
+    # a file removed from the sources leaves a dangling link in the symlinked install tree
+    find install build -xtype l -delete 2>/dev/null || true
     colcon build --symlink-install --event-handlers console_cohesion- status- \
       --cmake-args -DPython3_EXECUTABLE="$venv_dir/bin/python" -DBUILD_TESTING=OFF > log/colcon-build.txt 2>&1 \
       || { cat log/colcon-build.txt >&2; echo "[setup] colcon build failed" >&2; exit 1; }

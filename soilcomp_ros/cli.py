@@ -1,19 +1,31 @@
-"""The ``soilcomp`` command: start the graph, replay bags, analyse them."""
+"""The ``soilcomp`` command: start the graph, replay, analyse, record and play bags."""
 import argparse
 import sys
 import time
 
 from soilcomp_ros import __version__
 
+PASSED_ON = {"record": ("soilcomp_ros.bag.recorder", "record topics to an MCAP rosbag2 that "
+                        "survives a kill"),
+             "play": ("soilcomp_ros.bag.player", "play a rosbag2 on its topics with /clock")}
+"""Subcommands that are whole commands of their own: their arguments go to their main()."""
+
 
 def _monitor(args) -> int:
     """Start the graph of config/graph.yaml and wait until interrupted or a node exits."""
-    from soilcomp_ros.graph import interrupt_on_signals, load_graph, start_nodes, stop_nodes
+    from soilcomp_ros.graph import (
+        check_namespace,
+        interrupt_on_signals,
+        load_graph,
+        start_nodes,
+        stop_nodes,
+    )
 
     interrupt_on_signals()
     groups = ["monitor", "bridges"] if args.bridges else ["monitor"]
     specs = load_graph(groups)
-    processes = start_nodes(specs, use_sim_time=args.use_sim_time)
+    processes = start_nodes(specs, use_sim_time=args.use_sim_time,
+                            namespace=check_namespace(args.namespace))
     print(f"soilcomp monitor: started {', '.join(s.name for s in specs)} "
           f"(Ctrl-C stops)", file=sys.stderr)
     try:
@@ -32,11 +44,32 @@ def _monitor(args) -> int:
 def _replay(args) -> int:
     from soilcomp_ros.bag.replay import run
 
+    if args.fast and args.rate != 1.0:
+        raise ValueError("--fast plays as fast as possible: it takes no --rate")
+    if not args.rate > 0:
+        raise ValueError(f"--rate must be > 0, got {args.rate}")
+    if not 0.0 <= args.max_unassessed <= 1.0:
+        raise ValueError(f"--max-unassessed must be in [0, 1], got {args.max_unassessed}")
     return run(args)
+
+
+def _analyze(args) -> int:
+    from soilcomp_ros.bag.analysis import run_command
+
+    return run_command(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``soilcomp``."""
+    from soilcomp_ros.bag.analysis import add_arguments as analysis_arguments
+    from soilcomp_ros.bag.replay import (
+        DEFAULT_BAG,
+        EXIT_GRAPH_FAILED,
+        EXIT_INCOMPLETE,
+        EXIT_LOST,
+        bundled_bags,
+    )
+
     parser = argparse.ArgumentParser(
         prog="soilcomp",
         description="Live soil-compaction monitoring for tractors and crawlers (ROS 2).")
@@ -50,16 +83,24 @@ def build_parser() -> argparse.ArgumentParser:
                          help="also start the sensor bridges (live hardware)")
     monitor.add_argument("--use-sim-time", action="store_true",
                          help="nodes follow /clock (for bag replay)")
+    monitor.add_argument("--namespace", default="/",
+                         help="namespace of the nodes and their topics, e.g. /tractor1")
     monitor.set_defaults(run=_monitor)
 
     replay = commands.add_parser(
         "replay", help="replay a bag through the live graph, print the summary, write plots",
-        description="Start the graph, play a bag into it (with /clock), record its outputs, "
-                    "then print a summary per running gear and write PNG plots and an HTML "
-                    "page. Exit codes: 0 ok, 2 bad arguments, 3 unreadable bag, 4 nothing to "
-                    "play, 5 no known message type, 6/7 the graph did not come up or failed.")
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Run the bag offline (to know what the graph must produce), start the "
+                    "graph, play the bag into it (with /clock), record its outputs, then print "
+                    "a summary per running gear and write PNG plots and an HTML page.",
+        epilog=f"bundled bags: {', '.join(bundled_bags()) or 'none installed'}\n\n"
+               "exit codes: 0 ok, 2 bad arguments, 3 unreadable bag, 4 nothing to play, "
+               "5 no known message type, 6 subscribers missing, "
+               f"{EXIT_GRAPH_FAILED} a node or the recorder failed or the graph did not come "
+               f"up, {EXIT_LOST} messages lost, {EXIT_INCOMPLETE} more of the run than "
+               "--max-unassessed without a verdict, 130 interrupted")
     replay.add_argument("bag", nargs="?", default=None,
-                        help="bag directory or name of a bundled bag (default: seed000_6kmh)")
+                        help=f"bag directory or name of a bundled bag (default: {DEFAULT_BAG})")
     replay.add_argument("-r", "--rate", type=float, default=1.0,
                         help="playback speed factor (default 1: recorded timing)")
     replay.add_argument("--fast", action="store_true",
@@ -67,14 +108,36 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("-s", "--start-offset", type=float, default=0.0, metavar="S",
                         help="skip the first S seconds of the bag")
     replay.add_argument("-o", "--out", default="out", help="output directory (default out/)")
+    replay.add_argument("--namespace", default="/",
+                        help="run the graph under this namespace, e.g. /tractor1")
+    replay.add_argument("--timeout", type=float, default=30.0, metavar="S",
+                        help="end with outputs missing when none came for S s (default 30)")
+    replay.add_argument("--max-unassessed", type=float, default=0.1, metavar="F",
+                        help=f"exit {EXIT_INCOMPLETE} when more than this share of the run has "
+                             "no verdict (default 0.1)")
     replay.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar on stderr (default: when stderr is a terminal)")
     replay.set_defaults(run=_replay)
+
+    analyze = commands.add_parser(
+        "analyze", help="summary and report of a recorded run, or of a bag of inputs offline",
+        description="Summarise a run and write plots and an HTML page; a bag of sensor inputs "
+                    "only (or --offline) is run through the estimation chain without ROS.")
+    analysis_arguments(analyze)
+    analyze.set_defaults(run=_analyze)
+
+    for name, (_, text) in PASSED_ON.items():
+        commands.add_parser(name, help=text, add_help=False)
     return parser
 
 
 def main(argv=None) -> int:
     """Run ``soilcomp`` with ``argv`` (default: the command line); return the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in PASSED_ON:
+        import importlib
+
+        return importlib.import_module(PASSED_ON[argv[0]][0]).main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:

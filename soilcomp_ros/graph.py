@@ -12,29 +12,6 @@ import yaml
 
 PACKAGE = "soilcomp_ros"
 GROUPS = ("monitor", "bridges")
-DDS_PROFILE = Path(__file__).with_name("fastdds.xml")
-
-
-def use_dds_profile() -> bool:
-    """Make this process's Fast DDS writers send heartbeats every 10 ms (fastdds.xml).
-
-    A reader acknowledges samples, and asks again for those it lost in transport, only on a
-    heartbeat: with the default 3 s period, lossless replay waits up to 3 s for each
-    acknowledgement, and a sample lost on a loaded machine arrives seconds late. Call before
-    ``rclpy.init``; nothing changes when a profile file is set in the environment already.
-
-    Returns
-    -------
-    bool
-        True when the package's profile was put in the environment.
-    """
-    if os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE") or \
-            os.environ.get("FASTDDS_DEFAULT_PROFILES_FILE"):
-        return False
-    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(DDS_PROFILE)
-    return True
-
-
 @dataclass(frozen=True)
 class NodeSpec:
     """One node of the graph: node name, executable in lib/soilcomp_ros, parameter files."""
@@ -110,7 +87,8 @@ def executable_path(executable: str) -> Path:
     return path
 
 
-def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None) -> list:
+def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
+                 namespace: str = "") -> list:
     """Return the command line that starts ``spec`` as ``ros2 run`` would.
 
     Parameters
@@ -121,14 +99,28 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None) -> 
         Follow /clock.
     overrides : dict, optional
         Parameters set after the parameter files (``-p name:=value``), for every node.
+    namespace : str
+        Namespace of the node and its relative topics (e.g. ``/tractor1``); "" for none.
     """
     command = [str(executable_path(spec.executable)), "--ros-args", "-r", f"__node:={spec.name}"]
+    if namespace:
+        command += ["-r", f"__ns:={check_namespace(namespace)}"]
     for file in spec.parameters:
         command += ["--params-file", file]
-    settings = {"use_sim_time": use_sim_time, **(overrides or {})}
+    settings = {"use_sim_time": use_sim_time, **_declared(spec.name, overrides or {})}
     for name, value in settings.items():
         command += ["-p", f"{spec.name}:{name}:={_override_text(value)}"]  # beats the files
     return command
+
+
+def _declared(node: str, overrides: dict) -> dict:
+    """Return the ``overrides`` that ``node`` declares (all of them for a node not in the table)."""
+    from soilcomp_ros.pipeline.params import NODE_PARAMS
+
+    if node not in NODE_PARAMS:
+        return dict(overrides)
+    names = {p.name for p in NODE_PARAMS[node]}
+    return {k: v for k, v in overrides.items() if k in names}
 
 
 def _override_text(value) -> str:
@@ -149,14 +141,55 @@ def _override_text(value) -> str:
     return text
 
 
-def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,
-                stdout=None) -> list:
-    """Start every node of ``specs`` as its own process; return the Popen objects."""
+def check_namespace(namespace: str) -> str:
+    """Return ``namespace`` made absolute (``tractor1`` -> ``/tractor1``), checked.
+
+    Raises
+    ------
+    ValueError
+        When it is not a valid ROS namespace (letters, digits, _ and /, no //).
+    """
+    name = namespace if namespace.startswith("/") else f"/{namespace}"
+    name = name.rstrip("/") or "/"
+    tokens = name.strip("/").split("/") if name != "/" else []
+    if not all(t and (t[0].isalpha() or t[0] == "_") and all(c.isalnum() or c == "_" for c in t)
+               for t in tokens):
+        raise ValueError(f"namespace {namespace!r} is not a valid ROS namespace (tokens of "
+                         "letters, digits and _, not starting with a digit, separated by /)")
+    return name
+
+
+def die_with_parent() -> None:
+    """In a child process: ask for SIGTERM when the parent dies (Linux prctl), even by SIGKILL.
+
+    Called between fork and exec (``preexec_fn``); kept across the exec of the launcher.
+    """
+    import ctypes
+
+    pr_set_pdeathsig = 1
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(pr_set_pdeathsig, signal.SIGTERM, 0, 0, 0)
+
+
+def start_process(command, stdout=None, stderr=None, env=None, text=False):
+    """Start ``command`` as a child that dies with this process (see :func:`die_with_parent`)."""
     import subprocess
 
-    return [subprocess.Popen(node_command(spec, use_sim_time, overrides), env=env,
-                             stdout=stdout,
-                             stderr=subprocess.STDOUT if stdout is not None else None)
+    return subprocess.Popen(command, stdout=stdout, stderr=stderr, env=env, text=text,
+                            preexec_fn=die_with_parent)
+
+
+def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,
+                stdout=None, namespace: str = "") -> list:
+    """Start every node of ``specs`` as its own process; return the Popen objects.
+
+    The nodes die with this process, also when it is killed (:func:`die_with_parent`).
+    """
+    import subprocess
+
+    return [start_process(node_command(spec, use_sim_time, overrides, namespace), env=env,
+                          stdout=stdout,
+                          stderr=subprocess.STDOUT if stdout is not None else None)
             for spec in specs]
 
 

@@ -154,6 +154,6 @@ topics:
     count: 184
     rate_hz: 1.0
   /soil/earth_pressure:
-    type: soilcomp_ros/msg/EarthPressure
-    count: 10332
+    type: soilcomp_ros/msg/EarthPressureScan
+    count: 1148
     rate_hz: 25.0

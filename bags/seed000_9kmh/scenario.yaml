@@ -153,6 +153,6 @@ topics:
     count: 100
     rate_hz: 1.0
   /soil/earth_pressure:
-    type: soilcomp_ros/msg/EarthPressure
-    count: 5598
+    type: soilcomp_ros/msg/EarthPressureScan
+    count: 622
     rate_hz: 25.0

@@ -154,6 +154,6 @@ topics:
     count: 181
     rate_hz: 1.0
   /soil/earth_pressure:
-    type: soilcomp_ros/msg/EarthPressure
-    count: 10152
+    type: soilcomp_ros/msg/EarthPressureScan
+    count: 1128
     rate_hz: 25.0

@@ -154,6 +154,6 @@ topics:
     count: 115
     rate_hz: 1.0
   /soil/earth_pressure:
-    type: soilcomp_ros/msg/EarthPressure
-    count: 6480
+    type: soilcomp_ros/msg/EarthPressureScan
+    count: 720
     rate_hz: 25.0

@@ -7,11 +7,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 45930000000
-    message_count: 16029
+    message_count: 6845
     path: seed000_overload_0.mcap
     starting_time:
       nanoseconds_since_epoch: 1750000000000000000
-  message_count: 16029
+  message_count: 6845
   relative_file_paths:
   - seed000_overload_0.mcap
   ros_distro: jazzy
@@ -111,7 +111,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/FluidPressure
       type_description_hash: 
         RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32
-  - message_count: 10332
+  - message_count: 1148
     topic_metadata:
       name: /soil/earth_pressure
       offered_qos_profiles:
@@ -131,7 +131,7 @@ rosbag2_bagfile_information:
           sec: 0
         reliability: reliable
       serialization_format: cdr
-      type: soilcomp_ros/msg/EarthPressure
+      type: soilcomp_ros/msg/EarthPressureScan
       type_description_hash: 
-        RIHS01_e4e5c32d2528417485cff69642364b464ba8f544c662a86c98d4a662e72c1976
+        RIHS01_3d0649a5853871174d3574b7d036bba3a55876e80ddc42be8a147919b8a35772
   version: 9

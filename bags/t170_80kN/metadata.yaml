@@ -7,11 +7,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 32210000000
-    message_count: 6281
+    message_count: 4671
     path: t170_80kN_0.mcap
     starting_time:
       nanoseconds_since_epoch: 1750000000000000000
-  message_count: 6281
+  message_count: 4671
   relative_file_paths:
   - t170_80kN_0.mcap
   ros_distro: jazzy
@@ -88,7 +88,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/WrenchStamped
       type_description_hash: 
         RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-  - message_count: 2415
+  - message_count: 805
     topic_metadata:
       name: /soil/earth_pressure
       offered_qos_profiles:
@@ -108,7 +108,7 @@ rosbag2_bagfile_information:
           sec: 0
         reliability: reliable
       serialization_format: cdr
-      type: soilcomp_ros/msg/EarthPressure
+      type: soilcomp_ros/msg/EarthPressureScan
       type_description_hash: 
-        RIHS01_e4e5c32d2528417485cff69642364b464ba8f544c662a86c98d4a662e72c1976
+        RIHS01_3d0649a5853871174d3574b7d036bba3a55876e80ddc42be8a147919b8a35772
   version: 9

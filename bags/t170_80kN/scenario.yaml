@@ -88,6 +88,6 @@ topics:
     count: 322
     rate_hz: 10.0
   /soil/earth_pressure:
-    type: soilcomp_ros/msg/EarthPressure
-    count: 2415
+    type: soilcomp_ros/msg/EarthPressureScan
+    count: 805
     rate_hz: 25.0

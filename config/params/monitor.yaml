@@ -1,33 +1,81 @@
-# Parameters of the estimation chain (dynamics, stress, comparator), read by both starters
-# (launch/monitor.launch.py and `soilcomp monitor`) through config/graph.yaml.
-# `/**` sets the model once for all three nodes so that they describe one machine on one soil.
-/**:
+# Parameters of the estimation chain (dynamics, stress, comparator): their defaults, written from
+# the table in soilcomp_ros/pipeline/params.py (`python -m soilcomp_ros.pipeline.params`), so a node
+# started without this file runs the same. `/**` sets the model once for all three nodes, so that
+# they describe one machine on one soil. Copy the file to change values.
+'/**':
   ros__parameters:
-    vehicle_config: vehicles/seed000_tractor.yaml   # relative to the package's config/
+    # vehicle description YAML (absolute, or relative to the package's config/)
+    vehicle_config: vehicles/seed000_tractor.yaml
+    # soil description YAML (absolute, or relative to the package's config/)
     soil_config: soils/seed000_black_soil.yaml
-    contact_model: keller                           # keller | paper
-    concentration_factor: 0.0                       # 0: the soil description's v
-    cone_index: 0.0                                 # Pa, only for contact_model: paper
-    risk_classes: terranimo                         # terranimo | horn_fleige
-    contact_cell: 0.02      # m: tire contact cells (0.01 gives the same stress below 5 cm)
-    depth_step: 0.05        # m: profile depths 0, 0.05 ... 1 m (0.025 doubles the stress work)
-    risk_min_depth: 0.3     # m: the subsoil below the plough layer, which tillage loosens
-    lossless: false         # true for replay as fast as possible: reliable keep-all QoS
+    # tire contact model (one of: keller, paper)
+    contact_model: keller
+    # Frohlich concentration factor v; 0 takes the soil description's
+    concentration_factor: 0.0
+    # soil cone index for the 'paper' contact model; 0 if unused [Pa]
+    cone_index: 0.0
+    # side of the cells that discretise a tire's contact patch (0.01 gives the same stress
+    #   below 5 cm at three times the work) [m]
+    contact_cell: 0.02
+    # spacing of the depths of the stress profiles, from 0 to 1 m (the stress node's work is
+    #   proportional to the number of depths) [m]
+    depth_step: 0.05
+    # reliable keep-all QoS on every topic (bag replay as fast as possible): a slow node
+    #   then delays the graph instead of losing messages
+    lossless: false
+    # frame of the published loads, patches, profiles and verdicts: the vehicle's ground
+    #   frame (REP 105), origin on the ground below the centre of gravity
+    frame_id: base_footprint
 dynamics:
   ros__parameters:
-    frame_id: base_link
-    publish_rate: 10.0          # Hz of sample time; 0: on every IMU sample
-    imu_timeout: 0.5            # s
-    speed_timeout: 1.0          # s
-    hitch_timeout: 1.0          # s
-    tire_pressure_timeout: 5.0  # s
-    max_acceleration: 20.0      # m/s^2
-    max_speed: 15.0             # m/s
-    max_hitch_force: 300000.0   # N
-    ambient_pressure: 101325.0  # Pa, subtracted from the absolute FluidPressure
-    min_tire_pressure: 20000.0  # Pa, inflation (gauge) pressure
-    max_tire_pressure: 1000000.0  # Pa
+    # largest rate of loads and patches, in sample time (0: every IMU sample); each output
+    #   is computed from the IMU sample that is due [Hz]
+    publish_rate: 10.0
+    # IMU older than this is stale [s]
+    imu_timeout: 0.5
+    # ground speed older than this is stale (taken as 0) [s]
+    speed_timeout: 1.0
+    # hitch force older than this is stale (taken as 0) [s]
+    hitch_timeout: 1.0
+    # tire pressure older than this is stale (nominal inflation used) [s]
+    tire_pressure_timeout: 5.0
+    # a sample stamped earlier than the last of its input by more than this is rejected [s]
+    backwards_tolerance: 0.0
+    # expected IMU rate (0: not checked) [Hz]
+    imu_rate: 100.0
+    # expected ground-speed rate (0: not checked) [Hz]
+    speed_rate: 10.0
+    # expected hitch-force rate (0: not checked) [Hz]
+    hitch_rate: 10.0
+    # expected tire-pressure rate per tire (0: not checked) [Hz]
+    tire_pressure_rate: 1.0
+    # relative deviation of an input's rate from its expected rate that is still OK
+    rate_tolerance: 0.2
+    # largest plausible |acceleration| per axis [m/s^2]
+    max_acceleration: 20.0
+    # largest plausible ground speed [m/s]
+    max_speed: 20.0
+    # largest plausible |hitch force| per axis [N]
+    max_hitch_force: 300000.0
+    # atmospheric pressure: inflation (gauge) pressure = FluidPressure (absolute) minus
+    #   this; the TPMS bridge adds the same value [Pa]
+    ambient_pressure: 101325.0
+    # smallest plausible inflation pressure [Pa]
+    min_tire_pressure: 20000.0
+    # largest plausible inflation pressure [Pa]
+    max_tire_pressure: 1000000.0
 comparator:
   ros__parameters:
-    gauge_layout: fields/seed000_gauges.yaml   # "" when no gauges are buried
-    agreement_window: 2.0                      # m along the track around the gauges
+    # risk classes of stress / precompression stress (one of: terranimo, horn_fleige)
+    risk_classes: terranimo
+    # judge compaction risk at this depth and below: the subsoil under the plough layer,
+    #   which tillage loosens every season (0: the whole profile) [m]
+    risk_min_depth: 0.3
+    # field set-up of the buried gauges (relative to config/); empty: no gauges
+    gauge_layout: fields/seed000_gauges.yaml
+    # compare gauges only while a running gear is this close along the track [m]
+    agreement_window: 2.0
+    # expected scan rate of the gauge collector (0: not checked) [Hz]
+    gauge_rate: 25.0
+    # a gauge with no reading for this long is STALE [s]
+    gauge_timeout: 2.0

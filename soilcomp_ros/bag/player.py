@@ -40,13 +40,14 @@ from soilcomp_ros.bag.common import (
     playback_qos,
     starts_with_header,
 )
-from soilcomp_ros.graph import use_dds_profile
 
 _NS = 1_000_000_000
 CLOCK_TOPIC = "/clock"
 # A writer sees a reader before the reader has matched the writer; samples sent in between can
 # be dropped by a volatile reader. Waiting this long (s) after the match closes that window.
 SETTLE_S = 0.5
+WATCH_S = 0.1
+"""Longest wall time (s) between two calls of a playback's watch."""
 @dataclass
 class PlayOptions:
     """How to play a bag.
@@ -67,6 +68,13 @@ class PlayOptions:
         Before starting, wait until every waited-for topic has this many matched subscribers.
     wait_topics : list of str or None
         Topics whose subscribers are waited for; None means every played topic.
+    wait_for : dict of str to int or None
+        Matched subscribers to wait for per topic (names as played, namespace included);
+        replaces ``wait_for_subscribers`` and ``wait_topics`` when given; topics the bag does
+        not hold are not waited for.
+    namespace : str
+        Play every topic of the bag under this namespace (``/vehicle/imu`` -> ``/tractor1/
+        vehicle/imu``); "" plays them as recorded.
     wait_timeout_s : float
         Give up waiting for subscribers (and for acknowledgements) after this long (s).
     clock : bool
@@ -76,7 +84,8 @@ class PlayOptions:
     max_gap_s : float
         Gaps in the recording longer than this (s) are reported and skipped in timed playback.
     batch : int
-        Messages sent between acknowledgement waits in fast mode.
+        Messages sent between acknowledgement waits in fast mode; 0 waits for none (the
+        caller paces the playback through the watch of :meth:`Player.play`).
     progress : bool or None
         tqdm progress bar on stderr; None shows it when stderr is a terminal.
     """
@@ -88,6 +97,8 @@ class PlayOptions:
     fast: bool = False
     wait_for_subscribers: int = 0
     wait_topics: list[str] | None = None
+    wait_for: dict[str, int] | None = None
+    namespace: str = ""
     wait_timeout_s: float = 30.0
     clock: bool = True
     clock_hz: float = 100.0
@@ -99,7 +110,7 @@ class PlayOptions:
         checks = {"rate": self.rate > 0, "start_offset_s": self.start_offset_s >= 0,
                   "loops": self.loops >= 0, "wait_for_subscribers": self.wait_for_subscribers >= 0,
                   "wait_timeout_s": self.wait_timeout_s > 0, "clock_hz": self.clock_hz >= 0,
-                  "max_gap_s": self.max_gap_s > 0, "batch": self.batch >= 1}
+                  "max_gap_s": self.max_gap_s > 0, "batch": self.batch >= 0}
         for name, ok in checks.items():
             if not ok:
                 raise ValueError(f"PlayOptions.{name} out of range: {getattr(self, name)!r}")
@@ -170,6 +181,8 @@ class Player:
             raise
         self._clock_pub = (node.create_publisher(Clock, CLOCK_TOPIC, 10)
                            if self.options.clock else None)
+        self._watch = None
+        self._watched_s = 0.0
 
     def _select_connections(self):
         reader, opts = self._reader, self.options
@@ -200,8 +213,8 @@ class Player:
                 continue
             if conn.topic not in publishers:
                 qos = playback_qos(conn.ext.offered_qos_profiles, self.options.fast)
-                publishers[conn.topic] = self.node.create_publisher(cls, conn.topic,
-                                                                    rclpy_qos(qos))
+                publishers[conn.topic] = self.node.create_publisher(
+                    cls, self.played_name(conn.topic), rclpy_qos(qos))
                 self.result.counts[conn.topic] = 0
             kept.append(conn)
         if not any(c.msgcount for c in kept):
@@ -222,42 +235,77 @@ class Player:
 
     @property
     def topics(self) -> list[str]:
-        """Topics this player publishes."""
+        """Topics this player publishes (as in the bag)."""
         return sorted(self._publishers)
 
-    def wait_for_subscribers(self) -> None:
+    def topics_in_bag(self) -> dict[str, int]:
+        """Messages per topic (as in the bag) that one pass plays."""
+        counts = {}
+        for conn in self._connections:
+            counts[conn.topic] = counts.get(conn.topic, 0) + conn.msgcount
+        return counts
+
+    def played_name(self, topic: str) -> str:
+        """Return the name a bag topic is played on (under ``options.namespace``)."""
+        namespace = self.options.namespace.rstrip("/")
+        return f"{namespace}{topic}" if namespace else topic
+
+    @property
+    def end_ns(self) -> int:
+        """Bag time of the last message (ns)."""
+        return self._reader.end_time
+
+    def publish_clock(self, stamp_ns: int) -> None:
+        """Publish /clock at ``stamp_ns`` (ns), e.g. past the bag's end to fire timers."""
+        if self._clock_pub:
+            self._clock_pub.publish(Clock(clock=_time_msg(stamp_ns)))
+            self.result.clock_messages += 1
+
+    def wait_for_subscribers(self, watch=None) -> None:
         """Block until the waited-for topics have the expected subscribers matched.
+
+        ``watch`` (optional) is called every 20 ms and may raise to give up.
 
         Raises
         ------
         SubscribersMissingError
             They did not match within ``options.wait_timeout_s``.
         """
-        need = self.options.wait_for_subscribers
-        if not need:
-            return
-        topics = self.options.wait_topics or self.topics
-        publishers = dict(self._publishers)
+        opts = self.options
+        publishers = {self.played_name(t): p for t, p in self._publishers.items()}
         if self._clock_pub:
             publishers[CLOCK_TOPIC] = self._clock_pub
-        if unknown := sorted(set(topics) - set(publishers)):
+        need = opts.wait_for
+        if need is None:
+            need = dict.fromkeys(opts.wait_topics or self.topics, opts.wait_for_subscribers)
+        else:
+            need = {t: n for t, n in need.items() if t in publishers}
+        need = {t: n for t, n in need.items() if n}
+        if not need:
+            return
+        if unknown := sorted(set(need) - set(publishers)):
             raise SubscribersMissingError(f"cannot wait for subscribers of {unknown}: "
                                           f"not played from bag {self.bag}")
-        deadline = time.monotonic() + self.options.wait_timeout_s
+        deadline = time.monotonic() + opts.wait_timeout_s
         while True:
-            short = {t: publishers[t].get_subscription_count() for t in topics}
-            short = {t: n for t, n in short.items() if n < need}
+            short = {t: publishers[t].get_subscription_count() for t in need}
+            short = {t: f"{count} of {need[t]}" for t, count in short.items() if count < need[t]}
             if not short:
                 time.sleep(SETTLE_S)
                 return
             if time.monotonic() > deadline:
                 raise SubscribersMissingError(
-                    f"bag {self.bag}: after {self.options.wait_timeout_s} s these topics have "
-                    f"fewer than {need} subscribers: {short}")
+                    f"bag {self.bag}: after {opts.wait_timeout_s} s these topics lack "
+                    f"subscribers: {short}")
+            if watch is not None:
+                watch()
             time.sleep(0.02)
 
-    def play(self) -> PlayResult:
+    def play(self, watch=None) -> PlayResult:
         """Wait for subscribers, then play the bag ``options.loops`` times.
+
+        ``watch`` (optional) is called at least every ``WATCH_S`` of wall time while waiting
+        and playing, and may raise to stop the playback (a subscriber process died).
 
         Returns
         -------
@@ -272,7 +320,9 @@ class Player:
             Subscribers did not match in time.
         """
         opts = self.options
-        self.wait_for_subscribers()
+        self.wait_for_subscribers(watch)
+        self._watch = watch
+        self._watched_s = time.monotonic()
         total = sum(c.msgcount for c in self._connections) * (opts.loops or 1)
         show = sys.stderr.isatty() if opts.progress is None else opts.progress
         started = self.result.started_s = time.monotonic()
@@ -282,7 +332,8 @@ class Player:
             while opts.loops == 0 or passes < opts.loops:
                 self._play_once(bar)
                 passes += 1
-            self._flush()
+            if opts.batch:
+                self._flush()
         self.result.wall_s = time.monotonic() - started
         return self.result
 
@@ -310,8 +361,10 @@ class Player:
                 if base_bag is None:
                     base_bag, base_wall = stamp, time.monotonic()
                 delay = base_wall + (stamp - base_bag) / _NS / opts.rate - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
+                while delay > 0:
+                    time.sleep(min(delay, WATCH_S))
+                    self._check_watch()
+                    delay = base_wall + (stamp - base_bag) / _NS / opts.rate - time.monotonic()
             if self._clock_pub and (last_clock is None or stamp - last_clock >= clock_step):
                 self._clock_pub.publish(Clock(clock=_time_msg(stamp)))
                 result.clock_messages += 1
@@ -319,7 +372,8 @@ class Player:
             self._publishers[conn.topic].publish(bytes(raw))
             result.counts[conn.topic] += 1
             bar.update()
-            if opts.fast:
+            self._check_watch()
+            if opts.fast and opts.batch:
                 pending.add(conn.topic)
                 if sum(result.counts.values()) % opts.batch == 0:
                     self._flush(pending)
@@ -328,13 +382,22 @@ class Player:
         for topic, n in jumps.backwards.items():
             result.backwards_stamps[topic] = result.backwards_stamps.get(topic, 0) + n
 
+    def _check_watch(self) -> None:
+        if self._watch is not None and time.monotonic() - self._watched_s >= WATCH_S:
+            self._watched_s = time.monotonic()
+            self._watch()
+
     def _flush(self, topics=None) -> None:
         """Wait until subscribers acknowledged what ``topics`` published (all when None)."""
-        timeout = Duration(nanoseconds=round(self.options.wait_timeout_s * _NS))
+        step = Duration(nanoseconds=round(WATCH_S * _NS))
         for topic in sorted(topics if topics is not None else self._publishers):
-            if not self._publishers[topic].wait_for_all_acked(timeout):
-                LOG.warning("bag %s: subscribers of %s did not acknowledge within %.1f s",
-                            self.bag, topic, self.options.wait_timeout_s)
+            deadline = time.monotonic() + self.options.wait_timeout_s
+            while not self._publishers[topic].wait_for_all_acked(step):
+                self._check_watch()
+                if time.monotonic() > deadline:
+                    LOG.warning("bag %s: subscribers of %s did not acknowledge within %.1f s",
+                                self.bag, topic, self.options.wait_timeout_s)
+                    break
 
     def close(self) -> None:
         """Close the bag and destroy the publishers."""
@@ -361,7 +424,7 @@ def _time_msg(stamp_ns: int):
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the player command."""
     parser = argparse.ArgumentParser(
-        prog="python -m soilcomp_ros.bag.player",
+        prog="soilcomp play",
         description="Play a rosbag2 (MCAP or sqlite3) on its topics with the recorded timing.",
         epilog="exit codes: 0 ok, 1 other error, 2 usage, 3 bag unreadable/corrupt, "
                "4 nothing to play (empty bag, topics or offset), 5 no importable message type, "
@@ -389,6 +452,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="highest /clock rate in bag time (0: before every message)")
     parser.add_argument("--max-gap", type=float, default=5.0, metavar="S",
                         help="report (and skip in timed playback) recording gaps over S s")
+    parser.add_argument("--namespace", default="",
+                        help="play every topic under this namespace (e.g. /tractor1)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar on stderr (default: when stderr is a terminal)")
     return parser
@@ -404,11 +469,10 @@ def main(argv=None) -> int:
             loops=args.loop, fast=args.fast, wait_for_subscribers=args.wait_for_subscribers,
             wait_topics=args.wait_topics, wait_timeout_s=args.wait_timeout,
             clock=not args.no_clock, clock_hz=args.clock_hz, max_gap_s=args.max_gap,
-            progress=args.progress)
+            progress=args.progress, namespace=args.namespace)
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    use_dds_profile()
     context = Context()  # its own context: main() also runs inside a process that uses rclpy
     rclpy.init(args=[], context=context)
     node = Node("soilcomp_player", context=context)

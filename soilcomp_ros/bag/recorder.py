@@ -10,7 +10,7 @@ records) and rebuilds metadata.yaml from the MCAP files.
 from __future__ import annotations
 
 import argparse
-import inspect
+import json
 import logging
 import os
 import signal
@@ -46,8 +46,10 @@ from soilcomp_ros.bag.common import (
 METADATA = "metadata.yaml"
 ROOT_KEY = "rosbag2_bagfile_information"
 IGNORED_TOPICS = ("/rosout", "/parameter_events")
-#: Name of the recorder command's node (a replay waits for its subscriptions by it).
+#: Name of the recorder command's node.
 NODE_NAME = "soilcomp_recorder"
+PROGRESS_S = 0.05
+"""Shortest wall time between two progress lines (s)."""
 
 
 @dataclass
@@ -405,6 +407,7 @@ class Recorder:
         self.writer = BagWriter(output, compression)
         self.typestore = build_typestore()
         self._subscriptions = {}
+        self._writers: dict[str, _MessageWriter] = {}
         self._rejected = set()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery = node.create_timer(discovery_period_s, self.discover, clock=steady)
@@ -421,6 +424,11 @@ class Recorder:
     def topics(self) -> list[str]:
         """Topics subscribed so far."""
         return sorted(self._subscriptions)
+
+    @property
+    def last_arrival_s(self) -> float:
+        """Monotonic time (s) the latest message arrived; 0 before the first."""
+        return max((w.arrived for w in self._writers.values()), default=0.0)
 
     def _selected(self, topic: str) -> bool:
         if topic in self.wanted:
@@ -471,9 +479,9 @@ class Recorder:
             else ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
             else DurabilityPolicy.VOLATILE)
+        self._writers[topic] = _MessageWriter(topic, self.node.get_clock(), self.writer)
         self._subscriptions[topic] = self.node.create_subscription(
-            cls, topic, _MessageWriter(topic, self.node.get_clock(), self.writer), qos,
-            raw=True)
+            cls, topic, self._writers[topic], qos, raw=True)
         LOG.info("recording %s (%s)", topic, msgtype)
 
     def drain(self, executor, idle_s: float = 0.3, timeout_s: float = 10.0) -> None:
@@ -482,13 +490,11 @@ class Recorder:
         Call before ``close`` so that what DDS delivered (and acknowledged to the publishers)
         is written too.
         """
-        from soilcomp_ros.nodes.executor import spin_once
-
         end = time.monotonic() + timeout_s
         idle_since = time.monotonic()
         while time.monotonic() < end and time.monotonic() - idle_since < idle_s:
             before = sum(self.counts.values())
-            spin_once(executor, self.node, idle_s / 4)
+            executor.spin_once(timeout_sec=idle_s / 4)
             if sum(self.counts.values()) != before:
                 idle_since = time.monotonic()
 
@@ -504,23 +510,29 @@ class Recorder:
 class _MessageWriter:
     """Raw subscription callback of one topic: writes each message, stamped with ``clock``.
 
-    The log time is the clock's time at arrival, the publish time the publisher's source
-    timestamp (ns). rclpy's wait-set executors pass (data, message info) as two arguments,
-    its EventsExecutor (rclpy 7.1) as one tuple; the two-parameter ``__signature__`` makes
-    rclpy deliver the message info either way.
+    The log time is the clock's time at arrival (sim time under use_sim_time), the publish
+    time the publisher's source timestamp (ns). Messages that arrive before the clock runs
+    (sim time 0 before the first /clock) wait and are written with its first time, so that
+    no message is logged at 0. ``arrived`` is the monotonic time (s) of the latest message.
     """
-
-    __signature__ = inspect.Signature(
-        [inspect.Parameter(name, inspect.Parameter.POSITIONAL_ONLY) for name in ("data", "info")])
 
     def __init__(self, topic: str, clock, writer: BagWriter):
         self._topic, self._now, self._write = topic, clock.now, writer.write
+        self._waiting = []
+        self.arrived = 0.0
 
-    def __call__(self, *taken) -> None:
-        """Write one message: ``taken`` is (data, info) or ((data, info),)."""
-        data, info = taken if len(taken) == 2 else taken[0]
-        self._write(self._topic, self._now().nanoseconds, data,
-                    info.get("source_timestamp", 0) if info else 0)
+    def __call__(self, data, info) -> None:
+        """Write one message (serialized ``data``, its message ``info``)."""
+        self.arrived = time.monotonic()
+        now = self._now().nanoseconds
+        published = info.get("source_timestamp", 0) if info else 0
+        if not now:
+            self._waiting.append((data, published))
+            return
+        for waiting, at in self._waiting:
+            self._write(self._topic, now, waiting, at)
+        self._waiting.clear()
+        self._write(self._topic, now, data, published)
 
 
 def _rosbags_qos(profile):
@@ -533,7 +545,7 @@ def _rosbags_qos(profile):
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the recorder command."""
     parser = argparse.ArgumentParser(
-        prog="python -m soilcomp_ros.bag.recorder",
+        prog="soilcomp record",
         description="Record topics to an MCAP rosbag2 that loses at most the last second "
                     "when the recorder is killed.",
         epilog="exit codes: 0 ok, 1 other error (e.g. output exists), 2 usage, "
@@ -550,6 +562,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--compression", choices=("none", "zstd"), default="none")
     parser.add_argument("--use-sim-time", action="store_true",
                         help="stamp messages with /clock time instead of the system clock")
+    parser.add_argument("--progress", action="store_true",
+                        help="print a line 'progress <time> <counts as JSON>' on stdout when "
+                             "the counts change (time: monotonic s of the latest message)")
     parser.add_argument("--reindex", action="store_true",
                         help="repair OUTPUT (a bag of a killed recorder) instead of recording")
     return parser
@@ -575,11 +590,10 @@ def main(argv=None) -> int:
     if not (args.topics or args.namespace or args.all):
         parser.error("give --topics, --namespace or --all")
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
-
-    from soilcomp_ros.nodes.executor import freeze_startup_heap, make_executor, spin_once
 
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -593,12 +607,16 @@ def main(argv=None) -> int:
                             "/" if args.all else args.namespace, args.split,
                             compression=args.compression)
         print(f"recording to {args.output}", flush=True)
-        executor = make_executor(node)
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
-        freeze_startup_heap()
         deadline = time.monotonic() + args.duration if args.duration else None
+        reported, reported_s = None, 0.0
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
-            spin_once(executor, node, 0.1)
+            executor.spin_once(timeout_sec=PROGRESS_S)
+            if args.progress and time.monotonic() - reported_s >= PROGRESS_S and \
+                    (progress := _progress(recorder)) != reported:
+                print(progress, flush=True)
+                reported, reported_s = progress, time.monotonic()
         recorder.drain(executor)
     except BagError as err:
         LOG.error("%s", err)
@@ -610,6 +628,11 @@ def main(argv=None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def _progress(recorder: Recorder) -> str:
+    """Return a progress line: ``progress <monotonic time of the last message> <counts>``."""
+    return f"progress {recorder.last_arrival_s:.6f} {json.dumps(recorder.counts)}"
 
 
 def _print_counts(counts) -> None:

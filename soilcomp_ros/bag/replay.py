@@ -1,46 +1,66 @@
 """``soilcomp replay``: a bag through the live graph, recorded, summarised and plotted.
 
-Starts the estimation nodes (each its own process, following /clock), a recorder of their
-outputs and of the gauge readings, and plays the bag into them over DDS. When the graph has
-drained, the recording is analysed: a summary per running gear on stdout, and the plots and an
-HTML page in the output directory. The message counts into and out of the graph are checked
-against the same chain run offline on the bag (``soilcomp_ros.bag.analysis``), so a lost
-message shows as a difference.
+First the bag is run through the nodes' own chain offline (``soilcomp_ros.bag.offline``): that
+says how many messages of each output the graph must produce. Then the estimation nodes
+start (each its own process, following /clock), a recorder of their outputs and /diagnostics,
+and the bag is played into them over DDS. The replay ends when the recorder holds every
+output expected (or when none came for ``--timeout`` s: the rest is reported lost), after one
+more second of /clock so that the nodes' last /diagnostics are recorded. A node or the
+recorder that dies ends the replay within a second, naming it; the nodes and the recorder
+die with the replay. The recording is then analysed: a summary per running gear on stdout,
+the plots and an HTML page in the output directory, and the counts held against the
+offline run's.
 """
 from __future__ import annotations
 
-import os
+import json
+import shutil
+import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
-from soilcomp_ros.bag.common import EXIT_OK, LOG, BagError
-from soilcomp_ros.graph import bags_dir, load_graph, start_nodes, stop_nodes, use_dds_profile
+from soilcomp_ros.bag.common import EXIT_INTERRUPTED, EXIT_OK, LOG, BagError
+from soilcomp_ros.bag.run import OUTPUT_TOPICS
+from soilcomp_ros.graph import (
+    bags_dir,
+    check_namespace,
+    executable_path,
+    load_graph,
+    start_nodes,
+    start_process,
+    stop_nodes,
+)
 
 DEFAULT_BAG = "seed000_6kmh"
-#: Graph outputs, recorded during a replay (the gauge readings are read from the bag itself).
-RECORDED_TOPICS = ("/soilcomp/loads", "/soilcomp/contact_patches", "/soilcomp/stress_profiles",
-                   "/soilcomp/risk", "/soilcomp/gauge_prediction", "/diagnostics")
-#: Played topics the graph's nodes subscribe to (the player waits for their subscribers).
-PLAYED_INPUTS = ("/vehicle/imu", "/vehicle/ground_speed", "/soil/earth_pressure")
-SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
+DIAGNOSTICS = "/diagnostics"
+#: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself).
+RECORDED_TOPICS = (*OUTPUT_TOPICS, DIAGNOSTICS)
 EXIT_GRAPH_FAILED = 7
-#: Messages between acknowledgement waits in fast mode: the graph's readers keep all, so a
-#: larger batch only costs memory, and fewer waits let the player keep ahead of the graph.
-FAST_BATCH = 500
+EXIT_LOST = 8
+EXIT_INCOMPLETE = 9
+#: How far (verdicts, one per sample due) the player may run ahead of the graph's last
+#: output in a fast replay: the graph's readers keep all, so the lead only costs memory.
+FAST_LEAD = 100
 #: /clock rate of a fast replay, Hz of bag time: the outputs carry the stamps of their inputs,
 #: so the clock only drives timers (/diagnostics once a second) and the recorder's log time;
-#: each /clock message costs every node a callback, at 100 Hz a sixth of their work.
-FAST_CLOCK_HZ = 10.0
+#: every /clock message costs each process a callback.
+FAST_CLOCK_HZ = 2.0
+#: /clock past the bag's end (s of bag time) at which the nodes publish their last diagnostics.
+FINAL_DIAGNOSTICS_S = 1.1
+STARTUP_TIMEOUT_S = 60.0
+
+
+class GraphFailed(RuntimeError):
+    """A node or the recorder died, or the graph did not come up (names which, and how)."""
 
 
 @dataclass
 class ReplayResult:
-    """What a replay did: counts played and recorded, where the recording went, wall time.
+    """What a replay did: counts played, expected and recorded, where it went, wall times.
 
     ``play_wall_s`` is the player's time from its first message to its last, ``graph_wall_s``
     the time from the first message played to the graph's last output (s): neither holds the
@@ -48,6 +68,7 @@ class ReplayResult:
     """
 
     played: dict = field(default_factory=dict)
+    expected: dict = field(default_factory=dict)
     recorded: dict = field(default_factory=dict)
     recording: Path | None = None
     wall_s: float = 0.0
@@ -58,11 +79,14 @@ class ReplayResult:
 
     @property
     def speed_factor(self) -> float:
-        """Bag time over the wall time from the first message played to the last output.
-
-        20 means twenty times real time.
-        """
+        """Bag time over the wall time from the first message played to the last output."""
         return self.bag_duration_s / self.graph_wall_s if self.graph_wall_s else 0.0
+
+    @property
+    def lost(self) -> dict:
+        """Per output topic, messages expected but not recorded (negative: too many)."""
+        lost = {t: n - self.recorded.get(t, 0) for t, n in self.expected.items()}
+        return {t: n for t, n in lost.items() if n}
 
 
 def cpu_seconds(pid: int) -> float:
@@ -71,7 +95,16 @@ def cpu_seconds(pid: int) -> float:
         fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     except OSError:
         return float("nan")
+    import os
+
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def bundled_bags() -> list[str]:
+    """Return the names of the bundled bags."""
+    folder = bags_dir()
+    return sorted(p.name for p in folder.iterdir() if (p / "metadata.yaml").exists()) \
+        if folder.is_dir() else []
 
 
 def resolve_bag(name_or_path: str | None) -> Path:
@@ -81,274 +114,364 @@ def resolve_bag(name_or_path: str | None) -> Path:
     if path.exists():
         return path
     bundled = bags_dir() / name_or_path
-    if bundled.exists():
+    if bundled.exists() and path.name == name_or_path:
         return bundled
-    names = sorted(p.name for p in bags_dir().iterdir() if (p / "metadata.yaml").exists()) \
-        if bags_dir().exists() else []
     raise ValueError(f"no bag {name_or_path!r}: not a path, and the bundled bags are "
-                     f"{', '.join(names) or 'missing'}")
+                     f"{', '.join(bundled_bags()) or 'missing'}")
 
 
-def scenario_overrides(bag: Path) -> dict:
-    """Return the node parameters a bag's scenario.yaml sets (vehicle, soil, gauge layout)."""
-    path = bag / "scenario.yaml"
-    if not path.exists():
-        return {}
-    scenario = yaml.safe_load(path.read_text()) or {}
-    return {key: scenario[key] for key in SCENARIO_KEYS if key in scenario}
+class Recording:
+    """The recorder process and what it reports: counts per topic, time of the last message."""
+
+    def __init__(self, output: Path, topics, log) -> None:
+        command = [str(executable_path("soilcomp")), "record", str(output), "--use-sim-time",
+                   "--progress", "--topics", *topics]
+        self.process = start_process(command, stdout=subprocess.PIPE, stderr=log, text=True)
+        self.counts: dict[str, int] = {}
+        self.last_arrival_s = 0.0
+        self.final: dict[str, int] = {}
+        line = self.process.stdout.readline()
+        if not line.startswith("recording to"):
+            self.process.kill()
+            raise GraphFailed(f"the recorder did not start: {line.strip() or 'no output'}")
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        for line in self.process.stdout:
+            kind, _, rest = line.partition(" ")
+            if kind == "progress":
+                arrival, _, counts = rest.partition(" ")
+                self.counts = json.loads(counts)
+                self.last_arrival_s = float(arrival)
+            else:
+                topic, _, count = line.strip().partition("\t")
+                if topic.startswith("/") and count.isdigit():
+                    self.final[topic] = int(count)
+
+    def stop(self, timeout_s: float = 60.0) -> dict:
+        """Stop recording (SIGINT: the bag is closed whole); return the counts per topic."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+        try:
+            self.process.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        self._reader.join(timeout=5.0)
+        return dict(self.final or self.counts)
 
 
-def _wait_for(condition, timeout_s: float, what: str) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            raise TimeoutError(f"timed out after {timeout_s:g} s waiting for {what}")
-        time.sleep(0.05)
+class Graph:
+    """The processes of a replay: the nodes and the recorder, watched.
+
+    :meth:`check` raises GraphFailed, naming the process, as soon as one has exited.
+    """
+
+    def __init__(self, specs, overrides: dict, namespace: str, recording: Path, log) -> None:
+        self.names = [s.name for s in specs]
+        self.nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log,
+                                 namespace=namespace)
+        self.recording = None
+        self.recording = Recording(recording, [qualified(t, namespace) if t != DIAGNOSTICS
+                                               else t for t in RECORDED_TOPICS], log)
+
+    @property
+    def processes(self) -> dict:
+        """Every process by name: the nodes, then "recorder"."""
+        processes = dict(zip(self.names, self.nodes, strict=True))
+        if self.recording is not None:
+            processes["recorder"] = self.recording.process
+        return processes
+
+    def check(self) -> None:
+        """Raise GraphFailed if a node or the recorder has exited."""
+        for name, process in self.processes.items():
+            if process.poll() is not None:
+                raise GraphFailed(f"{'the ' if name == 'recorder' else 'node '}{name} exited "
+                                  f"with code {process.returncode} (see the graph log)")
+
+    def stop(self) -> dict:
+        """Stop the nodes, then the recorder; return the recorder's counts."""
+        stop_nodes(self.nodes)
+        return self.recording.stop() if self.recording is not None else {}
 
 
-def _has_gauges(overrides: dict) -> bool:
-    """Whether the comparator compares gauges: the scenario's gauge_layout, else monitor.yaml's."""
-    from soilcomp_ros.bag.analysis import monitor_params
-
-    layout = overrides["gauge_layout"] if "gauge_layout" in overrides \
-        else monitor_params().get("gauge_layout")
-    return bool(layout)
+def qualified(topic: str, namespace: str) -> str:
+    """Return the absolute name of a relative topic under ``namespace``."""
+    return f"{namespace.rstrip('/')}/{topic}"
 
 
-def _check_alive(processes, names) -> None:
-    for process, name in zip(processes, names, strict=True):
-        if process.poll() is not None:
-            raise RuntimeError(f"node {name} exited with code {process.returncode} "
-                               "(see the graph log)")
+def graph_topology(params: dict) -> tuple[dict, dict]:
+    """Return (subscribers, publishers) each topic has once the graph is up, relative names.
+
+    From the nodes' declared topics (TOPICS) and the parameters they run with (a topic with a
+    condition only while that parameter is set); the recorder subscribes to every output.
+    """
+    from soilcomp_ros.nodes.comparator_node import ComparatorNode
+    from soilcomp_ros.nodes.dynamics_node import DynamicsNode
+    from soilcomp_ros.nodes.stress_node import StressNode
+
+    subscribers, publishers = {}, {}
+    for node in (DynamicsNode, StressNode, ComparatorNode):
+        for topic in node.TOPICS:
+            if topic.name == DIAGNOSTICS or (topic.condition and not params[topic.condition]):
+                continue
+            counts = publishers if topic.direction == "out" else subscribers
+            counts[topic.name] = counts.get(topic.name, 0) + 1
+    for topic in OUTPUT_TOPICS:
+        subscribers[topic] = subscribers.get(topic, 0) + 1
+    return subscribers, publishers
 
 
-def _start_recorder(output: Path, log) -> subprocess.Popen:
-    command = [sys.executable, "-m", "soilcomp_ros.bag.recorder", str(output), "--use-sim-time",
-               "--topics", *RECORDED_TOPICS]
-    recorder = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=log, text=True)
-    line = recorder.stdout.readline()
-    if not line.startswith("recording to"):
-        recorder.kill()
-        raise RuntimeError(f"the recorder did not start: {line.strip() or 'no output'}")
-    return recorder
+def graph_ready(node, namespace: str, subscribers: dict, publishers: dict,
+                graph_nodes: int) -> bool:
+    """Whether the graph as ``node`` sees it has every subscriber and publisher it needs.
+
+    Inputs the player publishes are not counted here (the player waits for their matches).
+    """
+    for topic, n in subscribers.items():
+        if topic in publishers and node.count_subscribers(qualified(topic, namespace)) < n:
+            return False
+    return all(node.count_publishers(qualified(t, namespace)) >= n
+               for t, n in publishers.items()) and \
+        node.count_publishers(DIAGNOSTICS) >= graph_nodes
 
 
-def _stop_recorder(recorder: subprocess.Popen) -> dict:
-    recorder.send_signal(subprocess.signal.SIGINT)
-    out, _ = recorder.communicate(timeout=60)
-    counts = {}
-    for line in out.splitlines():
-        topic, _, count = line.partition("\t")
-        if topic.startswith("/") and count.isdigit():
-            counts[topic] = int(count)
-    return counts
-
-
-def replay(bag: Path, out_dir: Path, rate: float = 1.0, fast: bool = False,
-           start_offset_s: float = 0.0, progress: bool | None = None) -> ReplayResult:
+def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: float = 1.0,
+           fast: bool = False, start_offset_s: float = 0.0, progress: bool | None = None,
+           namespace: str = "/", timeout_s: float = 30.0) -> ReplayResult:
     """Play ``bag`` through the live graph and record its outputs into ``out_dir``/recording.
+
+    Parameters
+    ----------
+    bag : Path
+        The bag of sensor inputs.
+    out_dir : Path
+        Where the recording and the graph log go (created).
+    expected : dict
+        Messages per output topic (relative name) the graph must produce (the offline run's).
+    overrides : dict
+        Node parameters beyond config/params/monitor.yaml (the scenario's).
+    rate, fast, start_offset_s, progress
+        Playback options (:class:`~soilcomp_ros.bag.player.PlayOptions`).
+    namespace : str
+        Namespace of the graph.
+    timeout_s : float
+        The replay ends when no expected output arrived for this long (s, wall time).
 
     Raises
     ------
     BagError
         The bag cannot be played (corrupt, empty, unknown types).
-    RuntimeError, TimeoutError
+    GraphFailed, TimeoutError
         A node or the recorder failed, or the graph did not come up.
     """
     import rclpy
     from rclpy.node import Node
 
     from soilcomp_ros.bag.player import Player, PlayOptions
-    from soilcomp_ros.nodes.executor import freeze_startup_heap
 
-    out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
-    if recording.exists():
-        import shutil
-
-        shutil.rmtree(recording)
     specs = load_graph(["monitor"])
-    overrides = {**scenario_overrides(bag), "lossless": fast}
-    result = ReplayResult(recording=recording)
+    overrides = {**overrides, "lossless": fast}
+    result = ReplayResult(recording=recording, expected=dict(expected))
     started = time.monotonic()
-    with open(out_dir / "graph.log", "w") as log:
-        nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log)
-        recorder = None
-        own_context = not rclpy.ok()       # a caller (a test) may have initialised rclpy
-        if own_context:
-            use_dds_profile()
-            rclpy.init()
-        node = Node("soilcomp_replay")
-        try:
-            recorder = _start_recorder(recording, log)
-            names = [s.name for s in specs]
-            outputs = _OutputTimes(node)
-            subscribers = graph_subscribers(_has_gauges(overrides))
+    from soilcomp_ros.bag.offline import monitor_params
 
-            def ready():
-                _check_alive(nodes, names)
-                return graph_ready(node, subscribers, len(names)) and outputs.matched()
-
-            options = PlayOptions(rate=rate, fast=fast, start_offset_s=start_offset_s,
-                                  wait_for_subscribers=1,
-                                  wait_topics=[t for t in PLAYED_INPUTS if subscribers[t]],
-                                  progress=progress, batch=FAST_BATCH,
-                                  clock_hz=FAST_CLOCK_HZ if fast else PlayOptions.clock_hz)
-            # the player's publishers exist from here on, so the graph is complete
-            with Player(node, bag, options) as player:
-                _wait_for(ready, 60.0, "the graph's nodes and the recorder to subscribe")
-                processes = {**dict(zip(names, nodes, strict=True)), "recorder": recorder}
-                before = {n: cpu_seconds(p.pid) for n, p in processes.items()}
-                freeze_startup_heap()
-                before["player"] = time.process_time()
-                played = player.play()
-                result.played, result.play_wall_s = dict(played.counts), played.wall_s
-                result.bag_duration_s = player.duration_s
-            _check_alive(nodes, names)
-            last_output = _drain(node, nodes, names, outputs)
-            result.graph_wall_s = max(last_output - played.started_s, result.play_wall_s)
-            result.cpu_s = {n: cpu_seconds(p.pid) - before[n] for n, p in processes.items()}
+    subscribers, publishers = graph_topology({**monitor_params(), **overrides})
+    own_context = not rclpy.ok()       # a caller (a test) may have initialised rclpy
+    if own_context:
+        rclpy.init()
+    node = Node("soilcomp_replay")
+    options = PlayOptions(
+        rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
+        batch=0, clock_hz=FAST_CLOCK_HZ if fast else PlayOptions.clock_hz,
+        namespace="" if namespace == "/" else namespace,
+        wait_for={qualified(t, namespace): n for t, n in subscribers.items()
+                  if t not in publishers})
+    graph = None
+    try:
+        with Player(node, bag, options) as player, \
+                open(out_dir / "graph.log", "w") as log:
+            _fresh_recording(recording, out_dir)
+            graph = Graph(specs, overrides, namespace, recording, log)
+            deadline = time.monotonic() + STARTUP_TIMEOUT_S
+            while not graph_ready(node, namespace, subscribers, publishers, len(specs)):
+                graph.check()
+                if time.monotonic() > deadline:
+                    raise GraphFailed(f"the graph did not come up within {STARTUP_TIMEOUT_S:g} s")
+                time.sleep(0.05)
+            before = {n: cpu_seconds(p.pid) for n, p in graph.processes.items()}
+            before["player"] = time.process_time()
+            pace = _Pace(graph, player, qualified("soilcomp/risk", namespace),
+                         qualified("vehicle/imu", namespace), expected.get("soilcomp/risk", 0))
+            played = player.play(watch=pace)
+            result.played, result.play_wall_s = dict(played.counts), played.wall_s
+            result.bag_duration_s = player.duration_s
+            _await_outputs(graph, namespace, expected, timeout_s)
+            last = graph.recording.last_arrival_s
+            result.graph_wall_s = max(last - played.started_s, result.play_wall_s)
+            _final_diagnostics(player, graph, len(specs))
+            result.cpu_s = {n: cpu_seconds(p.pid) - before[n]
+                            for n, p in graph.processes.items()}
             result.cpu_s["player"] = time.process_time() - before["player"]
-            result.recorded = _stop_recorder(recorder)
-            recorder = None
-        finally:
-            if recorder is not None:
-                recorder.kill()
-            stop_nodes(nodes)
-            node.destroy_node()
-            if own_context:
-                rclpy.try_shutdown()
+            recorded = graph.stop()
+            graph = None
+    finally:
+        if graph is not None:
+            graph.stop()
+        node.destroy_node()
+        if own_context:
+            rclpy.try_shutdown()
+    prefix = "/" if namespace == "/" else namespace.rstrip("/") + "/"
+    result.recorded = {t.removeprefix(prefix) if t != DIAGNOSTICS else t: n
+                       for t, n in recorded.items()}
     result.wall_s = time.monotonic() - started
     return result
 
 
-def graph_subscribers(gauges: bool) -> dict[str, int]:
-    """Return the subscribers each topic has among the graph's nodes once they are all up.
+class _Pace:
+    """The watch of a replay's playback: checks the processes and holds the player back.
 
-    dynamics takes the IMU and the speed, stress the patches, the comparator the profiles and,
-    with gauges (a gauge layout), the speed, the gauge readings and the patches as well.
-    """
-    with_gauges = int(gauges)
-    return {"/vehicle/imu": 1, "/vehicle/ground_speed": 1 + with_gauges,
-            "/soil/earth_pressure": with_gauges, "/soilcomp/contact_patches": 1 + with_gauges,
-            "/soilcomp/stress_profiles": 1}
-
-
-def graph_ready(node, subscribers: dict[str, int], graph_nodes: int) -> bool:
-    """Whether the graph seen by ``node`` is connected as a replay needs before playing.
-
-    The graph's nodes subscribe to the played and to each other's topics (``subscribers``,
-    see :func:`graph_subscribers`); every recorded topic has its publisher (on /diagnostics,
-    each of the ``graph_nodes``) and the recorder's subscription: a topic whose publisher
-    shows late would be subscribed late by the recorder, and lost in a short fast replay.
-    ``node``'s own endpoints do not count.
-    """
-    from soilcomp_ros.bag.recorder import NODE_NAME as RECORDER
-
-    def others(infos) -> list[str]:
-        return [info.node_name for info in infos if info.node_name != node.get_name()]
-
-    if any(sum(name != RECORDER for name in others(node.get_subscriptions_info_by_topic(t))) < n
-           for t, n in subscribers.items()):
-        return False
-    return all(len(others(node.get_publishers_info_by_topic(t)))
-               >= (graph_nodes if t == "/diagnostics" else 1)
-               and RECORDER in others(node.get_subscriptions_info_by_topic(t))
-               for t in RECORDED_TOPICS)
-
-
-class _OutputTimes:
-    """A subscription to the graph's last output: when the latest CompactionRisk arrived.
-
-    Made before playing, so that it has matched the comparator when the first risk comes. The
-    replay's node is spun only while draining: the risks of the playback wait in its queue,
-    and the time of each is its DDS reception time, not the time its callback ran.
+    The player may lead the graph's verdicts by ``FAST_LEAD``: with ``expected`` verdicts
+    for the bag's IMU samples, it waits while the recorder holds fewer verdicts than the IMU
+    samples played so far call for, less the lead.
     """
 
-    def __init__(self, node) -> None:
-        from soilcomp_ros.msg import CompactionRisk
+    def __init__(self, graph: Graph, player, risk_topic: str, imu_topic: str,
+                 expected: int) -> None:
+        self.graph, self.player, self.risk_topic = graph, player, risk_topic
+        imu = player.topics_in_bag().get(imu_topic.removeprefix(
+            player.options.namespace.rstrip("/")), 0)
+        self.per_imu = expected / imu if imu else 0.0
+        self.imu = imu_topic.removeprefix(player.options.namespace.rstrip("/"))
 
-        self.last_s = None
-        """Monotonic time (s) at which the latest risk was received; None before the first."""
-        self._wall_minus_monotonic_s = time.time() - time.monotonic()
-        self.subscription = node.create_subscription(
-            CompactionRisk, "/soilcomp/risk", self._arrived, 1000)
-
-    def _arrived(self, _msg, info) -> None:
-        received_s = info["received_timestamp"] * 1e-9 - self._wall_minus_monotonic_s
-        self.last_s = received_s if self.last_s is None else max(self.last_s, received_s)
-
-    def matched(self) -> bool:
-        """Whether the comparator's publisher has matched the subscription."""
-        return self.subscription.get_publisher_count() > 0
+    def __call__(self) -> None:
+        self.graph.check()
+        while self.per_imu and self.graph.recording.counts.get(self.risk_topic, 0) < \
+                self.per_imu * self.player.result.counts.get(self.imu, 0) - FAST_LEAD:
+            time.sleep(0.01)
+            self.graph.check()
 
 
-def _drain(node, nodes, names, outputs: _OutputTimes, quiet_s: float = 1.0,
-           timeout_s: float = 120.0) -> float:
-    """Wait until no risk has come for ``quiet_s``; return when the last one came.
+def _fresh_recording(recording: Path, out_dir: Path) -> None:
+    """Remove a previous recording in ``out_dir`` (and nothing outside it)."""
+    if recording.exists():
+        if recording.resolve().parent != out_dir.resolve() or recording.is_symlink():
+            raise ValueError(f"{recording} is not a recording inside {out_dir}: not removed")
+        shutil.rmtree(recording)
 
-    Times are ``time.monotonic()`` wall time; the drain's start when no risk came at all.
+
+def _await_outputs(graph: Graph, namespace: str, expected: dict, timeout_s: float) -> None:
+    """Wait until the recorder holds every expected output, or none came for ``timeout_s``."""
+    wanted = {qualified(t, namespace): n for t, n in expected.items()}
+    progress, idle_since = None, time.monotonic()
+    while True:
+        graph.check()
+        counts = graph.recording.counts
+        if all(counts.get(t, 0) >= n for t, n in wanted.items()):
+            return
+        now_counts = tuple(counts.get(t, 0) for t in wanted)
+        if now_counts != progress:
+            progress, idle_since = now_counts, time.monotonic()
+        elif time.monotonic() - idle_since > timeout_s:
+            LOG.warning("no graph output for %.0f s: ending the replay with outputs missing",
+                        timeout_s)
+            return
+        time.sleep(0.02)
+
+
+def _final_diagnostics(player, graph: Graph, nodes: int, timeout_s: float = 5.0) -> None:
+    """Move /clock past the bag's end so that every node publishes its diagnostics once more."""
+    before = graph.recording.counts.get(DIAGNOSTICS, 0)
+    player.publish_clock(player.end_ns + round(FINAL_DIAGNOSTICS_S * 1e9))
+    deadline = time.monotonic() + timeout_s
+    while graph.recording.counts.get(DIAGNOSTICS, 0) < before + nodes:
+        graph.check()
+        if time.monotonic() > deadline:
+            LOG.warning("the nodes' last /diagnostics did not arrive within %.0f s", timeout_s)
+            return
+        time.sleep(0.02)
+
+
+def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = False,
+               start_offset_s: float = 0.0, progress: bool | None = None,
+               namespace: str = "/", timeout_s: float = 30.0) -> tuple:
+    """Replay ``bag`` with its scenario's parameters, against its offline run.
+
+    Returns
+    -------
+    (ReplayResult, Run, dict)
+        The replay (its ``expected`` counts are the offline run's), the offline Run of the
+        same bag and start offset, and the scenario (empty without a scenario.yaml).
     """
-    import rclpy
+    from soilcomp_ros.bag.offline import find_scenario, load_scenario, offline, scenario_params
 
-    start = time.monotonic()
-    deadline = start + timeout_s
-
-    def last() -> float:
-        return start if outputs.last_s is None else outputs.last_s
-
-    try:
-        while time.monotonic() - max(start, last()) < quiet_s and time.monotonic() < deadline:
-            _check_alive(nodes, names)
-            rclpy.spin_once(node, timeout_sec=0.1)
-    finally:
-        node.destroy_subscription(outputs.subscription)
-    return last()
-
-
-def output_counts(run) -> dict:
-    """Return the messages per graph output topic that a Run (recorded or offline) holds."""
-    return {"/soilcomp/loads": len(run.load_t_s),
-            "/soilcomp/contact_patches": len(run.contact_t_s),
-            "/soilcomp/stress_profiles": len(run.stress_t_s),
-            "/soilcomp/risk": len(run.risk_t_s),
-            "/soilcomp/gauge_prediction": sum(len(g.predicted_t_s) for g in run.gauges.values())}
-
-
-def lost_messages(result: ReplayResult, expected: dict) -> dict:
-    """Return per topic how many messages a replay lost (negative: too many), zeros dropped.
-
-    Every graph output the same chain produces offline from the bag (``expected``) must have
-    been published live and recorded.
-    """
-    lost = {topic: count - result.recorded.get(topic, 0) for topic, count in expected.items()}
-    return {topic: n for topic, n in lost.items() if n}
+    scenario_file = find_scenario(bag)
+    scenario = load_scenario(scenario_file) if scenario_file else {}
+    reference = offline(bag, scenario_file, progress=False, start_offset_s=start_offset_s)
+    print("soilcomp replay: starting the graph", file=sys.stderr)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
+                    rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
+                    namespace=namespace, timeout_s=timeout_s)
+    return result, reference, scenario
 
 
 def run(args) -> int:
     """Run ``soilcomp replay`` with parsed ``args``; return the exit code."""
-    from soilcomp_ros.bag import analysis, report
+    from soilcomp_ros.bag.recorded import from_recorded
+    from soilcomp_ros.bag.report import format_summary, write_report
+    from soilcomp_ros.bag.summary import summarize
 
     try:
+        namespace = check_namespace(args.namespace)
         bag = resolve_bag(args.bag)
-        out_dir = Path(args.out) / bag.name
+        out_dir = output_dir(Path(args.out), bag)
         print(f"soilcomp replay: {bag} through the live graph "
               f"({'as fast as possible' if args.fast else f'rate {args.rate:g}'})",
               file=sys.stderr)
-        result = replay(bag, out_dir, args.rate, args.fast, args.start_offset,
-                        progress=None if args.progress is None else args.progress)
+        result, _, scenario = replay_bag(
+            bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
+            progress=args.progress, namespace=namespace, timeout_s=args.timeout)
     except BagError as err:
         LOG.error("%s", err)
         return err.exit_code
-    except (RuntimeError, TimeoutError) as err:
-        print(f"soilcomp replay: {err} (log: {Path(args.out) / 'graph.log'})", file=sys.stderr)
+    except (GraphFailed, TimeoutError) as err:
+        print(f"soilcomp replay: {err} (log: {out_dir / 'graph.log'})", file=sys.stderr)
         return EXIT_GRAPH_FAILED
-    run_data = analysis.from_recorded([result.recording, bag])
-    summary = analysis.summarize(run_data)
-    print(report.format_summary(summary))
+    except KeyboardInterrupt:
+        print("soilcomp replay: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    run_data = from_recorded([result.recording, bag], namespace=namespace)
+    run_data.info.update({k: scenario[k] for k in ("name", "description", "expected_risk")
+                          if k in scenario})
+    summary = summarize(run_data)
+    print(format_summary(summary))
     print(f"\nplayed {sum(result.played.values())} messages of {result.bag_duration_s:.1f} s "
           f"in {result.graph_wall_s:.1f} s ({result.speed_factor:.1f} x real time); recorded "
-          f"{sum(result.recorded.values())} graph outputs ({result.recording})")
-    for path in report.write_report(run_data, summary, out_dir):
+          f"{sum(n for t, n in result.recorded.items() if t != DIAGNOSTICS)} graph outputs "
+          f"({result.recording})")
+    print("soilcomp replay: writing the report", file=sys.stderr)
+    for path in write_report(run_data, summary, out_dir):
         print(f"wrote {path}")
+    if result.lost:
+        print(f"soilcomp replay: the graph lost messages (expected minus recorded, per topic): "
+              f"{result.lost}", file=sys.stderr)
+        return EXIT_LOST
+    if summary.duration_s > 0 and summary.unassessed_s > args.max_unassessed * \
+            summary.duration_s:
+        print(f"soilcomp replay: {summary.unassessed_s:.1f} s of {summary.duration_s:.1f} s "
+              f"without a verdict (more than {100 * args.max_unassessed:g} %)", file=sys.stderr)
+        return EXIT_INCOMPLETE
     return EXIT_OK
+
+
+def output_dir(out: Path, bag: Path) -> Path:
+    """Return ``out``/<bag name>, refusing a bag name that would leave ``out``."""
+    name = bag.resolve().name
+    target = (out / name).resolve()
+    if not name or name in (".", "..") or target.parent != out.resolve():
+        raise ValueError(f"bag {bag}: its name {name!r} gives no output folder inside {out}")
+    return out / name

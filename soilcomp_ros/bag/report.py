@@ -1,6 +1,6 @@
 """Summary text, plots (PNG) and one self-contained HTML page of an analysed run.
 
-:func:`format_summary` prints the tables of a :class:`~soilcomp_ros.bag.analysis.RunSummary`;
+:func:`format_summary` prints the tables of a :class:`~soilcomp_ros.bag.summary.RunSummary`;
 :func:`write_report` writes the depth profile, the stress at the gauges over time, the risk
 timeline and the loads over time as PNG (matplotlib, Agg) and ``report.html`` with the same
 tables and the PNGs embedded (base64), so the page can be mailed or archived alone.
@@ -19,13 +19,14 @@ import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from soilcomp_ros.bag.analysis import Run, RunSummary, hold_durations  # noqa: E402
+from soilcomp_ros.bag.run import Run  # noqa: E402
+from soilcomp_ros.bag.summary import RunSummary, hold_durations  # noqa: E402
 from soilcomp_ros.physics.risk import RISK_CLASSES, TERRANIMO  # noqa: E402
 
 REPORT_DEPTHS_M = (0.1, 0.2, 0.3, 0.5, 0.8)
 """Depths of the summary table (m)."""
-LEVEL_NAMES = ("no risk", "risk", "high risk")
-LEVEL_COLOURS = ("#4caf50", "#ff9800", "#d32f2f")
+LEVEL_NAMES = ("no risk", "risk", "high risk", "not assessed")
+LEVEL_COLOURS = ("#4caf50", "#ff9800", "#d32f2f", "#9e9e9e")
 KPA = 1e-3
 PLOT_FROM_DEPTH_M = 0.1
 """The depth profile's stress axis fits the stresses from this depth down (m); the contact
@@ -113,7 +114,17 @@ def _title(summary: RunSummary) -> str:
 
 def _worst_text(summary: RunSummary) -> str:
     worst = summary.worst_level.get("overall", -1)
-    return LEVEL_NAMES[worst] if worst >= 0 else "no verdict"
+    return LEVEL_NAMES[worst] if worst >= 0 else "no assessed verdict"
+
+
+def gaps_table(summary: RunSummary) -> tuple[list[str], list[list[str]]]:
+    """Header and rows: every interval without a verdict, then their total."""
+    header = ["from (s)", "length (s)", "reason"]
+    rows = [[_number(g.start_s), _number(g.length_s), g.reason] for g in summary.gaps]
+    rows.append(["total", _number(summary.unassessed_s),
+                 f"{100 * summary.unassessed_s / summary.duration_s:.1f} % of the run"
+                 if summary.duration_s > 0 else ""])
+    return header, rows
 
 
 def _sections(summary: RunSummary) -> list[tuple[str, tuple]]:
@@ -123,6 +134,8 @@ def _sections(summary: RunSummary) -> list[tuple[str, tuple]]:
                  stress_table(summary)),
                 (f"Time at each risk level ({summary.risk_classes or classes.name}: "
                  f"stress / Pc bounds {bounds})", risk_table(summary))]
+    if summary.gaps:
+        sections.append(("Intervals without a verdict", gaps_table(summary)))
     if summary.gauges:
         sections.append(("Gauges: predicted against measured stress (seed 000 Tables 2-4)",
                          gauge_table(summary)))
@@ -135,7 +148,7 @@ def format_summary(summary: RunSummary) -> str:
     Parameters
     ----------
     summary : RunSummary
-        From :func:`soilcomp_ros.bag.analysis.summarize`.
+        From :func:`soilcomp_ros.bag.summary.summarize`.
 
     Returns
     -------

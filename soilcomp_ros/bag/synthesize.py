@@ -8,15 +8,15 @@ zstd-chunked MCAP file, written with :class:`soilcomp_ros.bag.recorder.BagWriter
 The bags carry the sensor topics exactly as the sensor bridges publish them (reliable, depth 50,
 header stamps = log times from ``START_NS``):
 
-=========================  =================================  ======  =======================
-topic                      type                               rate    content
-=========================  =================================  ======  =======================
-/vehicle/imu               sensor_msgs/msg/Imu                100 Hz  REP 145 specific force
-/vehicle/ground_speed      geometry_msgs/msg/TwistStamped     10 Hz   twist.linear.x, m/s
-/vehicle/hitch_force       geometry_msgs/msg/WrenchStamped    10 Hz   x = -draught, z = -down
-/vehicle/tire_pressure     sensor_msgs/msg/FluidPressure      1 Hz    per tire, absolute Pa
-/soil/earth_pressure       soilcomp_ros/msg/EarthPressure     25 Hz   per gauge (seed 000 40 ms)
-=========================  =================================  ======  =======================
+=========================  ==================================  ======  ======================
+topic                      type                                rate    content
+=========================  ==================================  ======  ======================
+/vehicle/imu               sensor_msgs/msg/Imu                 100 Hz  REP 145 specific force
+/vehicle/ground_speed      geometry_msgs/msg/TwistStamped      10 Hz   twist.linear.x, m/s
+/vehicle/hitch_force       geometry_msgs/msg/WrenchStamped     10 Hz   x = -draught, z = -down
+/vehicle/tire_pressure     sensor_msgs/msg/FluidPressure       1 Hz    per tire, absolute Pa
+/soil/earth_pressure       soilcomp_ros/msg/EarthPressureScan  25 Hz   all gauges of a scan
+=========================  ==================================  ======  ======================
 
 How a run is made: a speed profile (rest, start at ``A_START``, cruise, the scenario's
 manoeuvre, stop at ``A_STOP`` once every gear has passed the gauges, rest), a lateral path for
@@ -134,7 +134,7 @@ STREAMS = {
     SPEED: ("geometry_msgs/msg/TwistStamped", 10, 3, "base_link"),
     HITCH: ("geometry_msgs/msg/WrenchStamped", 10, 6, "base_link"),
     TIRES: ("sensor_msgs/msg/FluidPressure", 100, 7, ""),
-    GAUGES: ("soilcomp_ros/msg/EarthPressure", 4, 2, ""),
+    GAUGES: ("soilcomp_ros/msg/EarthPressureScan", 4, 2, ""),
 }
 TIRE_STAGGER_TICKS = 25
 """Tire i of the TPMS reports ``i * 25`` ticks after tire 0."""
@@ -358,9 +358,10 @@ def monitor_model(config: Path, item: Scenario, parameters: dict) -> CompactionM
 
 
 def monitor_parameters(config: Path) -> dict:
-    """Return the model parameters of config/params/monitor.yaml (``/**`` section)."""
-    data = yaml.safe_load((config / "params" / "monitor.yaml").read_text())
-    values = data["/**"]["ros__parameters"]
+    """Return the model and risk parameters of config/params/monitor.yaml."""
+    from soilcomp_ros.bag.offline import monitor_params
+
+    values = monitor_params(config / "params" / "monitor.yaml")
     keys = ("contact_model", "concentration_factor", "cone_index", "risk_classes",
             "contact_cell", "depth_step", "risk_min_depth")
     return {key: values[key] for key in keys}
@@ -529,11 +530,9 @@ def _gauge_messages(run: Run, vehicle, layout, config: Path, rng) -> None:
         published = gauge_stress(cal, frequency, read_t)
         records.append((frequency, read_t, published))
     for k, i in enumerate(ticks):
-        for j, site in enumerate(sites):
-            frequency, read_t, published = (r[k] for r in records[j])
-            run.messages.append((int(i), 4 + j / (m + 1), GAUGES,
-                                 (site.calibration, float(published), float(frequency),
-                                  float(read_t))))
+        scan = [(site.calibration, *(float(r[k]) for r in records[j][::-1]))
+                for j, site in enumerate(sites)]
+        run.messages.append((int(i), 4, GAUGES, (layout.name, scan)))
     run.truth["gauges"] = {
         site.calibration.gauge_id: {
             **{key: round(float(values[j]), 4 if key != "zero_offset_pa" else 1)
@@ -681,10 +680,14 @@ def to_message(types, topic: str, payload, stamp_ns: int):
         gear, absolute = payload
         return cls(header=header(stamp=stamp, frame_id=gear), fluid_pressure=absolute,
                    variance=0.0)
-    cal, stress, frequency, temperature = payload
-    return cls(header=header(stamp=stamp, frame_id=cal.gauge_id), gauge_id=cal.gauge_id,
-               depth=cal.depth_m, lateral_offset=cal.lateral_m, stress=stress,
-               frequency=frequency, temperature=temperature)
+    layout_name, scan = payload
+    cals, stress, temperature, frequency = zip(*scan, strict=True)
+    return cls(header=header(stamp=stamp, frame_id=layout_name),
+               gauge_ids=[c.gauge_id for c in cals],
+               depths=np.array([c.depth_m for c in cals]),
+               lateral_offsets=np.array([c.lateral_m for c in cals]),
+               stress=np.array(stress), frequency=np.array(frequency),
+               temperature=np.array(temperature))
 
 
 def write_bag(run: Run, path: Path, store=None) -> dict[str, int]:

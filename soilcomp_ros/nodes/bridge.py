@@ -35,8 +35,9 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 
-from soilcomp_ros.nodes.common import ERROR, OK, WARN, Diagnostics, Param, declare
+from soilcomp_ros.nodes.common import ERROR, OK, WARN, Diagnostics, declare
 from soilcomp_ros.pipeline.guards import InputGuard, Limits
+from soilcomp_ros.pipeline.params import Param
 from soilcomp_ros.protocols.records import ErrorKind, ProtocolError
 
 #: Diagnostic check and level for every protocol error kind.

@@ -1,26 +1,27 @@
-"""What every soilcomp_ros node shares: parameter specs, diagnostics, QoS, time and main()."""
+"""What every soilcomp_ros node shares: topics, QoS, parameters, /diagnostics and main()."""
+from __future__ import annotations
+
 import argparse
-import faulthandler
 import math
-import signal
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from soilcomp_ros.graph import interrupt_on_signals, use_dds_profile
-from soilcomp_ros.nodes.executor import freeze_startup_heap, make_executor, spin_once
-from soilcomp_ros.pipeline.params import Param, build_model
+from soilcomp_ros.pipeline.health import ERROR, OK, STALE, WARN, Status
+
+__all__ = ["OK", "WARN", "ERROR", "STALE", "Status", "Topic", "Diagnostics", "declare",
+           "node_main", "qos_profiles", "DynamicParams"]
 
 #: QoS of subscriptions to sensor topics: sensor-data QoS (REP 2003: best effort accepts
-#: reliable publishers) with a deeper queue than its 5, because a collector's scan arrives
-#: as a burst of one message per gauge (nine at once in seed 000's set-up).
+#: reliable publishers) with a deeper queue than its 5.
 SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                         reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=qos_profile_sensor_data.durability)
@@ -28,18 +29,8 @@ SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
 GRAPH_QOS_DEPTH = 50
 #: Replay without loss: reliable, keep-all; a slow node holds the graph back, drops nothing.
 LOSSLESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
-
-#: Diagnostic levels as ints (the message constants are bytes in Python; publish() encodes).
-OK, WARN, ERROR, STALE = (int.from_bytes(level, "little") for level in (
-    DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR, DiagnosticStatus.STALE))
-
-
-#: Order of the levels when the worst of a period is kept (STALE's value is above ERROR's).
-_RANK = {OK: 0, WARN: 1, STALE: 2, ERROR: 3}
-
-LOSSLESS = Param("lossless", False,
-                 "reliable keep-all QoS on every topic (bag replay as fast as possible): a slow "
-                 "node then delays the graph instead of losing messages")
+DIAGNOSTICS_TOPIC = "/diagnostics"
+DIAGNOSTICS_PERIOD_S = 1.0
 
 
 def qos_profiles(lossless: bool) -> tuple:
@@ -47,56 +38,89 @@ def qos_profiles(lossless: bool) -> tuple:
     return (LOSSLESS_QOS, LOSSLESS_QOS) if lossless else (SENSOR_QOS, GRAPH_QOS_DEPTH)
 
 
+@dataclass(frozen=True)
+class Topic:
+    """A topic a node subscribes to (``"in"``) or publishes (``"out"``), for ``--help``.
+
+    ``name`` is relative (it follows the node's namespace) except ``/diagnostics``;
+    ``condition`` names the parameter that must be set (non-empty) for the node to use it.
+    """
+
+    direction: str
+    name: str
+    type: type
+    meaning: str
+    condition: str = ""
+
+    def help_line(self) -> str:
+        """Return one line for ``--help``."""
+        module = self.type.__module__.split(".")[0]
+        condition = f" (with {self.condition} set)" if self.condition else ""
+        return (f"  {self.direction:3s} {self.name} {module}/{self.type.__name__}: "
+                f"{self.meaning}{condition}")
+
+
+DIAGNOSTICS = Topic("out", DIAGNOSTICS_TOPIC, DiagnosticArray,
+                    "the node's checks (OK/WARN/ERROR/STALE with reasons)")
+
+
 def declare(node, params) -> dict:
-    """Declare ``params`` (sequence of Param) on ``node``; return their values by name."""
+    """Declare ``params`` (Param entries of the table) on ``node``; return values by name.
+
+    Raises
+    ------
+    ValueError
+        A value (from a parameter file or ``-p``) is not valid for its parameter.
+    """
     values = {}
     for param in params:
-        values[param.name] = node.declare_parameter(
-            param.name, param.default, param.descriptor()).value
+        value = node.declare_parameter(param.name, param.default, param.descriptor()).value
+        problem = param.check(value)
+        if problem:
+            raise ValueError(problem)
+        values[param.name] = value
     return values
 
 
-class ModelNode(Node):
-    """A node of the estimation chain: its declared parameters, QoS, physics model, diagnostics.
+class DynamicParams:
+    """Validates run-time parameter changes against the table, then hands them to ``apply``.
 
-    Parameters
-    ----------
-    name : str
-        Node name.
-    params : sequence of Param
-        The node's parameters; MODEL_PARAMS and LOSSLESS among them.
-
-    Attributes
-    ----------
-    params : dict
-        The parameter values by name.
-    sensor_qos, graph_qos
-        QoS of the sensor subscriptions and of the graph's own topics (:func:`qos_profiles`).
-    model : CompactionModel
-        The physics core the parameters describe.
-    diagnostics : Diagnostics
-        The node's /diagnostics, hardware id the vehicle's name.
+    ``apply(values)`` gets every dynamic parameter's new value by name and raises ValueError
+    to refuse them (for checks beyond the table's, e.g. a depth outside the profiles).
     """
 
-    def __init__(self, name: str, params) -> None:
-        super().__init__(name)
-        self.params = declare(self, params)
-        self.sensor_qos, self.graph_qos = qos_profiles(self.params["lossless"])
-        self.model = build_model(self.params)
-        self.diagnostics = Diagnostics(self, self.model.vehicle.name)
+    def __init__(self, node, params, values: dict, apply: Callable[[dict], None]) -> None:
+        self._params = {p.name: p for p in params}
+        self._values = values
+        self._apply = apply
+        node.add_on_set_parameters_callback(self._on_set)
 
-
-def stamp_seconds(stamp) -> float:
-    """Return a builtin_interfaces/Time as seconds (float)."""
-    return stamp.sec + stamp.nanosec * 1e-9
+    def _on_set(self, parameters) -> SetParametersResult:
+        changed = {}
+        for parameter in parameters:
+            spec = self._params.get(parameter.name)
+            if spec is None:
+                continue                             # use_sim_time and the like
+            problem = spec.check(parameter.value)
+            if problem:
+                return SetParametersResult(successful=False, reason=problem)
+            changed[parameter.name] = parameter.value
+        if not changed:
+            return SetParametersResult(successful=True)
+        values = {**self._values, **changed}
+        try:
+            self._apply(values)
+        except ValueError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        self._values.update(changed)
+        return SetParametersResult(successful=True)
 
 
 class Diagnostics:
-    """Publishes the node's checks on /diagnostics, once a second and on every escalation.
+    """Publishes a node's checks on /diagnostics once a second (node clock), as diagnostic_updater.
 
-    Each check reports the worst status it had since the last publication, so that a bad
-    sample followed by good ones is still seen; a rise in level is published at once. An ERROR
-    counts as worse than a STALE: a rejected sample names its reason, a silence does not.
+    Each check is a callable returning a :class:`Status`, evaluated at every publication.
+    A check that gets worse is logged once (WARN or ERROR) with its message.
 
     Parameters
     ----------
@@ -106,51 +130,47 @@ class Diagnostics:
         Hardware or data source the checks are about.
     """
 
-    def __init__(self, node, hardware_id: str = "soilcomp_ros"):
+    def __init__(self, node, hardware_id: str = "soilcomp_ros") -> None:
         self._node = node
-        self._hardware_id = hardware_id
-        self._current = {}
-        self._latched = {}
-        self._publisher = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        node.create_timer(1.0, self.publish)
+        self.hardware_id = hardware_id
+        self._checks: dict[str, Callable[[], Status]] = {}
+        self._levels: dict[str, int] = {}
+        self._publisher = node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        node.create_timer(DIAGNOSTICS_PERIOD_S, self.publish)
+
+    def add(self, check: str, status: Callable[[], Status]) -> None:
+        """Add ``check``, whose status ``status()`` gives at each publication."""
+        self._checks[check] = status
 
     def set(self, check: str, level: int, message: str, **values) -> None:
-        """Set the status of ``check`` (level OK/WARN/ERROR/STALE, message, key values).
-
-        A value may be a callable of no arguments: it is called at each publication (a
-        figure that changes with every sample, read only when it is published).
-        """
-        status = (level, message, values)
-        self._current[check] = status
-        latched = self._latched.get(check)
-        rank = _RANK[level]
-        if latched is None or rank >= _RANK[latched[0]]:
-            self._latched[check] = status
-        if latched is None or rank > _RANK[latched[0]]:
-            self.publish()
-            # one call site per severity: rclpy refuses two severities from one line
-            if level == WARN:
-                self._node.get_logger().warning(f"{check}: {message}")
-            elif level > WARN:
-                self._node.get_logger().error(f"{check}: {message}")
-
-    def level(self) -> int:
-        """Return the worst current level of all checks."""
-        return max((level for level, _, _ in self._current.values()), default=OK)
+        """Set ``check`` to a fixed status until it is set again."""
+        status = Status(level, message, values)
+        self._checks[check] = lambda: status
 
     def publish(self) -> None:
-        """Publish every check as one DiagnosticStatus, then start a new period."""
+        """Publish every check as one DiagnosticStatus."""
         array = DiagnosticArray()
         array.header.stamp = self._node.get_clock().now().to_msg()
         prefix = self._node.get_fully_qualified_name().lstrip("/")
-        for check, (level, message, values) in self._latched.items():
-            status = DiagnosticStatus(level=bytes([level]), name=f"{prefix}: {check}",
-                                      message=message, hardware_id=self._hardware_id)
-            status.values = [KeyValue(key=k, value=_format(v() if callable(v) else v))
-                             for k, v in values.items()]
-            array.status.append(status)
+        for check, evaluate in self._checks.items():
+            status = evaluate()
+            array.status.append(DiagnosticStatus(
+                level=bytes([status.level]), name=f"{prefix}: {check}", message=status.message,
+                hardware_id=self.hardware_id,
+                values=[KeyValue(key=k, value=_format(v)) for k, v in status.values.items()]))
+            self._log(check, status)
         self._publisher.publish(array)
-        self._latched = dict(self._current)
+
+    def _log(self, check: str, status: Status) -> None:
+        before = self._levels.get(check, OK)
+        self._levels[check] = status.level
+        if status.level <= before or status.level == STALE:
+            return
+        # one call site per severity: rclpy refuses two severities from one line
+        if status.level == WARN:
+            self._node.get_logger().warning(f"{check}: {status.message}")
+        else:
+            self._node.get_logger().error(f"{check}: {status.message}")
 
 
 def _format(value) -> str:
@@ -159,44 +179,33 @@ def _format(value) -> str:
     return str(value)
 
 
-def node_main(node_factory, description: str, params=(), topics=(), argv=None) -> int:
-    """Run a node: ``--help`` lists its topics and parameters; otherwise spin until shut down.
+def help_text(node_class) -> argparse.ArgumentParser:
+    """Return the ``--help`` parser of a node class (its docstring, TOPICS and PARAMS)."""
+    epilog = "topics:\n" + "\n".join(t.help_line() for t in node_class.TOPICS)
+    epilog += "\n\nparameters (set with --ros-args -p name:=value or --params-file FILE):\n"
+    epilog += "\n".join(p.help_line() for p in node_class.PARAMS)
+    return argparse.ArgumentParser(description=sys.modules[node_class.__module__].__doc__,
+                                   epilog=epilog,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
 
-    Parameters
-    ----------
-    node_factory : callable
-        Builds the node once rclpy is initialised.
-    description : str
-        What the node does, for ``--help``.
-    params : sequence of Param
-        The node's parameters, listed by ``--help``.
-    topics : sequence of str
-        Lines describing subscribed and published topics, for ``--help``.
-    argv : list of str, optional
-        Command line (default ``sys.argv``), ROS arguments after ``--ros-args``.
+
+def node_main(node_class, argv=None) -> int:
+    """Run a node class: ``--help`` lists its topics and parameters; otherwise spin.
+
+    ``node_class`` has ``TOPICS`` (Topic) and ``PARAMS`` (Param); its module docstring
+    describes it. Ctrl-C and SIGTERM end it with 0; a bad parameter with 2 and one line.
     """
     argv = sys.argv if argv is None else argv
-    epilog = "topics:\n" + "\n".join(f"  {t}" for t in topics)
-    epilog += "\n\nparameters (set with --ros-args -p name:=value or --params-file FILE):\n"
-    epilog += "\n".join(p.help_line() for p in params)
-    parser = argparse.ArgumentParser(description=description, epilog=epilog,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = help_text(node_class)
     parser.parse_args(remove_ros_args(argv)[1:])
-    # SIGINT and SIGTERM interrupt the start as KeyboardInterrupt (set explicitly: a process
-    # started in the background inherits SIGINT ignored), then end the spin between callbacks.
-    use_dds_profile()        # before init: a sample lost in transport is repaired in ms
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    interrupt_on_signals()
-    # `kill -USR1 <pid>` prints where every thread of a node that seems stuck is
-    faulthandler.register(signal.SIGUSR1, all_threads=True)
+    rclpy.init(args=argv)
     node = None
     try:
-        node = node_factory()
+        node = node_class()
         # the first log call of a process maps every loaded module to its file (rclpy finds
-        # its caller with inspect): 0.2 s, spent here and not at the first WARN of the run
+        # its caller with inspect): 0.2 s, spent here and not at the first WARN of a run
         node.get_logger().info("started")
-        freeze_startup_heap()
-        _spin_until_signalled(node)
+        rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException, OSError) as err:   # config and parameters
@@ -209,34 +218,3 @@ def node_main(node_factory, description: str, params=(), topics=(), argv=None) -
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
-
-
-def _spin_until_signalled(node) -> None:
-    """Spin ``node`` until SIGINT or SIGTERM.
-
-    The signal only sets a flag: an exception raised by the handler in the middle of taking a
-    message comes out of rclpy as a RuntimeError (pybind11 cannot convert the message) and
-    would crash the node on a plain Ctrl-C. The spin returns at least every 0.2 s to look at
-    the flag (under use_sim_time with /clock stopped no timer would end a wait); after an idle
-    spin it takes what the executor left queued (:mod:`soilcomp_ros.nodes.executor`).
-    """
-    signalled = []
-
-    def request_stop(signum, frame):
-        signalled.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, request_stop)
-    executor = make_executor(node)
-    executor.add_node(node)
-    late = 0
-    try:
-        while not signalled and rclpy.ok():
-            taken = spin_once(executor, node)
-            if taken:
-                late += taken
-                node.get_logger().warning(
-                    f"{taken} messages were still queued after an idle spin and are handled "
-                    f"late ({late} so far): the executor missed their arrival")
-    finally:
-        executor.shutdown()

@@ -1,233 +1,143 @@
 """comparator_node: predicted stress against soil strength and against the buried gauges.
 
 Every StressProfiles message is classified against the soil's precompression-stress profile
-(Terranimo's 0.5 / 1.1 x Pc, or Horn and Fleige) and published as CompactionRisk. Every
-earth-pressure reading is compared with the stress the physics core predicts at that gauge:
-the running gear's latest contact patch, placed by integrating the ground speed from the start
-of the run, summed by Frohlich (seed 000 eq. 14) at the gauge's depth and lateral offset. The
-running correlation r and bias per gauge (seed 000 Tables 2-4) go to /diagnostics.
+(Terranimo's 0.5 / 1.1 x Pc, or Horn and Fleige, at ``risk_min_depth`` and below) and
+published as CompactionRisk: one verdict per sample, NOT_ASSESSED with the reason when the
+sample could not be assessed (``soilcomp_ros.pipeline.chain.RiskJudge``). Every gauge scan
+is compared with the stress the physics core predicts at each gauge: the running gears'
+contact patches, placed by integrating the ground speed from the start of the run, summed by
+Frohlich (seed 000 eq. 14) at the gauge's depth and lateral offset
+(``GaugeComparator``). Each gauge has a /diagnostics status: STALE when it has sent nothing
+for ``gauge_timeout``, with the running correlation r and bias (seed 000 Tables 2-4).
 """
-import math
-import sys
 from functools import partial
 
-import numpy as np
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
-from rclpy.clock import Clock, ClockType
-from std_msgs.msg import Header
 
 from soilcomp_ros.graph import resolve_config
-from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressure, StressProfiles
-from soilcomp_ros.nodes import convert, graph_wire, wire
-from soilcomp_ros.nodes.common import (
-    ERROR,
-    LOSSLESS,
-    OK,
-    WARN,
-    ModelNode,
-    Param,
-    node_main,
-)
-from soilcomp_ros.physics.agreement import RunningAgreement
+from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressureScan, StressProfiles
+from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes.common import DIAGNOSTICS, Topic, node_main
+from soilcomp_ros.nodes.model_node import ModelNode
 from soilcomp_ros.physics.gauge import load_gauge_layout
-from soilcomp_ros.physics.model import Profiles
-from soilcomp_ros.pipeline.gauges import PENDING_LIMIT, GaugePredictor
-from soilcomp_ros.pipeline.params import MODEL_PARAMS
-
-PARAMS = (*MODEL_PARAMS, LOSSLESS,
-          Param("gauge_layout", "fields/seed000_gauges.yaml",
-                "field set-up of the buried gauges (relative to config/); empty: no gauges"),
-          Param("agreement_window", 2.0,
-                "compare gauges only while the running gear is this close along the track", "m",
-                (0.1, 100.0)))
-
-PATCHES_WAITING = 20
-"""Serialized ContactPatches the comparator keeps before it places them anyway."""
-PATCHES_WAIT_S = 0.25
-"""Longest wait of serialized ContactPatches (s, steady clock) for a risk or a gauge sample."""
-
-TOPICS = ("in  /soilcomp/stress_profiles soilcomp_ros/StressProfiles",
-          "in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",
-          "in  /vehicle/ground_speed geometry_msgs/TwistStamped",
-          "in  /soil/earth_pressure soilcomp_ros/EarthPressure",
-          "out /soilcomp/risk soilcomp_ros/CompactionRisk",
-          "out /soilcomp/gauge_prediction soilcomp_ros/EarthPressure (predicted, per reading)",
-          "out /diagnostics diagnostic_msgs/DiagnosticArray (risk, gauge r and bias)")
+from soilcomp_ros.pipeline.chain import GaugeComparator, RiskJudge
+from soilcomp_ros.pipeline.health import OK, STALE, WARN, OutputHealth, Status
+from soilcomp_ros.pipeline.params import NODE_PARAMS
 
 
 class ComparatorNode(ModelNode):
     """Compaction risk from predicted stress, and agreement of predictions with the gauges."""
 
+    PARAMS = NODE_PARAMS["comparator"]
+    TOPICS = (Topic("in", "soilcomp/stress_profiles", StressProfiles, "from stress_node"),
+              Topic("in", "soilcomp/contact_patches", ContactPatches, "from dynamics_node",
+                    "gauge_layout"),
+              Topic("in", "vehicle/ground_speed", TwistStamped, "m/s", "gauge_layout"),
+              Topic("in", "soil/earth_pressure", EarthPressureScan, "gauge scans",
+                    "gauge_layout"),
+              Topic("out", "soilcomp/risk", CompactionRisk,
+                    "verdict per gear and overall, one per sample"),
+              Topic("out", "soilcomp/gauge_prediction", EarthPressureScan,
+                    "predicted stress at the gauges being passed, one per scan"),
+              DIAGNOSTICS)
+
     def __init__(self):
-        super().__init__("comparator", PARAMS)
-        p, sensor_qos, graph_qos = self.params, self.sensor_qos, self.graph_qos
-        if self.model.strength is None:
-            raise ValueError(f"parameter soil_config: soil {self.model.soil.name!r} has no "
-                             "precompression-stress profile to compare with")
-        self.classes = p["risk_classes"]
-        self.publisher = self.create_publisher(CompactionRisk, "/soilcomp/risk", graph_qos)
-        self.create_subscription(StressProfiles, "/soilcomp/stress_profiles", self.on_profiles,
-                                 graph_qos, raw=True)
-        self.published = 0
-        self.waiting_patches = []    # serialized ContactPatches not yet given to the predictor
+        super().__init__("comparator")
+        p = self.params
+        self.judge = RiskJudge(self.model, p["risk_classes"], p["risk_min_depth"])
+        self.publisher = self.create_publisher(CompactionRisk, "soilcomp/risk", self.graph_qos)
         # there with or without gauges: the node's topics do not depend on its configuration
-        self.prediction_pub = self.create_publisher(EarthPressure, "/soilcomp/gauge_prediction",
-                                                    graph_qos)
-        self.layout = load_gauge_layout(resolve_config(p["gauge_layout"])) \
-            if p["gauge_layout"] else None
-        if self.layout is None:
+        self.prediction_pub = self.create_publisher(EarthPressureScan, "soilcomp/gauge_prediction",
+                                                    self.graph_qos)
+        self.create_subscription(StressProfiles, "soilcomp/stress_profiles", self.on_profiles,
+                                 self.graph_qos)
+        self.outputs = OutputHealth("verdicts")
+        self.last_verdict = ""
+        self.diagnostics.add("risk", self._risk_status)
+        self.gauges = None
+        if not p["gauge_layout"]:
             return
-        self.predictor = GaugePredictor(self.model, self.layout, p["agreement_window"])
-        self.agreement = {gauge_id: RunningAgreement() for gauge_id in self.predictor.sites}
-        # r, bias and count per gauge, read when /diagnostics is published, not per reading
-        self.agreement_values = {f"{gauge_id}.{key}": partial(getattr, a, name)
-                                 for gauge_id, a in self.agreement.items()
-                                 for key, name in (("r", "r"), ("bias_pa", "bias"), ("n", "n"))}
-        self.headers = {}            # (sec, nanosec, frame_id) of each waiting reading
-        self.reported_dropped = 0
-        self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
-                                 graph_qos, raw=True)
-        self.create_timer(PATCHES_WAIT_S, self._take_patches,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.create_subscription(TwistStamped, "/vehicle/ground_speed", self.on_speed, sensor_qos,
-                                 raw=True)
-        self.create_subscription(EarthPressure, "/soil/earth_pressure", self.on_gauge, sensor_qos,
-                                 raw=True)
+        layout = load_gauge_layout(resolve_config(p["gauge_layout"]))
+        self.gauges = GaugeComparator(self.model, layout, p["agreement_window"],
+                                      p["gauge_rate"])
+        self.layout_frame = layout.name
+        self.create_subscription(ContactPatches, "soilcomp/contact_patches", self.on_patches,
+                                 self.graph_qos)
+        self.create_subscription(TwistStamped, "vehicle/ground_speed", self.on_speed,
+                                 self.sensor_qos)
+        self.create_subscription(EarthPressureScan, "soil/earth_pressure", self.on_scan,
+                                 self.sensor_qos)
+        self.gauge_status = {}
+        for gauge_id in self.gauges.health:
+            self.diagnostics.add(f"gauge {gauge_id}", partial(self._gauge_status, gauge_id))
+        self.diagnostics.add("gauges", self._gauges_status)
+        self.diagnostics.add("earth_pressure", lambda: self.gauges.unknown.status(None, None))
 
-    def on_profiles(self, data: bytes) -> None:
-        """Classify the profiles (serialized StressProfiles) and publish CompactionRisk."""
-        try:
-            msg = graph_wire.read_profiles(data)
-            names = tuple(p.name for p in msg.items)
-            if names != (*self.model.vehicle.gear_names, "vehicle"):
-                raise ValueError(f"stress profiles for {names}, vehicle has "
-                                 f"{self.model.vehicle.gear_names} and 'vehicle'")
-            profiles = [convert.profile_from_msg(p) for p in msg.items]
-            for profile in profiles:             # also above risk_min_depth: no verdict on
-                _check_stress(profile)           # a corrupt profile
-            risk = self.model.risk(Profiles(profiles[:-1], [], profiles[-1]))
-        except ValueError as err:
-            self.diagnostics.set("risk", ERROR, f"no verdict for this sample: {err}")
-            return
-        self.publisher.publish(graph_wire.risk_cdr(msg.stamp, risk.overall, risk.per_gear,
-                                                   self.model.strength, self.classes,
-                                                   msg.degraded_reason))
-        self.published += 1
-        level = WARN if msg.degraded or risk.overall.level else OK
-        self.diagnostics.set("risk", level, risk.overall.reason
-                             + (f" (degraded: {msg.degraded_reason})" if msg.degraded else ""),
-                             published=self.published, risk_level=int(risk.overall.level))
-        self._take_patches()
+    def on_profiles(self, msg: StressProfiles) -> None:
+        """Judge the profiles and publish the CompactionRisk."""
+        verdict = self.judge(convert.stress_from_msg(msg))
+        self.publisher.publish(convert.risk_msg(msg.header, verdict,
+                                                self.model.vehicle.gear_names,
+                                                self.model.strength, self.judge.classes.name))
+        self.outputs.add(verdict.degraded_reason, verdict.not_assessed_reason)
+        if verdict.overall is not None:
+            self.last_verdict = verdict.overall.reason
 
-    def on_patches(self, data: bytes) -> None:
-        """Keep serialized ContactPatches for the gauge predictor, handled after the risk.
+    def on_patches(self, msg: ContactPatches) -> None:
+        """Hand contact patches to the gauge prediction."""
+        self._publish(self.gauges.patches(convert.estimate_from_msg(msg, self.model.vehicle)))
 
-        The stress node computes from the same message meanwhile: decoding it here and placing
-        its patches now would take CPU from that, on the path to the CompactionRisk. The
-        patches go to the predictor after the next risk is published, before the next speed
-        or gauge sample (so the predictor sees every input in arrival order), and at the
-        latest after ``PATCHES_WAIT_S`` or once ``PATCHES_WAITING`` wait.
-        """
-        self.waiting_patches.append(data)
-        if len(self.waiting_patches) > PATCHES_WAITING:
-            self._take_patches()
+    def on_speed(self, msg: TwistStamped) -> None:
+        """Integrate the ground speed for the gauge prediction."""
+        self._publish(self.gauges.speed(msg))
 
-    def _take_patches(self) -> None:
-        """Hand the waiting patches to the gauge predictor; compare the readings they complete."""
-        if not self.waiting_patches:             # the usual case, at every gauge reading
-            return
-        waiting, self.waiting_patches = self.waiting_patches, []
-        for data in waiting:
-            try:
-                msg = graph_wire.read_patches(data)
-                patches = convert.patches_from_msg(msg.items, self.model.vehicle)
-            except ValueError as err:
-                self.diagnostics.set("gauges", ERROR, f"contact patches unusable: {err}")
-                continue
-            self._compare(self.predictor.set_patches, patches, msg.stamp_s)
+    def on_scan(self, msg: EarthPressureScan) -> None:
+        """Take a gauge scan; it is compared once speed and patches catch up."""
+        self._publish(self.gauges.scan(msg))
 
-    def on_speed(self, data: bytes) -> None:
-        """Integrate the ground speed (serialized TwistStamped); compare what it completes."""
-        self._take_patches()
-        try:
-            sec, nanosec, _, speed = wire.stamped(data, wire.TWIST_LINEAR_X)
-        except ValueError as err:
-            self.diagnostics.set("gauges", WARN, f"ground speed dropped: {err}")
-            return
-        if math.isfinite(speed):
-            self._compare(self.predictor.speed, sec + nanosec * 1e-9, abs(speed))
+    def _publish(self, scans) -> None:
+        for scan in scans:
+            head = convert.header(scan.stamp_s, self.layout_frame)
+            if scan.stamp is not None:
+                head.stamp = scan.stamp
+            self.prediction_pub.publish(convert.predictions_msg(head, scan))
 
-    def on_gauge(self, data: bytes) -> None:
-        """Take one gauge reading (serialized EarthPressure), compared once speed catches up."""
-        self._take_patches()
-        try:
-            sec, nanosec, frame_id, gauge_id, depth, lateral, stress = wire.stamped(
-                data, wire.EARTH_PRESSURE)
-        except ValueError as err:
-            self.diagnostics.set("gauges", WARN, f"gauge reading dropped: {err}")
-            return
-        if gauge_id not in self.predictor.sites:
-            self.diagnostics.set("gauges", WARN, f"gauge {gauge_id!r} is not in the layout "
-                                 f"{self.layout.name!r}")
-            return
-        if not math.isfinite(stress):
-            self.diagnostics.set("gauges", WARN, f"gauge {gauge_id}: stress {stress}")
-            return
-        stamp_s = sec + nanosec * 1e-9
-        self.headers[(gauge_id, stamp_s)] = (sec, nanosec, frame_id)
-        self._compare(self.predictor.reading, gauge_id, stamp_s, depth, lateral, stress)
+    def _risk_status(self) -> Status:
+        """Report the verdicts' counts; WARN for a period with verdicts degraded or not assessed."""
+        status = self.outputs.status()
+        if status.level == OK and self.last_verdict:
+            return Status(OK, f"last verdict: {self.last_verdict}", status.values)
+        return status
 
-    def _compare(self, take, *sample) -> None:
-        """Hand a sample to the predictor; publish and score the comparisons it completes."""
-        try:
-            comparisons = take(*sample)
-        except ValueError as err:
-            self.diagnostics.set("gauges", ERROR, f"no prediction at the gauges: {err}")
-            return
-        for c in comparisons:
-            stamp = self.headers.pop((c.gauge_id, c.stamp_s), None)
-            if stamp is None:                    # the same reading again (a resent sample)
-                continue
-            if math.isnan(c.predicted_pa):
-                continue
-            sec, nanosec, frame_id = stamp
-            self.prediction_pub.publish(EarthPressure(
-                header=Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=frame_id),
-                gauge_id=c.gauge_id, depth=c.depth_m, lateral_offset=c.lateral_m,
-                stress=c.predicted_pa, frequency=math.nan, temperature=math.nan))
-            self.agreement[c.gauge_id].add(c.predicted_pa, c.measured_pa)
-        dropped = self.predictor.dropped
-        while len(self.headers) > PENDING_LIMIT:         # those of the dropped readings
-            del self.headers[next(iter(self.headers))]
-        if comparisons or dropped > self.reported_dropped:
-            self.reported_dropped = dropped
-            self.diagnostics.set("gauges", WARN if dropped else OK,
-                                 f"{len(self.agreement)} gauges compared" + (
-                                     f"; {dropped} readings dropped after waiting too long for "
-                                     "ground speed and contact patches" if dropped else ""),
-                                 dropped=dropped, **self.agreement_values)
+    def _gauge_status(self, gauge_id: str) -> Status:
+        """One gauge: STALE when silent for gauge_timeout (left out of the agreement)."""
+        status = self.gauges.status(gauge_id, self.sample_time(), self.params["gauge_timeout"])
+        self.gauge_status[gauge_id] = status
+        return status
 
+    def _gauges_status(self) -> Status:
+        """All gauges: how many are compared, which are STALE (named)."""
+        stale = [g for g, s in self.gauge_status.items() if s.level == STALE]
+        values = {"compared": len(self.gauge_status) - len(stale), "stale": ", ".join(stale)}
+        if stale:
+            return Status(WARN, f"{values['compared']} gauges compared; STALE, left out of the "
+                          f"agreement: {', '.join(stale)}", values)
+        return Status(OK, f"{values['compared']} gauges compared", values)
 
-def _check_stress(profile) -> None:
-    """Raise ValueError naming the first cell with a non-finite or negative vertical stress."""
-    vertical, mean = profile.vertical_pa, profile.mean_normal_pa
-    if vertical.min() >= 0.0 and math.isfinite(vertical.sum() + mean.sum()):
-        return                                   # the usual profile: two passes over it
-    bad = ~np.isfinite(vertical) | (vertical < 0) | ~np.isfinite(mean)
-    if bad.any():
-        row, column = np.argwhere(bad)[0]
-        raise ValueError(f"stress profile {profile.name!r}: vertical / mean normal stress "
-                         f"{profile.vertical_pa[row, column]} / "
-                         f"{profile.mean_normal_pa[row, column]} Pa at depth "
-                         f"{profile.depths_m[row]:.3f} m, lateral {profile.lateral_m[column]:.3f} "
-                         "m (finite, vertical >= 0 expected)")
+    def reset(self) -> None:
+        """Start the gauge comparison afresh (the clock was reset)."""
+        if self.gauges is not None:
+            self.gauges.reset()
+
+    def reconfigure(self, values: dict) -> None:
+        """Take new risk classes and risk_min_depth (ValueError refuses them)."""
+        self.judge.configure(values["risk_classes"], values["risk_min_depth"])
 
 
 def main(argv=None) -> int:
     """Run the comparator node (``--help`` lists topics and parameters)."""
-    return node_main(ComparatorNode, __doc__.splitlines()[0], PARAMS, TOPICS, argv)
+    return node_main(ComparatorNode, argv)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

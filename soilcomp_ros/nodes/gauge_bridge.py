@@ -1,4 +1,4 @@
-"""gauge_bridge: VTN-416-kind vibrating-wire collector over Modbus -> /soil/earth_pressure.
+"""gauge_bridge: VTN-416-kind vibrating-wire collector over Modbus -> soil/earth_pressure.
 
 Input: the register map of :mod:`soilcomp_ros.protocols.vtn416`, polled every ``period_s``
 over Modbus TCP (``host``, ``port``) or RTU (``serial_port``, ``serial_baud``) with the
@@ -7,11 +7,11 @@ calibration constants come from the field set-up file ``layout_file``
 (:func:`soilcomp_ros.physics.gauge.load_gauge_layout`, e.g. config/fields/seed000_gauges.yaml).
 
 Output (reliable, system default QoS; stamp = node clock at reception of the scan, see
-``bridge``): ``/soil/earth_pressure`` soilcomp_ros/EarthPressure, one message per gauge per
-new scan, header.frame_id = gauge_id = the layout's id, stress (Pa, compression +) from seed
-000 eq. 22 with the gauge's constants, depth and lateral_offset (m) from the layout, the raw
-frequency (Hz) and temperature (degC, NaN without a thermistor reading or when the collector
-flags a thermistor fault).
+``bridge``): ``soil/earth_pressure`` soilcomp_ros/EarthPressureScan, one message per new
+scan with every healthy configured gauge (gauge_ids: the layout's ids; header.frame_id: the
+layout's name): stress (Pa, compression +) from seed 000 eq. 22 with the gauge's constants,
+depth and lateral offset (m) from the layout, the raw frequency (Hz) and temperature (degC,
+NaN without a thermistor reading or when the collector flags a thermistor fault).
 
 A channel whose status flags a wire, signal or range fault publishes nothing for that scan
 (sensor WARN naming the gauge and flags); a stress outside [min_stress_pa, max_stress_pa]
@@ -26,11 +26,13 @@ import math
 from pymodbus.client import ModbusSerialClient, ModbusTcpClient
 
 from soilcomp_ros.graph import resolve_config
-from soilcomp_ros.msg import EarthPressure
+from soilcomp_ros.msg import EarthPressureScan
 from soilcomp_ros.nodes.bridge import BRIDGE_PARAMS, SensorBridge
-from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, WARN, Param, node_main
+from soilcomp_ros.nodes.common import DIAGNOSTICS, GRAPH_QOS_DEPTH, WARN, Topic, node_main
+from soilcomp_ros.nodes.convert import doubles
 from soilcomp_ros.physics.gauge import gauge_stress, load_gauge_layout
 from soilcomp_ros.pipeline.guards import Limits
+from soilcomp_ros.pipeline.params import Param
 from soilcomp_ros.protocols.vtn416 import ChannelStatus, Vtn416Reader, Vtn416RegisterMap
 
 TRANSPORTS = ("tcp", "rtu")
@@ -52,8 +54,9 @@ PARAMS = (
     Param("max_stress_pa", 2000000.0, "highest plausible gauge stress", "Pa", (1.0e3, 1.0e8)),
 )
 TOPICS = (
-    "publishes /soil/earth_pressure soilcomp_ros/EarthPressure (one per gauge per scan, Pa)",
-    "publishes /diagnostics diagnostic_msgs/DiagnosticArray",
+    Topic("out", "soil/earth_pressure", EarthPressureScan, "every configured gauge of one "
+          "collector scan, Pa"),
+    DIAGNOSTICS,
 )
 
 
@@ -64,9 +67,12 @@ def _limits(config: dict) -> dict:
 class GaugeBridge(SensorBridge):
     """Publish the stress of every configured gauge for each collector scan."""
 
+    PARAMS = BRIDGE_PARAMS + PARAMS
+    TOPICS = TOPICS
+
     def __init__(self, **kwargs) -> None:
         super().__init__("gauge_bridge", PARAMS, _limits, **kwargs)
-        self._pub = self.create_publisher(EarthPressure, "/soil/earth_pressure",
+        self._pub = self.create_publisher(EarthPressureScan, "soil/earth_pressure",
                                           GRAPH_QOS_DEPTH)
 
     def hardware_id(self) -> str:
@@ -100,7 +106,8 @@ class GaugeBridge(SensorBridge):
                             device_id=c["device_id"], period_s=c["period_s"])
 
     def publish_sample(self, record, stamp) -> None:
-        """Publish one EarthPressure per healthy configured channel of a GaugeScan."""
+        """Publish one EarthPressureScan of the healthy configured channels of a GaugeScan."""
+        gauges = []
         for site in self.layout.sites:
             reading = record.channels[site.channel - 1]
             cal = site.calibration
@@ -116,17 +123,23 @@ class GaugeBridge(SensorBridge):
             if temperature is None and cal.kt_pa_per_degc != 0.0:
                 self.problem("sensor", WARN, f"{cal.gauge_id} (channel {site.channel}): no "
                              "temperature, stress not temperature-corrected")
-            msg = EarthPressure(gauge_id=cal.gauge_id, depth=cal.depth_m,
-                                lateral_offset=cal.lateral_m, stress=stress,
-                                frequency=reading.frequency_hz,
-                                temperature=math.nan if temperature is None else temperature)
-            msg.header.stamp, msg.header.frame_id = stamp, cal.gauge_id
-            self._pub.publish(msg)
+            gauges.append((cal, stress, reading.frequency_hz,
+                           math.nan if temperature is None else temperature))
+        if not gauges:
+            return
+        cals, stress, frequency, temperature = zip(*gauges, strict=True)
+        msg = EarthPressureScan(gauge_ids=[c.gauge_id for c in cals],
+                                depths=doubles([c.depth_m for c in cals]),
+                                lateral_offsets=doubles([c.lateral_m for c in cals]),
+                                stress=doubles(stress), frequency=doubles(frequency),
+                                temperature=doubles(temperature))
+        msg.header.stamp, msg.header.frame_id = stamp, self.layout.name
+        self._pub.publish(msg)
 
 
 def main(argv=None) -> int:
     """Run the node (``--help`` lists topics and parameters)."""
-    return node_main(GaugeBridge, __doc__.splitlines()[0], BRIDGE_PARAMS + PARAMS, TOPICS, argv)
+    return node_main(GaugeBridge, argv)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,8 @@ from soilcomp_ros.nodes.bridge import (
     open_can_bus,
     symmetric_limits,
 )
-from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, WARN, Param, node_main
+from soilcomp_ros.nodes.common import DIAGNOSTICS, GRAPH_QOS_DEPTH, WARN, Topic, node_main
+from soilcomp_ros.pipeline.params import Param
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.load_pins import LoadPinDecoder
 
@@ -41,9 +42,9 @@ PARAMS = CAN_PARAMS + (
           (1000.0, 2.0e6)),
 )
 TOPICS = (
-    "publishes /vehicle/hitch_force geometry_msgs/WrenchStamped (force of the implement on "
-    "the tractor, N: force.x = -draft, force.z = -downward force)",
-    "publishes /diagnostics diagnostic_msgs/DiagnosticArray",
+    Topic("out", "vehicle/hitch_force", WrenchStamped, "force of the implement on the tractor, "
+          "N: force.x = -draft, force.z = -downward force"),
+    DIAGNOSTICS,
 )
 
 
@@ -54,9 +55,12 @@ def _limits(config: dict) -> dict:
 class HitchBridge(SensorBridge):
     """Publish the hitch force from a left/right pair of load pins."""
 
+    PARAMS = BRIDGE_PARAMS + PARAMS
+    TOPICS = TOPICS
+
     def __init__(self, **kwargs) -> None:
         super().__init__("hitch_bridge", PARAMS, _limits, **kwargs)
-        self._pub = self.create_publisher(WrenchStamped, "/vehicle/hitch_force",
+        self._pub = self.create_publisher(WrenchStamped, "vehicle/hitch_force",
                                           GRAPH_QOS_DEPTH)
 
     def hardware_id(self) -> str:
@@ -88,7 +92,7 @@ class HitchBridge(SensorBridge):
 
 def main(argv=None) -> int:
     """Run the node (``--help`` lists topics and parameters)."""
-    return node_main(HitchBridge, __doc__.splitlines()[0], BRIDGE_PARAMS + PARAMS, TOPICS, argv)
+    return node_main(HitchBridge, argv)
 
 
 if __name__ == "__main__":

@@ -3,61 +3,49 @@
 For each ContactPatches message it takes the discretised contact of every running gear (the
 cell loads the dynamics node computed) and sums their Frohlich point loads (seed 000 eq. 14,
 21) on a depth x lateral grid: one profile per running gear (its inner, mid and outer lines
-included) and one for the whole vehicle with all running gears superposed on one soil volume.
+included) and one for the whole vehicle with all running gears superposed on one soil volume
+(``soilcomp_ros.pipeline.chain.StressEstimator``). A sample that was not assessed, or whose
+patches are unusable, is passed on as StressProfiles without profiles, with the reason.
 """
-import sys
-
 from soilcomp_ros.msg import ContactPatches, StressProfiles
-from soilcomp_ros.nodes import convert, graph_wire
-from soilcomp_ros.nodes.common import (
-    ERROR,
-    LOSSLESS,
-    OK,
-    WARN,
-    ModelNode,
-    node_main,
-)
-from soilcomp_ros.pipeline.params import MODEL_PARAMS
-
-PARAMS = (*MODEL_PARAMS, LOSSLESS)
-TOPICS = ("in  /soilcomp/contact_patches soilcomp_ros/ContactPatches",
-          "out /soilcomp/stress_profiles soilcomp_ros/StressProfiles (per gear, then 'vehicle')",
-          "out /diagnostics diagnostic_msgs/DiagnosticArray")
+from soilcomp_ros.nodes import convert
+from soilcomp_ros.nodes.common import DIAGNOSTICS, Topic, node_main
+from soilcomp_ros.nodes.model_node import ModelNode
+from soilcomp_ros.pipeline.chain import StressEstimator
+from soilcomp_ros.pipeline.health import OutputHealth
+from soilcomp_ros.pipeline.params import NODE_PARAMS
 
 
 class StressNode(ModelNode):
     """Stress profiles under every running gear and under the whole vehicle."""
 
-    def __init__(self):
-        super().__init__("stress", PARAMS)
-        self.publisher = self.create_publisher(StressProfiles, "/soilcomp/stress_profiles",
-                                               self.graph_qos)
-        self.create_subscription(ContactPatches, "/soilcomp/contact_patches", self.on_patches,
-                                 self.graph_qos, raw=True)
-        self.published = 0
+    PARAMS = NODE_PARAMS["stress"]
+    TOPICS = (Topic("in", "soilcomp/contact_patches", ContactPatches, "from dynamics_node"),
+              Topic("out", "soilcomp/stress_profiles", StressProfiles,
+                    "sigma_z and mean normal stress per gear, then 'vehicle', Pa"),
+              DIAGNOSTICS)
 
-    def on_patches(self, data: bytes) -> None:
-        """Publish the stress profiles for one set of contact patches (serialized)."""
-        try:
-            msg = graph_wire.read_patches(data)
-            patches = convert.patches_from_msg(msg.items, self.model.vehicle)
-            profiles = self.model.profiles(patches)
-        except ValueError as err:
-            self.diagnostics.set("profiles", ERROR, f"no profiles for this sample: {err}")
-            return
-        self.publisher.publish(graph_wire.profiles_cdr(
-            msg.stamp, [*profiles.per_gear, profiles.vehicle], msg.degraded_reason))
-        self.published += 1
-        self.diagnostics.set("profiles", WARN if msg.degraded else OK,
-                             msg.degraded_reason or "profiles from fresh patches",
-                             published=self.published,
-                             peak_stress_pa=float(profiles.vehicle.vertical_pa.max()))
+    def __init__(self):
+        super().__init__("stress")
+        self.estimator = StressEstimator(self.model)
+        self.publisher = self.create_publisher(StressProfiles, "soilcomp/stress_profiles",
+                                               self.graph_qos)
+        self.create_subscription(ContactPatches, "soilcomp/contact_patches", self.on_patches,
+                                 self.graph_qos)
+        self.outputs = OutputHealth("profiles")
+        self.diagnostics.add("profiles", self.outputs.status)
+
+    def on_patches(self, msg: ContactPatches) -> None:
+        """Publish the stress profiles for one set of contact patches."""
+        stress = self.estimator(convert.estimate_from_msg(msg, self.model.vehicle))
+        self.publisher.publish(convert.profiles_msg(msg.header, stress))
+        self.outputs.add(stress.degraded_reason, stress.not_assessed_reason)
 
 
 def main(argv=None) -> int:
     """Run the stress node (``--help`` lists topics and parameters)."""
-    return node_main(StressNode, __doc__.splitlines()[0], PARAMS, TOPICS, argv)
+    return node_main(StressNode, argv)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

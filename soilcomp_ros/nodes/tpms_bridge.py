@@ -26,8 +26,9 @@ from soilcomp_ros.nodes.bridge import (
     can_hardware_id,
     open_can_bus,
 )
-from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, OK, WARN, Param, node_main
+from soilcomp_ros.nodes.common import DIAGNOSTICS, GRAPH_QOS_DEPTH, OK, WARN, Topic, node_main
 from soilcomp_ros.pipeline.guards import Limits
+from soilcomp_ros.pipeline.params import Param
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.tpms import TpmsDecoder
 
@@ -43,9 +44,9 @@ PARAMS = CAN_PARAMS + (
           (1.0e4, 2.0e6)),
 )
 TOPICS = (
-    "publishes /vehicle/tire_pressure sensor_msgs/FluidPressure (absolute Pa, "
-    "frame_id = running gear)",
-    "publishes /diagnostics diagnostic_msgs/DiagnosticArray",
+    Topic("out", "vehicle/tire_pressure", FluidPressure, "absolute pressure, Pa; frame_id "
+          "names the tire"),
+    DIAGNOSTICS,
 )
 
 
@@ -56,11 +57,14 @@ def _limits(config: dict) -> dict:
 class TpmsBridge(SensorBridge):
     """Publish each TPMS tire pressure under the name of its running gear."""
 
+    PARAMS = BRIDGE_PARAMS + PARAMS
+    TOPICS = TOPICS
+
     def __init__(self, **kwargs) -> None:
         super().__init__("tpms_bridge", PARAMS, _limits, **kwargs)
         self._names = list(self.config["tire_names"])
         self._last_valid = dict.fromkeys(filter(None, self._names), -float("inf"))
-        self._pub = self.create_publisher(FluidPressure, "/vehicle/tire_pressure",
+        self._pub = self.create_publisher(FluidPressure, "vehicle/tire_pressure",
                                           GRAPH_QOS_DEPTH)
 
     def hardware_id(self) -> str:
@@ -104,7 +108,7 @@ class TpmsBridge(SensorBridge):
 
 def main(argv=None) -> int:
     """Run the node (``--help`` lists topics and parameters)."""
-    return node_main(TpmsBridge, __doc__.splitlines()[0], BRIDGE_PARAMS + PARAMS, TOPICS, argv)
+    return node_main(TpmsBridge, argv)
 
 
 if __name__ == "__main__":

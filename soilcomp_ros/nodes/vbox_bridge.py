@@ -33,8 +33,9 @@ from soilcomp_ros.nodes.bridge import (
     open_can_bus,
     symmetric_limits,
 )
-from soilcomp_ros.nodes.common import GRAPH_QOS_DEPTH, Param, node_main
+from soilcomp_ros.nodes.common import DIAGNOSTICS, GRAPH_QOS_DEPTH, Topic, node_main
 from soilcomp_ros.pipeline.guards import Limits
+from soilcomp_ros.pipeline.params import Param
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.nmea import NmeaDecoder, NmeaSerialReader
 from soilcomp_ros.protocols.records import GnssMotion, ImuSample
@@ -54,10 +55,10 @@ PARAMS = CAN_PARAMS + (
           (0.1, 50.0)),
 )
 TOPICS = (
-    "publishes /vehicle/ground_speed geometry_msgs/TwistStamped (twist.linear.x m/s)",
-    "publishes /vehicle/wheel_slip soilcomp_ros/WheelSlip (slip_ratio 1 - v_ground/v_wheel)",
-    "publishes /vehicle/imu sensor_msgs/Imu (REP 145, gravity included, rad/s)",
-    "publishes /diagnostics diagnostic_msgs/DiagnosticArray",
+    Topic("out", "vehicle/ground_speed", TwistStamped, "twist.linear.x, m/s"),
+    Topic("out", "vehicle/wheel_slip", WheelSlip, "slip_ratio 1 - v_ground / v_wheel"),
+    Topic("out", "vehicle/imu", Imu, "REP 145, gravity included, rad/s"),
+    DIAGNOSTICS,
 )
 _ACCEL = ("accel_x_mps2", "accel_y_mps2", "accel_z_mps2")
 _RATES = ("roll_rate_radps", "pitch_rate_radps", "yaw_rate_radps")  # about x, y, z
@@ -79,12 +80,15 @@ def _present(record, names) -> dict:
 class VboxBridge(SensorBridge):
     """Publish ground speed, wheel slip and IMU readings of a VBOX-kind box (CAN or NMEA)."""
 
+    PARAMS = BRIDGE_PARAMS + PARAMS
+    TOPICS = TOPICS
+
     def __init__(self, **kwargs) -> None:
         super().__init__("vbox_bridge", PARAMS, _limits, **kwargs)
         self._speed_pub = self.create_publisher(
-            TwistStamped, "/vehicle/ground_speed", GRAPH_QOS_DEPTH)
-        self._slip_pub = self.create_publisher(WheelSlip, "/vehicle/wheel_slip", GRAPH_QOS_DEPTH)
-        self._imu_pub = self.create_publisher(Imu, "/vehicle/imu", GRAPH_QOS_DEPTH)
+            TwistStamped, "vehicle/ground_speed", GRAPH_QOS_DEPTH)
+        self._slip_pub = self.create_publisher(WheelSlip, "vehicle/wheel_slip", GRAPH_QOS_DEPTH)
+        self._imu_pub = self.create_publisher(Imu, "vehicle/imu", GRAPH_QOS_DEPTH)
 
     def hardware_id(self) -> str:
         """Name the transport, e.g. ``can:socketcan:can0`` or ``nmea:/dev/ttyUSB0``."""
@@ -150,7 +154,7 @@ class VboxBridge(SensorBridge):
 
 def main(argv=None) -> int:
     """Run the node (``--help`` lists topics and parameters)."""
-    return node_main(VboxBridge, __doc__.splitlines()[0], BRIDGE_PARAMS + PARAMS, TOPICS, argv)
+    return node_main(VboxBridge, argv)
 
 
 if __name__ == "__main__":

@@ -104,6 +104,9 @@ class ContactPatch:
         Cell lattice of ``cell_load_n``.
     cell_load_n : ndarray
         Vertical load per cell, N, shape ``lattice.shape`` (x, y); zero outside the patch.
+    extrapolated : str
+        Why and how the model was used outside the range its authors fitted it to; empty
+        within that range.
     """
 
     area_m2: float
@@ -115,6 +118,7 @@ class ContactPatch:
     model: str
     lattice: CellLattice
     cell_load_n: np.ndarray
+    extrapolated: str = ""
 
     @property
     def cell_x_m(self) -> np.ndarray:

@@ -13,11 +13,12 @@ from dataclasses import dataclass
 from soilcomp_ros.physics.loads import G_MPS2, Readings
 from soilcomp_ros.physics.vehicle import Wheel
 from soilcomp_ros.pipeline.guards import InputGuard, Limits
+from soilcomp_ros.pipeline.health import InputHealth
 
 
 @dataclass(frozen=True)
 class InputLimits:
-    """Plausible ranges and timeouts of the inputs (SI)."""
+    """Plausible ranges, timeouts and expected rates of the inputs (SI; rates in Hz, 0: any)."""
 
     imu_timeout_s: float = 0.5
     speed_timeout_s: float = 1.0
@@ -29,14 +30,21 @@ class InputLimits:
     ambient_pressure_pa: float = 101325.0
     min_tire_pressure_pa: float = 20e3
     max_tire_pressure_pa: float = 1e6
+    backwards_s: float = 0.0
+    imu_rate_hz: float = 0.0
+    speed_rate_hz: float = 0.0
+    hitch_rate_hz: float = 0.0
+    tire_pressure_rate_hz: float = 0.0
+    rate_tolerance: float = 0.2
 
 
 @dataclass(frozen=True)
 class Rejected:
-    """A sample that was dropped, and why."""
+    """A sample that was dropped, and why; ``stamped`` when its stamp itself was usable."""
 
     input: str
     reason: str
+    stamped: bool = True
 
 
 class History:
@@ -51,11 +59,10 @@ class History:
         self.stamps, self.values = [], []
 
     def add(self, stamp_s: float, value) -> None:
-        """Append a value; a stamp behind the last one (a clock jump) starts afresh."""
-        if self.stamps and stamp_s < self.stamps[-1]:
-            self.stamps, self.values = [], []
-        self.stamps.append(stamp_s)
-        self.values.append(value)
+        """Insert a value at its stamp (s); a stamp may lag the last within the guard's slack."""
+        i = bisect.bisect_right(self.stamps, stamp_s)
+        self.stamps.insert(i, stamp_s)
+        self.values.insert(i, value)
         if len(self.stamps) > 2 * self.size:
             del self.stamps[:-self.size], self.values[:-self.size]
 
@@ -64,6 +71,19 @@ class History:
         i = bisect.bisect_right(self.stamps, stamp_s)
         return (self.stamps[i - 1], self.values[i - 1]) if i else None
 
+    def clear(self) -> None:
+        """Forget every value (the clock was reset)."""
+        self.stamps, self.values = [], []
+
+
+@dataclass
+class _Input:
+    """One input stream: its guard, health and (except the IMU) its history of values."""
+
+    guard: InputGuard
+    health: InputHealth
+    history: History | None = None
+
 
 class ReadingsAssembler:
     """Valid samples of every input; :meth:`imu` turns an IMU sample into Readings.
@@ -71,62 +91,79 @@ class ReadingsAssembler:
     Each IMU sample is combined with the ground speed, hitch force and tire pressures valid
     at its stamp; an input with no sample within its timeout before that stamp falls back to
     its nominal value (speed 0, no hitch force, nominal inflation) and the reason is returned.
+    Every input keeps an :class:`~soilcomp_ros.pipeline.health.InputHealth` (``health``).
 
     Parameters
     ----------
     vehicle : Vehicle
         Names the tires whose pressure is expected and their nominal inflation.
     limits : InputLimits
-        Plausible ranges and timeouts.
+        Plausible ranges, timeouts and expected rates.
     """
 
     def __init__(self, vehicle, limits: InputLimits = InputLimits()):
         self.limits = limits
         acc = Limits(-limits.max_acceleration_mps2, limits.max_acceleration_mps2)
         force = Limits(-limits.max_hitch_force_n, limits.max_hitch_force_n)
-        self.guards = {
-            "imu": InputGuard("imu", {"ax": acc, "ay": acc, "az": Limits(
-                G_MPS2 - limits.max_acceleration_mps2, G_MPS2 + limits.max_acceleration_mps2)},
-                limits.imu_timeout_s),
-            "ground_speed": InputGuard("ground_speed", {"speed": Limits(
-                -limits.max_speed_mps, limits.max_speed_mps)}, limits.speed_timeout_s),
-            "hitch_force": InputGuard("hitch_force", {"fx": force, "fz": force},
-                                      limits.hitch_timeout_s),
-        }
         pressure = Limits(limits.min_tire_pressure_pa, limits.max_tire_pressure_pa)
-        self.nominal_pa = {g.name: g.inflation_pa for g in vehicle.gears if isinstance(g, Wheel)}
-        self.tire_guards = {name: InputGuard(f"tire_pressure[{name}]", {"p": pressure},
-                                             limits.tire_pressure_timeout_s)
-                            for name in self.nominal_pa}
-        self.history = {name: History() for name in ("ground_speed", "hitch_force",
-                                                     *self.tire_guards)}
 
-    def _take(self, name: str, guard: InputGuard, stamp_s: float, values: dict, value):
-        reason = guard.check(stamp_s, values)
+        def stream(name, values, timeout_s, rate_hz, history=True):
+            return _Input(InputGuard(name, values, timeout_s, limits.backwards_s),
+                          InputHealth(name, rate_hz, limits.rate_tolerance),
+                          History() if history else None)
+
+        self.inputs = {
+            "imu": stream("imu", {"ax": acc, "ay": acc, "az": Limits(
+                G_MPS2 - limits.max_acceleration_mps2, G_MPS2 + limits.max_acceleration_mps2)},
+                limits.imu_timeout_s, limits.imu_rate_hz, history=False),
+            "ground_speed": stream("ground_speed", {"speed": Limits(
+                -limits.max_speed_mps, limits.max_speed_mps)}, limits.speed_timeout_s,
+                limits.speed_rate_hz),
+            "hitch_force": stream("hitch_force", {"fx": force, "fz": force},
+                                  limits.hitch_timeout_s, limits.hitch_rate_hz),
+        }
+        self.nominal_pa = {g.name: g.inflation_pa for g in vehicle.gears if isinstance(g, Wheel)}
+        self.tires = tuple(self.nominal_pa)
+        for name in self.tires:
+            self.inputs[f"tire_pressure[{name}]"] = stream(
+                f"tire_pressure[{name}]", {"p": pressure}, limits.tire_pressure_timeout_s,
+                limits.tire_pressure_rate_hz)
+
+    @property
+    def health(self) -> dict:
+        """InputHealth of every input by name (``imu``, ``ground_speed``, ``tire_pressure[x]``)."""
+        return {name: stream.health for name, stream in self.inputs.items()}
+
+    def _take(self, name: str, stamp_s: float, values: dict, value=None) -> Rejected | None:
+        stream = self.inputs[name]
+        reason = stream.guard.check(stamp_s, values)
         if reason is not None:
-            return Rejected(name if name in self.guards else "tire_pressure", reason)
-        self.history[name].add(stamp_s, value)
+            stream.health.reject(reason)
+            return Rejected(name, reason, stream.guard.stamp_problem(stamp_s) is None)
+        stream.health.accepted(stamp_s)
+        if stream.history is not None:
+            stream.history.add(stamp_s, value)
         return None
 
     def speed(self, stamp_s: float, forward_mps: float) -> Rejected | None:
         """Take a ground-speed sample (m/s); return why it was dropped, or None."""
-        return self._take("ground_speed", self.guards["ground_speed"], stamp_s,
-                          {"speed": forward_mps}, abs(forward_mps))
+        return self._take("ground_speed", stamp_s, {"speed": forward_mps}, abs(forward_mps))
 
     def hitch(self, stamp_s: float, force_x_n: float, force_z_n: float) -> Rejected | None:
         """Take a hitch-force sample: the implement's force on the tractor (N, x fwd, z up)."""
-        return self._take("hitch_force", self.guards["hitch_force"], stamp_s,
-                          {"fx": force_x_n, "fz": force_z_n},
+        return self._take("hitch_force", stamp_s, {"fx": force_x_n, "fz": force_z_n},
                           (-force_x_n, -force_z_n))       # rearward pull, downward push
 
     def tire_pressure(self, stamp_s: float, gear: str, absolute_pa: float) -> Rejected | None:
-        """Take a tire's absolute pressure (Pa); inflation is that minus ambient pressure."""
-        guard = self.tire_guards.get(gear)
-        if guard is None:
-            return Rejected("tire_pressure", f"frame_id {gear!r} names no tire "
-                                             f"({', '.join(self.tire_guards)})")
+        """Take a tire's absolute pressure (Pa); inflation is that minus ambient pressure.
+
+        A gear that is no tire of the vehicle is refused with ``input`` "tire_pressure".
+        """
+        if gear not in self.nominal_pa:
+            return Rejected("tire_pressure", f"tire_pressure: {gear!r} names no tire of the "
+                                             f"vehicle ({', '.join(self.tires)})")
         inflation = absolute_pa - self.limits.ambient_pressure_pa
-        return self._take(gear, guard, stamp_s, {"p": inflation}, inflation)
+        return self._take(f"tire_pressure[{gear}]", stamp_s, {"p": inflation}, inflation)
 
     def imu(self, stamp_s: float, ax: float, ay: float, az: float, rate=None):
         """Return the Readings for an IMU sample (m/s2, gravity included), or a Rejected.
@@ -136,53 +173,72 @@ class ReadingsAssembler:
         stamp_s : float
             Stamp of the sample, s.
         ax, ay, az : float
-            Accelerations, gravity included, m/s2.
+            Specific force in the body frame (gravity included, REP 145), m/s2.
         rate : RateLimiter, optional
-            Only samples it lets through are turned into Readings (all are checked).
+            Only samples it lets through are turned into Readings (all are checked); a
+            rejected sample with a usable stamp still takes its slot, so that the caller can
+            say the sample due then was not assessed.
 
         Returns
         -------
         (Readings, str) or Rejected or None
             The readings and why they are degraded ("" when every input is fresh); None for
-            a good sample that ``rate`` holds back.
+            a sample that ``rate`` holds back.
         """
-        reason = self.guards["imu"].check(stamp_s, {"ax": ax, "ay": ay, "az": az})
-        if reason is not None:
-            return Rejected("imu", reason)
-        if rate is not None and not rate.due(stamp_s):
+        rejected = self._take("imu", stamp_s, {"ax": ax, "ay": ay, "az": az})
+        due = rate is None or (rejected is None or rejected.stamped) and rate.due(stamp_s)
+        if rejected is not None:
+            return rejected if due else None
+        if not due:
             return None
         reasons = []
-        speed = self._value_at("ground_speed", self.guards["ground_speed"], stamp_s, 0.0,
-                               "speed taken as 0", reasons)
-        pull, push = self._value_at("hitch_force", self.guards["hitch_force"], stamp_s,
-                                    (0.0, 0.0), "no hitch force", reasons)
-        inflation = {name: self._value_at(name, guard, stamp_s, self.nominal_pa[name],
-                                          "nominal inflation", reasons)
-                     for name, guard in self.tire_guards.items()}
+        speed = self._value_at("ground_speed", stamp_s, 0.0, "speed taken as 0", reasons)
+        pull, push = self._value_at("hitch_force", stamp_s, (0.0, 0.0), "no hitch force",
+                                    reasons)
+        inflation = {name: self._value_at(f"tire_pressure[{name}]", stamp_s,
+                                          self.nominal_pa[name], "nominal inflation", reasons)
+                     for name in self.tires}
         readings = Readings(speed_mps=speed, accel_x_mps2=ax, accel_y_mps2=ay,
                             accel_z_mps2=az - G_MPS2, drawbar_force_n=pull,
                             drawbar_vertical_n=push, inflation_pa=inflation)
         return readings, "; ".join(reasons)
 
-    def _value_at(self, name, guard, stamp_s, nominal, fallback, reasons):
+    def _value_at(self, name, stamp_s, nominal, fallback, reasons):
         """Return the input's value valid at ``stamp_s``, or ``nominal`` with a reason."""
-        entry = self.history[name].at(stamp_s)
+        stream = self.inputs[name]
+        entry = stream.history.at(stamp_s)
         if entry is None:
-            reasons.append(f"{guard.name}: no valid sample before this one: {fallback}")
+            reasons.append(f"{name}: no valid sample before this one: {fallback}")
             return nominal
         age = stamp_s - entry[0]
-        if age > guard.timeout_s:
-            reasons.append(f"{guard.name}: last valid sample is {age:.2f} s old "
-                           f"(timeout {guard.timeout_s:g} s): {fallback}")
+        if age > stream.guard.timeout_s:
+            reasons.append(f"{name}: last valid sample is {age:.2f} s old "
+                           f"(timeout {stream.guard.timeout_s:g} s): {fallback}")
             return nominal
         return entry[1]
+
+    def set_timeouts(self, limits: InputLimits) -> None:
+        """Take the timeouts of ``limits`` (s), keeping every sample."""
+        self.limits = limits
+        for name, stream in self.inputs.items():
+            stream.guard.timeout_s = {
+                "imu": limits.imu_timeout_s, "ground_speed": limits.speed_timeout_s,
+                "hitch_force": limits.hitch_timeout_s}.get(name, limits.tire_pressure_timeout_s)
+
+    def reset(self) -> None:
+        """Forget every sample (the clock was reset: a bag replayed from its start)."""
+        for stream in self.inputs.values():
+            stream.guard.reset()
+            stream.health.reset()
+            if stream.history is not None:
+                stream.history.clear()
 
 
 class RateLimiter:
     """Lets through at most ``rate_hz`` events per second of sample time (0: every event).
 
     Sample time, not wall time, so that a replay at any speed and the offline analysis see
-    the same events; a step back in time (a replay looping) starts afresh.
+    the same events; :meth:`reset` starts afresh after a clock reset.
     """
 
     def __init__(self, rate_hz: float):
@@ -193,8 +249,6 @@ class RateLimiter:
 
     def due(self, stamp_s: float) -> bool:
         """Return True when the event at ``stamp_s`` (s) is let through."""
-        if stamp_s < self.next_s - 2.0 * self.period_s:      # clock jumped back
-            self.next_s = -math.inf
         if stamp_s < self.next_s:
             return False
         if stamp_s >= self.next_s + self.period_s:           # first event, or after a gap
@@ -202,3 +256,7 @@ class RateLimiter:
         else:                                                 # stay on the period grid
             self.next_s += self.period_s
         return True
+
+    def reset(self) -> None:
+        """Start afresh (the clock was reset)."""
+        self.next_s = -math.inf

@@ -20,7 +20,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu
 
@@ -28,14 +27,15 @@ from soilcomp_ros.graph import load_graph, node_command
 from soilcomp_ros.msg import (
     CompactionRisk,
     ContactPatches,
-    EarthPressure,
+    EarthPressureScan,
     StressProfiles,
     VehicleLoads,
 )
-from soilcomp_ros.nodes import graph_wire
+from soilcomp_ros.nodes import convert
 from soilcomp_ros.physics.loads import Readings
 from soilcomp_ros.physics.vehicle import Track
-from soilcomp_ros.pipeline.params import INPUT_PARAMS, MODEL_PARAMS, build_model, input_limits
+from soilcomp_ros.pipeline.chain import Estimate
+from soilcomp_ros.pipeline.params import NODE_PARAMS, build_model, input_limits
 from soilcomp_ros.pipeline.readings import ReadingsAssembler
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -44,17 +44,17 @@ NS = 1_000_000_000
 
 INPUTS = {"/vehicle/imu": Imu, "/vehicle/ground_speed": TwistStamped,
           "/vehicle/hitch_force": WrenchStamped, "/vehicle/tire_pressure": FluidPressure,
-          "/soil/earth_pressure": EarthPressure, "/soilcomp/contact_patches": ContactPatches,
+          "/soil/earth_pressure": EarthPressureScan, "/soilcomp/contact_patches": ContactPatches,
           "/soilcomp/stress_profiles": StressProfiles, "/clock": Clock}
 OUTPUTS = {"/soilcomp/loads": VehicleLoads, "/soilcomp/contact_patches": ContactPatches,
            "/soilcomp/stress_profiles": StressProfiles, "/soilcomp/risk": CompactionRisk,
-           "/soilcomp/gauge_prediction": EarthPressure}
+           "/soilcomp/gauge_prediction": EarthPressureScan}
 
 
 def monitor_params(node_name: str) -> dict:
     """Return the parameters monitor.yaml gives ``node_name`` ('/**' merged with its section)."""
     data = yaml.safe_load(MONITOR_PARAMS.read_text())
-    values = {p.name: p.default for p in (*MODEL_PARAMS, *INPUT_PARAMS)}
+    values = {p.name: p.default for node in NODE_PARAMS for p in NODE_PARAMS[node]}
     values.update(data["/**"]["ros__parameters"])
     values.update(data.get(node_name, {}).get("ros__parameters", {}))
     return values
@@ -227,12 +227,15 @@ class Harness:
         msg.header.stamp, msg.header.frame_id = stamp(ns), gear
         self.pubs["/vehicle/tire_pressure"].publish(msg)
 
-    def gauge(self, ns, gauge_id, depth_m, lateral_m, stress_pa):
-        """Publish an earth-pressure reading (Pa) stamped ``ns``."""
-        msg = EarthPressure(gauge_id=gauge_id, depth=float(depth_m),
-                            lateral_offset=float(lateral_m), stress=float(stress_pa),
-                            frequency=math.nan, temperature=math.nan)
-        msg.header.stamp, msg.header.frame_id = stamp(ns), gauge_id
+    def gauges(self, ns, readings):
+        """Publish a gauge scan of readings (gauge_id, depth m, lateral m, stress Pa) at ``ns``."""
+        ids, depths, laterals, stress = zip(*readings, strict=True) if readings else ((),) * 4
+        nan = [math.nan] * len(ids)
+        msg = EarthPressureScan(gauge_ids=list(ids), depths=[float(d) for d in depths],
+                                lateral_offsets=[float(y) for y in laterals],
+                                stress=[float(s) for s in stress], frequency=nan,
+                                temperature=nan)
+        msg.header.stamp, msg.header.frame_id = stamp(ns), "gauges"
         self.pubs["/soil/earth_pressure"].publish(msg)
 
     def clock(self, ns):
@@ -281,10 +284,9 @@ def schedule(model, duration_s, gauges=None, speed_mps=SPEED_MPS, imu_start_s=0.
             events.append((50 * MS + 100 * MS * k + 2 + i, "tire", (
                 gear.name, 101325.0 + gear.inflation_pa * (1 + 0.08 * ((step + i) % 3 - 1)))))
     for k in range(int(duration_s * 25) if gauges else 0):
-        for i, site in enumerate(gauges):
-            c = site.calibration
-            events.append((10 * MS + 40 * MS * k + i, "gauge",
-                           (c.gauge_id, c.depth_m, c.lateral_m, 40e3 + 1e3 * k + 7e3 * i)))
+        scan = [(s.calibration.gauge_id, s.calibration.depth_m, s.calibration.lateral_m,
+                 40e3 + 1e3 * k + 7e3 * i) for i, s in enumerate(gauges)]
+        events.append((10 * MS + 40 * MS * k, "gauges", (scan,)))
     return sorted(events, key=lambda e: e[0])
 
 
@@ -356,6 +358,7 @@ def instant_patches(model, ns, degraded="", accel_y=0.8):
                         drawbar_force_n=15e3,
                         inflation_pa={g.name: g.inflation_pa for g in model.vehicle.gears})
     loads, patches = model.loads_and_patches(readings)
-    data = graph_wire.patches_cdr((ns // 10**9, ns % 10**9, "base_link"), model.vehicle, loads,
-                                  patches, readings.inflation_pa, degraded)
-    return deserialize_message(data, ContactPatches), patches   # rclpy reads what nodes write
+    estimate = Estimate(ns / NS, loads, patches, readings.inflation_pa, degraded)
+    msg = convert.patches_msg(convert.header(0.0, "base_footprint"), model.vehicle, estimate)
+    msg.header.stamp = stamp(ns)
+    return msg, patches

@@ -1,19 +1,20 @@
 """comparator node, its own process, fed stress profiles, patches, speed and gauges over DDS.
 
 One process serves the module (monitor.yaml, lossless QoS so that a single bad message cannot
-be lost on the way). /diagnostics reports the worst status of each second and check, so the
-tests that expect OK or WARN come before those that cause an ERROR of the same check.
+be lost on the way). Every stress profile gives a verdict: NOT_ASSESSED, with the reason, when
+the profiles are unusable.
 """
 import math
 import time
 
 import numpy as np
 import pytest
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import serialize_message
 
-from soilcomp_ros.msg import EarthPressure, StressProfile, StressProfiles
-from soilcomp_ros.nodes import graph_wire
+from soilcomp_ros.msg import EarthPressureScan, RiskAssessment, StressProfile
+from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import ERROR, WARN
+from soilcomp_ros.pipeline.chain import StressEstimate
 from test.nodes.graph_harness import (
     Harness,
     NodeProcesses,
@@ -50,9 +51,8 @@ def instant(model, ns, degraded="", accel_y=0.8):
     """Return (patches message, profiles message, physics profiles) of one instant at ``ns``."""
     patches_msg, patches = instant_patches(model, ns, degraded, accel_y)
     profiles = model.profiles(patches)
-    data = graph_wire.profiles_cdr((ns // 10**9, ns % 10**9, "base_link"),
-                                   [*profiles.per_gear, profiles.vehicle], degraded)
-    return patches_msg, deserialize_message(data, StressProfiles), profiles
+    stress = StressEstimate(ns * 1e-9, [*profiles.per_gear, profiles.vehicle], degraded)
+    return patches_msg, convert.profiles_msg(patches_msg.header, stress), profiles
 
 
 def answered(harness, model, timeout_s=0.3) -> bool:
@@ -66,8 +66,13 @@ def risk_at(harness, ns):
     return harness.wait_stamped(RISK, ns)
 
 
-def none_at(harness, ns):
-    return not harness.stamped(RISK, ns)
+def not_assessed_at(harness, ns, message=""):
+    """Check that the verdict stamped ``ns`` is NOT_ASSESSED everywhere, naming ``message``."""
+    out = risk_at(harness, ns)
+    levels = [out.overall.level, *(g.level for g in out.gears)]
+    assert levels == [RiskAssessment.NOT_ASSESSED] * len(levels), levels
+    assert message in out.overall.reason.lower(), out.overall.reason
+    return out
 
 
 def test_risk_equals_the_physics_core_with_the_input_stamp(h, model):
@@ -90,25 +95,31 @@ def test_degraded_profiles_give_degraded_risk_and_a_warning(h, model):
     h.publish(PROFILES, instant(model, ns, degraded=reason)[1])
     out = risk_at(h, ns)
     assert out.degraded and out.degraded_reason == reason
-    h.wait_check("comparator: risk", WARN, f"(degraded: {reason})")
+    h.wait_check("comparator: risk", WARN, f"verdicts degraded: {reason}")
 
 
-def test_unknown_gauge_and_nan_gauge_stress_are_warnings(h, model):
+def test_unknown_gauge_and_nan_gauge_stress_are_reported(h, model):
     ns = h.now_ns()
-    h.gauge(ns, "gauge_99cm_nowhere", 0.99, 0.0, 5e4)
-    h.wait_check("comparator: gauges", WARN, "'gauge_99cm_nowhere' is not in the layout")
-    time.sleep(1.1)                                   # the next second of /diagnostics
-    h.gauge(ns, "gauge_20cm_mid", 0.2, 0.0, math.nan)
-    h.wait_check("comparator: gauges", WARN, "gauge_20cm_mid: stress nan")
+    h.gauges(ns, [("gauge_99cm_nowhere", 0.99, 0.0, 5e4)])
+    h.wait_check("comparator: earth_pressure", WARN, "'gauge_99cm_nowhere' is not in the layout")
+    h.gauges(ns, [("gauge_20cm_mid", 0.2, 0.0, math.nan)])
+    status = h.wait_check("comparator: gauge gauge_20cm_mid", ERROR, "stress nan")
+    assert int(status.values["rejected"]) >= 1
 
 
-def test_a_truncated_gauge_message_is_dropped_with_a_warning(h, model):
-    time.sleep(1.1)                                   # the next second of /diagnostics
-    reading = EarthPressure(gauge_id="gauge_20cm_mid", depth=0.2, stress=5e4)
+def test_a_truncated_gauge_scan_is_dropped_and_the_next_one_read(h, model):
+    reading = EarthPressureScan(gauge_ids=["gauge_20cm_mid"], depths=[0.2], stress=[5e4],
+                                lateral_offsets=[0.0], frequency=[0.0], temperature=[0.0])
     h.publish("/soil/earth_pressure", serialize_message(reading)[:30])   # raw CDR bytes
-    h.wait_check("comparator: gauges", WARN, "gauge reading dropped: unreadable message")
-    h.gauge(h.now_ns(), "gauge_99cm_nowhere", 0.99, 0.0, 5e4)   # the next one is still read
-    h.wait_check("comparator: gauges", WARN, "'gauge_99cm_nowhere' is not in the layout")
+    h.gauges(h.now_ns(), [("gauge_99cm_nowhere", 0.99, 0.0, 5e4)])   # the next one is read
+    h.wait_check("comparator: earth_pressure", WARN, "'gauge_99cm_nowhere' is not in the layout")
+
+
+def test_a_gauge_that_sends_nothing_is_stale_by_name(h, model):
+    status = h.wait_check("comparator: gauge gauge_30cm_outer", 3, "no valid sample")
+    assert "left out of the agreement" in status.message
+    summary = h.wait_check("comparator: gauges", WARN, "STALE")
+    assert "gauge_30cm_outer" in summary.message
 
 
 def test_nan_speed_and_time_going_backwards_are_ignored(h, model):
@@ -123,9 +134,9 @@ def test_nan_speed_and_time_going_backwards_are_ignored(h, model):
     ("nan", "nan"),
     ("inf", "inf"),
     ("negative", "-100000"),
-    ("size", "reshape"),
+    ("size", "stresses for"),
 ])
-def test_nan_inf_and_out_of_range_profiles_are_dropped_with_error(h, model, change, message):
+def test_nan_inf_and_out_of_range_profiles_are_not_assessed(h, model, change, message):
     ns = h.now_ns()
     msg = instant(model, ns)[1]
     vehicle = msg.profiles[-1]
@@ -140,13 +151,13 @@ def test_nan_inf_and_out_of_range_profiles_are_dropped_with_error(h, model, chan
         stress = stress[:-3]
     vehicle.vertical_stress = stress
     h.publish(PROFILES, msg)
-    status = h.wait_check("comparator: risk", ERROR, "no verdict for this sample")
-    assert message in status.message.lower()
-    assert answered(h, model, 1.0) and none_at(h, ns)
+    not_assessed_at(h, ns, message)
+    h.wait_check("comparator: risk", WARN, "not assessed")
+    assert answered(h, model, 1.0)
 
 
 @pytest.mark.parametrize("change", ["empty", "renamed", "missing"])
-def test_profiles_for_the_wrong_gears_are_dropped_with_error(h, model, change):
+def test_profiles_for_the_wrong_gears_are_not_assessed(h, model, change):
     ns = h.now_ns()
     msg = instant(model, ns)[1]
     if change == "empty":
@@ -158,26 +169,25 @@ def test_profiles_for_the_wrong_gears_are_dropped_with_error(h, model, change):
     else:
         msg.profiles = list(msg.profiles[1:])
     h.publish(PROFILES, msg)
-    h.wait_check("comparator: risk", ERROR, "no verdict for this sample")
-    assert answered(h, model, 1.0) and none_at(h, ns)
+    not_assessed_at(h, ns, "stress profiles for" if change != "empty" else "")
+    assert answered(h, model, 1.0)
 
 
-def test_patches_for_the_wrong_gears_are_an_error(h, model):
+def test_profiles_not_assessed_upstream_give_a_verdict_not_assessed(h, model):
+    ns = h.now_ns()
+    msg = instant(model, ns)[1]
+    msg.profiles, msg.not_assessed_reason = [], "sample rejected: imu: ax is nan"
+    h.publish(PROFILES, msg)
+    not_assessed_at(h, ns, "ax is nan")
+
+
+def test_patches_for_the_wrong_gears_and_truncated_ones_leave_the_node_answering(h, model):
     ns = h.now_ns()
     msg = instant(model, ns)[0]
     msg.patches = list(reversed(msg.patches))
     h.publish(PATCHES, msg)
-    status = h.wait_check("comparator: gauges", ERROR, "contact patches unusable")
-    assert str(model.vehicle.gear_names) in status.message
-    assert answered(h, model, 1.0)
-
-
-def test_truncated_patches_are_an_error_and_the_node_answers_on(h, model):
-    ns = h.now_ns()
-    good = instant(model, ns)[0]
-    h.publish(PATCHES, serialize_message(good)[:200])            # raw CDR bytes, cut short
-    h.wait_check("comparator: gauges", ERROR, "contact patches unusable: unreadable ContactPatches")
-    h.publish(PATCHES, good)
+    h.publish(PATCHES, serialize_message(instant(model, ns)[0])[:200])   # raw bytes, cut short
+    h.publish(PATCHES, instant(model, ns)[0])
     assert answered(h, model, 1.0)
 
 
@@ -186,7 +196,7 @@ def test_a_repeated_gauge_reading_does_not_stop_the_node(h, model):
     h.publish(PATCHES, instant(model, ns)[0])
     h.speed(ns, 1.0)
     for _ in range(2):                               # the same reading twice (a resent sample)
-        h.gauge(ns + 10**6, "gauge_20cm_mid", 0.2, 0.0, 5e4)
+        h.gauges(ns + 10**6, [("gauge_20cm_mid", 0.2, 0.0, 5e4)])
     h.speed(ns + 10**8, 1.0)                         # speed and loads after the readings
     h.publish(PATCHES, instant(model, ns + 10**8)[0])   # complete them
     assert answered(h, model, 1.0)

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from soilcomp_ros.nodes.common import ERROR, STALE, WARN
+from soilcomp_ros.nodes.common import ERROR, OK, STALE, WARN
 from soilcomp_ros.physics.vehicle import Track
 from test.nodes.graph_harness import (
     MS,
@@ -96,15 +96,40 @@ def test_nan_and_inf_samples_are_dropped_with_error(h, model):
     bad = [(355 * MS, "imu", (math.nan, 0.0, 9.81)), (455 * MS, "imu", (0.0, math.inf, 9.81)),
            (456 * MS, "hitch", (-math.inf, 0.0)), (457 * MS, "speed", (math.nan,))]
     start = stream(h, model, 1.0, extra=bad)
-    h.wait_check("dynamics: imu", ERROR, "ax is nan")
-    h.wait_check("dynamics: imu", ERROR, "ay is inf")
-    h.wait_check("dynamics: hitch_force", ERROR, "fx is -inf")
+    imu = h.wait_check("dynamics: imu", ERROR, "ay is inf")     # the last of the two
+    assert int(imu.values["rejected"]) >= 2
+    hitch = h.wait_check("dynamics: hitch_force", ERROR, "fx is -inf")
+    assert int(hitch.values["rejected"]) >= 1 and "fx is -inf" in hitch.values["last_rejection"]
     h.wait_check("dynamics: ground_speed", ERROR, "speed is nan")
     loads = loads_after(h, start)
     bad_stamps = {key(stamp(start + e[0])) for e in bad}
     assert not bad_stamps & {key(m.header.stamp) for m in loads}
     assert len(loads) >= 6 and all(all_finite(m) for m in loads)
     assert not any(m.degraded for m in loads)        # the good samples around stay fresh
+    # once good samples resume, every input is OK again, its counts and last reason kept
+    again = stream(h, model, 2.5) * 1e-9
+    for check in ("imu", "hitch_force", "ground_speed"):
+        ok = [s for s in h.checks(f"dynamics: {check}", OK, "receiving") if s.stamp_s > again]
+        assert ok, [(s.level, s.message) for s in h.checks(f"dynamics: {check}")]
+        assert int(ok[-1].values["rejected"]) >= 1 and ok[-1].values["last_rejection"]
+
+
+def test_due_samples_that_are_rejected_give_patches_not_assessed(h, model):
+    # every IMU sample from 600 to 800 ms is NaN: the two due then (10 Hz) are not assessed
+    events = [(e[0], "imu", (math.nan, 0.0, 9.81)) if e[1] == "imu" and
+              600 * MS <= e[0] < 800 * MS else e for e in schedule(model, 1.2)]
+    start = h.now_ns()
+    play(events, lambda e: getattr(h, e[1])(start + e[0], *e[2]))
+    time.sleep(0.5)
+    patches = [m for m in h.received["/soilcomp/contact_patches"]
+               if m.header.stamp.sec * 10**9 + m.header.stamp.nanosec >= start]
+    bad = [m for m in patches if m.not_assessed_reason]
+    assert len(bad) == 2, [m.not_assessed_reason for m in patches]
+    assert all("ax is nan" in m.not_assessed_reason and not m.patches for m in bad)
+    loads = {key(m.header.stamp) for m in h.received["/soilcomp/loads"]}
+    assert not {key(m.header.stamp) for m in bad} & loads
+    assert len(patches) - len(bad) >= 6          # every other sample due is estimated
+    h.wait_check("dynamics: estimate", WARN, "ax is nan")
 
 
 def test_out_of_range_samples_are_dropped_with_error(h, model):
@@ -115,7 +140,8 @@ def test_out_of_range_samples_are_dropped_with_error(h, model):
     start = stream(h, model, 1.0, extra=bad)
     h.wait_check("dynamics: imu", ERROR, "ax = 50 outside the plausible range")
     h.wait_check("dynamics: ground_speed", ERROR, "outside the plausible range")
-    h.wait_check("dynamics: tire_pressure", ERROR, "outside the plausible range")
+    h.wait_check(f"dynamics: tire_pressure[{rear_left.name}]", ERROR,
+                 "outside the plausible range")
     h.wait_check("dynamics: hitch_force", ERROR, "outside the plausible range")
     patches = [m for m in h.received["/soilcomp/contact_patches"]
                if m.header.stamp.sec * 10**9 + m.header.stamp.nanosec >= start]
@@ -146,30 +172,20 @@ def test_silent_hitch_or_tire_pressure_marks_outputs_degraded(h, model, silent, 
             assert [x.inflation_pressure for x in p.patches] == [g.inflation_pa for g in tires]
 
 
-def test_time_going_backwards_drops_the_sample_with_error(h, model):
-    back = (405 * MS, "imu", (0.3, 0.0, 9.81), -200 * MS)   # 0.195 s before the previous one
-    start = stream(h, model, 1.0, extra=[back])
-    h.wait_check("dynamics: imu", ERROR, "time went backwards by 0.195 s")
+@pytest.mark.parametrize("kind, values, check", [
+    ("imu", (0.3, 0.0, 9.81), "imu"),
+    ("hitch", (-30e3, -5e3), "hitch_force"),
+])
+def test_a_sample_stamped_back_in_time_is_rejected_not_taken_as_a_jump(h, model, kind, values,
+                                                                       check):
+    back = (505 * MS, kind, values, -2_500 * MS)         # 2.5 s before the previous one
+    start = stream(h, model, 1.2, extra=[back])
+    status = h.wait_check(f"dynamics: {check}", ERROR, "s before the last one")
+    assert "2.4" in status.message or "2.5" in status.message
     loads = loads_after(h, start)
-    assert key(stamp(start + 205 * MS)) not in {key(m.header.stamp) for m in loads}
-    assert len(loads) >= 6 and not loads[-1].degraded   # and the node goes on
-
-
-def test_clock_jump_back_is_accepted_and_counted(h, model):
-    def jumps():
-        return max((int(s.values.get("clock_jumps", 0)) for s in h.checks("dynamics: imu")),
-                   default=-1)
-    h.wait_for(lambda: jumps() >= 0, 3.0, "the imu status")
-    before = jumps()
-    start = stream(h, model, 1.2, extra=[(505 * MS, "imu", (0.2, 0.0, 9.81), -10_000 * MS)])
-    jumped = key(stamp(start + 505 * MS - 10_000 * MS))
-    h.wait_for(lambda: jumped in {key(m.header.stamp) for m in h.received["/soilcomp/loads"]},
-               3.0, "an output for the sample 10 s back")
-    h.wait_for(lambda: jumps() == before + 1, 3.0, lambda: f"clock_jumps {before} + 1: {jumps()}")
-    loads = loads_after(h, start)
-    jump_msg = next(m for m in h.received["/soilcomp/loads"] if key(m.header.stamp) == jumped)
-    assert jump_msg.degraded           # nothing of the other sensors is fresh at that stamp
-    assert len(loads) >= 6 and not loads[-1].degraded  # fresh again once the stream goes on
+    stamps = {key(m.header.stamp) for m in loads}
+    assert key(stamp(start + 505 * MS - 2_500 * MS)) not in stamps
+    assert len(loads) >= 8 and not any(m.degraded for m in loads)   # the hitch force is kept
 
 
 def test_unknown_tire_frame_id_is_a_warning(h, model):
@@ -181,10 +197,22 @@ def test_unknown_tire_frame_id_is_a_warning(h, model):
 
 
 def test_silent_imu_is_stale_and_nothing_is_published(h, model):
-    start = stream(h, model, 2.0, drop=("imu",))
-    status = h.wait_check("dynamics: imu", STALE, "no loads published")
-    assert "timeout" in status.message
+    start = stream(h, model, 2.5, drop=("imu",))
+    status = h.wait_check("dynamics: imu", STALE, "last valid sample is")
+    assert "timeout 1.5 s" in status.message
     assert loads_after(h, start, 0.2) == []
+
+
+def test_every_input_reports_its_rate_against_the_expected_one(h, model):
+    stream(h, model, 2.5)
+    imu = h.wait_check("dynamics: imu", OK, "receiving")
+    assert 80.0 < float(imu.values["rate_hz"]) < 120.0
+    assert float(imu.values["expected_rate_hz"]) == 100.0
+    speed = h.wait_check("dynamics: ground_speed", OK, "receiving")
+    assert 8.0 < float(speed.values["rate_hz"]) < 12.0
+    # tire pressures come at 10 Hz in the schedule, ten times their expected 1 Hz
+    tire = h.wait_check("dynamics: tire_pressure[rear_left]", WARN, "expected 1 Hz")
+    assert float(tire.values["rate_hz"]) > 5.0
 
 
 @pytest.mark.parametrize("params, args, names", [

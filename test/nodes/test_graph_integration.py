@@ -19,7 +19,7 @@ import pytest
 
 from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.msg import RunningGearLoad
-from soilcomp_ros.nodes.common import OK, STALE, stamp_seconds
+from soilcomp_ros.nodes.common import STALE
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.physics.vehicle import Track
 from soilcomp_ros.pipeline.gauges import GaugePredictor
@@ -76,7 +76,7 @@ class Reference:
         self.predicted = {}         # (gauge id, stamp key) -> predicted stress (Pa) or NaN
 
     def feed(self, ns, kind, values):
-        s = stamp_seconds(stamp(ns))
+        s = stamp(ns).sec + stamp(ns).nanosec * 1e-9      # as the nodes read a stamp
         if kind == "imu":
             readings, degraded = self.assembler.imu(s, *values)
             readings = dataclasses.replace(readings, inflation_pa=dict(readings.inflation_pa))
@@ -94,9 +94,10 @@ class Reference:
             assert self.assembler.hitch(s, *values) is None
         elif kind == "tire":
             assert self.assembler.tire_pressure(s, *values) is None
-        elif kind == "gauge" and self.predictor:
-            self.gauge_stamps[(values[0], s)] = key(stamp(ns))
-            self._compared(self.predictor.reading(values[0], s, *values[1:]))
+        elif kind == "gauges" and self.predictor:
+            for gauge_id, *reading in values[0]:
+                self.gauge_stamps[(gauge_id, s)] = key(stamp(ns))
+                self._compared(self.predictor.reading(gauge_id, s, *reading))
 
     def _compared(self, comparisons):
         for c in comparisons:
@@ -231,17 +232,19 @@ def check_gauges(harness, reference, layout):
     predictions = harness.received["/soilcomp/gauge_prediction"]
     expected = {k: p for k, p in reference.predicted.items() if not math.isnan(p)}
     assert len(expected) >= 50                        # the rear-left tire passed the gauges
-    got = {(m.gauge_id, key(m.header.stamp)): m for m in predictions}
-    assert len(got) == len(predictions) and set(got) == set(expected)
-    for k, msg in got.items():
-        assert msg.stress == pytest.approx(expected[k], rel=STRESS_RTOL), k
+    got = {(g, key(m.header.stamp)): s for m in predictions
+           for g, s in zip(m.gauge_ids, m.stress, strict=True)}
+    assert len(got) == sum(len(m.gauge_ids) for m in predictions) and set(got) == set(expected)
+    assert len({key(m.header.stamp) for m in predictions}) == len(predictions)  # one per scan
+    for k, stress in got.items():
+        assert stress == pytest.approx(expected[k], rel=STRESS_RTOL), k
     # the running agreement per gauge counts every prediction (diagnostics come once a second)
     counts = {s.calibration.gauge_id: sum(g == s.calibration.gauge_id for g, _ in got)
               for s in layout.sites}
 
     def agreement_counts():
-        statuses = harness.checks("comparator: gauges", OK, "compared")
-        return {g: int(statuses[-1].values[f"{g}.n"]) for g in counts} if statuses else {}
+        statuses = {g: harness.checks(f"comparator: gauge {g}") for g in counts}
+        return {g: int(s[-1].values["n"]) for g, s in statuses.items() if s}
     harness.wait_for(lambda: agreement_counts() == counts, 3.0,
                      lambda: f"gauge counts {agreement_counts()} != {counts}")
 
@@ -264,32 +267,36 @@ def wait_for_every_risk(harness, reference, nodes) -> None:
 
 
 def test_sim_time_stamps_and_staleness_follow_clock(harness, model, tmp_path):
-    # a 2 s silence watchdog: a feeder stalled by a loaded machine must not look like a
-    # silent IMU while it feeds
-    nodes = NodeProcesses(NODES, tmp_path, use_sim_time=True,
-                          args=LOSSLESS + ["dynamics:imu_timeout:=2.0"])
+    nodes = NodeProcesses(NODES, tmp_path, use_sim_time=True, args=LOSSLESS)
     try:
         harness.wait_matched(SENSORS[:4] + ["/clock"], OUTPUTS[:4])
         reference = Reference(model)
         sim_ns = warm_up(harness, reference, model, sim_ns=5000 * NS)  # far from wall time
         harness.statuses.clear()
-        # the first diagnostics period after the warm-up still reports (latched) the silence
-        # before the first IMU sample: judge the statuses of the periods after it
         fed_from_s = sim_ns / NS + 1.0
         sim_ns = run(harness, schedule(model, 1.5), sim_ns, True, reference.feed) + 10 * MS
         # the hitch falls silent: stale after hitch_timeout of sample time
         no_hitch = [e for e in schedule(model, 1.5, imu_start_s=0.0) if e[1] != "hitch"]
-        last_ns = run(harness, no_hitch, sim_ns, True, reference.feed)
+        sim_ns = run(harness, no_hitch, sim_ns, True, reference.feed)
         wait_for_every_risk(harness, reference, nodes)
         fed = [s for s in harness.statuses if s.stamp_s >= fed_from_s]
-        # the IMU falls silent with /clock paused (a paused replay): STALE by wall time
-        status = harness.wait_check("dynamics: imu", STALE, "timeout", 6.0)
-        assert nodes.alive(), nodes.output()
         check_outputs(harness, reference, model)
+        # the IMU falls silent while /clock runs on: STALE after imu_timeout of sim time
+        for k in range(1, 16):
+            harness.clock(sim_ns + 100 * MS * k)
+            harness.speed(sim_ns + 100 * MS * k, 0.0)
+            time_out = harness.checks("dynamics: imu", STALE, "last valid sample is")
+            if time_out:
+                break
+            import time
+            time.sleep(0.1)
+        status = harness.wait_check("dynamics: imu", STALE, "last valid sample is", 3.0)
+        last_ns = sim_ns + 100 * MS * k
+        assert nodes.alive(), nodes.output()
     finally:
         codes = nodes.stop()
     assert codes == [0, 0, 0], nodes.output()
-    assert "no loads published" in status.message
+    assert "timeout 0.5 s" in status.message
     # while fed with sim stamps, the IMU was never stale; the silent hitch was, in sim seconds
     assert fed and not [s for s in fed if s.name == "dynamics: imu" and s.level == STALE]
     risks = harness.received["/soilcomp/risk"]
@@ -299,3 +306,29 @@ def test_sim_time_stamps_and_staleness_follow_clock(harness, model, tmp_path):
     # /diagnostics is stamped with sim time
     stamps = [s.stamp_s for s in harness.statuses]
     assert stamps and all(5000 <= s <= last_ns / NS + 2 for s in stamps)
+
+
+def test_a_clock_reset_is_reported_and_the_graph_starts_afresh(harness, model, tmp_path):
+    nodes = NodeProcesses(NODES, tmp_path, use_sim_time=True, args=LOSSLESS)
+    try:
+        harness.wait_matched(SENSORS[:4] + ["/clock"], OUTPUTS[:4])
+        reference = Reference(model)
+        sim_ns = warm_up(harness, reference, model, sim_ns=5000 * NS)
+        run(harness, schedule(model, 1.0), sim_ns, True)
+        # the bag starts again: /clock and every stamp go back 60 s
+        harness.received["/soilcomp/risk"].clear()
+        again_ns = sim_ns - 60 * NS
+        run(harness, schedule(model, 1.5), again_ns, True)
+        for topic in ("dynamics: clock", "comparator: clock"):
+            status = harness.wait_check(topic, 1, "clock went back by", 5.0)
+            assert "every sample before it forgotten" in status.message
+        harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= 10, 5.0,
+                         "verdicts after the reset")
+        risks = harness.received["/soilcomp/risk"]
+        assert all(again_ns <= m.header.stamp.sec * NS + m.header.stamp.nanosec
+                   < again_ns + 2 * NS for m in risks)
+        assert not any(m.degraded for m in risks[3:])   # the inputs fresh again, not rejected
+        assert nodes.alive(), nodes.output()
+    finally:
+        codes = nodes.stop()
+    assert codes == [0, 0, 0], nodes.output()

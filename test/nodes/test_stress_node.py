@@ -1,9 +1,8 @@
 """stress node, its own process, fed contact patches over DDS, good and bad.
 
 One process serves the module (monitor.yaml, lossless QoS so that a single bad message cannot
-be lost on the way). Bad patches give an ERROR on /diagnostics and no profiles; the node goes
-on with the next good ones. /diagnostics reports the worst status of each second, so the tests
-that expect OK or WARN come before those that cause an ERROR.
+be lost on the way). Bad patches give StressProfiles without profiles, not assessed with the
+reason, and a WARN on /diagnostics; the node goes on with the next good ones.
 """
 import dataclasses
 import math
@@ -13,7 +12,7 @@ import numpy as np
 import pytest
 
 from soilcomp_ros.msg import ContactPatch
-from soilcomp_ros.nodes.common import ERROR, WARN
+from soilcomp_ros.nodes.common import WARN
 from test.nodes.graph_harness import (
     Harness,
     NodeProcesses,
@@ -63,13 +62,22 @@ def still_running(harness, model):
     assert profiles_at(harness, ns).profiles
 
 
+def not_assessed(harness, model, ns, message):
+    """Check that the patches stamped ``ns`` gave profiles not assessed, naming ``message``."""
+    out = profiles_at(harness, ns)
+    assert not out.profiles and message in out.not_assessed_reason, out.not_assessed_reason
+    status = harness.wait_check("stress: profiles", WARN, "not assessed")
+    assert message in status.message
+    still_running(harness, model)
+
+
 def test_profiles_equal_the_physics_core_with_the_input_stamp(h, model):
     ns = h.now_ns()
     msg, patches = instant_patches(model, ns, accel_y=-1.5)
     h.publish(PATCHES, msg)
     out = profiles_at(h, ns)
     expected = model.profiles(patches)
-    assert out.header.frame_id == "base_link" and not out.degraded
+    assert out.header.frame_id == "base_footprint" and not out.degraded
     assert [p.name for p in out.profiles] == [*model.vehicle.gear_names, "vehicle"]
     for got, ref in zip(out.profiles, [*expected.per_gear, expected.vehicle], strict=True):
         np.testing.assert_allclose(got.vertical_stress, ref.vertical_pa.ravel(),
@@ -78,7 +86,7 @@ def test_profiles_equal_the_physics_core_with_the_input_stamp(h, model):
                                    rtol=STRESS_RTOL, atol=1e-6)
         np.testing.assert_allclose(got.depths, ref.depths_m)
         np.testing.assert_allclose(got.lateral_offsets, ref.lateral_m, atol=1e-12)
-    h.wait_check("stress: profiles", 0, "profiles from fresh patches")
+    h.wait_check("stress: profiles", 0, "profiles from fresh inputs")
 
 
 def test_degraded_patches_give_degraded_profiles_and_a_warning(h, model):
@@ -103,10 +111,7 @@ def test_nan_inf_and_out_of_range_patches_are_dropped_with_error(h, model, field
     msg = instant_patches(model, ns)[0]
     setattr(msg.patches[0], field, value)
     h.publish(PATCHES, msg)
-    status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
-    assert message in status.message
-    still_running(h, model)
-    assert not h.stamped(PROFILES, ns)
+    not_assessed(h, model, ns, message)
 
 
 def test_the_profiles_come_from_the_cell_loads_of_the_message(h, model):
@@ -164,10 +169,7 @@ def test_corrupt_cell_loads_are_dropped_with_error(h, model, change, message):
     msg = instant_patches(model, ns)[0]
     cells_changed(msg, change)
     h.publish(PATCHES, msg)
-    status = h.wait_check("stress: profiles", ERROR, "no profiles for this sample")
-    assert message in status.message
-    still_running(h, model)
-    assert not h.stamped(PROFILES, ns)
+    not_assessed(h, model, ns, message)
 
 
 @pytest.mark.parametrize("change", ["reversed", "missing", "renamed"])
@@ -181,17 +183,14 @@ def test_patches_for_the_wrong_gears_are_dropped_with_error(h, model, change):
     else:
         msg.patches = [*msg.patches[:-1], ContactPatch(gear_name="middle_buster", load=1e4)]
     h.publish(PATCHES, msg)
-    status = h.wait_check("stress: profiles", ERROR, "contact patches for")
-    assert str(model.vehicle.gear_names) in status.message
-    still_running(h, model)
-    assert not h.stamped(PROFILES, ns)
+    not_assessed(h, model, ns, str(model.vehicle.gear_names))
 
 
 @pytest.mark.parametrize("args, names", [
     (["soil_config:=/nonexistent/soil.yaml"], "/nonexistent/soil.yaml"),
     (["contact_cell:=0.5"], "contact_cell"),
     (["concentration_factor:=-1.0"], "concentration_factor"),
-    (["risk_classes:=lenient"], "risk_classes"),
+    (["contact_model:=magic"], "contact_model"),
     (["soil_config:={bad}"], "bad_soil.yaml"),
 ])
 def test_malformed_config_exits_with_a_clear_message(tmp_path, args, names):
@@ -201,3 +200,12 @@ def test_malformed_config_exits_with_a_clear_message(tmp_path, args, names):
     assert done.returncode == 2, done.stderr
     assert "stress_node: cannot start:" in done.stderr and names in done.stderr
     assert "Traceback" not in done.stderr + done.stdout
+
+
+def test_patches_not_assessed_upstream_pass_on_with_their_reason(h, model):
+    ns = h.now_ns()
+    msg = instant_patches(model, ns)[0]
+    msg.patches, msg.not_assessed_reason = [], "sample rejected: imu: ax is nan"
+    h.publish(PATCHES, msg)
+    out = profiles_at(h, ns)
+    assert not out.profiles and out.not_assessed_reason == msg.not_assessed_reason

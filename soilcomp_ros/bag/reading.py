@@ -1,0 +1,124 @@
+"""Reading the project's topics out of a bag (no ROS): connections checked, messages decoded.
+
+Topics are matched by their name relative to a namespace (``/tractor1/vehicle/imu`` is
+``vehicle/imu`` under ``/tractor1``), so a recording of a namespaced graph reads like any other.
+"""
+from __future__ import annotations
+
+import sys
+
+from soilcomp_ros.bag.common import (
+    BagError,
+    BagReadError,
+    NothingToPlayError,
+    UnknownTypesError,
+)
+from soilcomp_ros.bag.run import relative_topic
+
+PROGRESS_MIN_MESSAGES = 5000
+"""Bags with fewer messages than this get no progress bar."""
+
+
+class MissingTopicError(NothingToPlayError):
+    """A bag lacks the topics an analysis needs (names the bag and the topics)."""
+
+
+class TopicTypeError(UnknownTypesError):
+    """A topic has another message type than the analysis expects (names bag, topic, types)."""
+
+
+def connections(reader, path, expected: dict, required=(), namespace: str = "/") -> dict:
+    """Return the connections on the expected topics by relative name, types checked.
+
+    Parameters
+    ----------
+    reader : AnyReader
+        The open bag.
+    path : path
+        The bag, for messages.
+    expected : dict
+        Relative topic name -> message type.
+    required : sequence of str
+        Relative topics that must hold messages.
+    namespace : str
+        The namespace the topics are under.
+
+    Raises
+    ------
+    NothingToPlayError
+        The bag is empty; MissingTopicError when a required topic holds no message.
+    TopicTypeError
+        A topic has another type than expected.
+    """
+    if not reader.connections or not reader.message_count:
+        raise NothingToPlayError(f"bag {path} is empty (no messages)")
+    found = {}
+    for conn in reader.connections:
+        name = relative_topic(conn.topic, namespace)
+        want = expected.get(name)
+        if want is None:
+            continue
+        if conn.msgtype != want:
+            raise TopicTypeError(f"bag {path}: topic {conn.topic} has type {conn.msgtype}, "
+                                 f"expected {want}")
+        found.setdefault(name, []).append(conn)
+    present = {name for name, conns in found.items() if any(c.msgcount for c in conns)}
+    missing = [t for t in required if t not in present]
+    if missing:
+        topics = sorted({c.topic for c in reader.connections})
+        raise MissingTopicError(f"bag {path} has no messages on {', '.join(missing)} under "
+                                f"namespace {namespace} (its topics: "
+                                f"{', '.join(topics) or 'none'})")
+    return found
+
+
+def _progress(total: int, enabled: bool | None):
+    """Return a tqdm bar on stderr (a no-op when disabled or short)."""
+    if enabled is False or total < PROGRESS_MIN_MESSAGES:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, file=sys.stderr, unit="msg", desc="analysis", leave=False,
+                disable=None if enabled is None else not enabled, mininterval=0.5)
+
+
+class _NoBar:
+    def update(self, n=1):
+        """Do nothing."""
+
+    def close(self):
+        """Do nothing."""
+
+
+def messages(reader, found: dict, path, store, counts, progress: bool | None = None,
+             start_ns: int | None = None):
+    """Yield (relative topic, message) in log-time order, from log time ``start_ns`` on.
+
+    ``counts`` (a Counter) counts the messages per relative topic.
+
+    Raises
+    ------
+    BagReadError
+        A record cannot be read or decoded (names the bag and the message).
+    """
+    conns = [c for cs in found.values() for c in cs]
+    if not conns:                    # rosbags reads every connection when given none
+        return
+    names = {c.topic: name for name, cs in found.items() for c in cs}
+    bar = _progress(sum(c.msgcount for c in conns), progress)
+    topic = None
+    try:
+        for conn, _, raw in reader.messages(connections=conns, start=start_ns):
+            topic = names[conn.topic]
+            msg = store.deserialize_cdr(raw, conn.msgtype)
+            counts[topic] += 1
+            bar.update()
+            yield topic, msg
+    except BagError:
+        raise
+    except Exception as err:  # rosbags raises many kinds on corrupt records
+        after = f", after one of {topic}" if topic else ""
+        raise BagReadError(f"bag {path} is corrupt: cannot read message "
+                           f"{sum(counts.values()) + 1}{after}: {err}") from err
+    finally:
+        bar.close()
