@@ -14,7 +14,7 @@ from typing import Any, Protocol
 
 import can
 
-from .reader import Sink, ThreadedReader
+from .reader import Sink, ThreadedReader, guarded
 from .records import ErrorKind, ProtocolError
 
 
@@ -107,7 +107,9 @@ class CanReader(ThreadedReader):
         if decoder is None:
             return [ProtocolError(message.timestamp, self.source, ErrorKind.UNKNOWN_ID,
                                   f"frame_id=0x{message.arbitration_id:X}", bytes(message.data))]
-        record = decoder.decode(message.arbitration_id, bytes(message.data), message.timestamp)
+        data = bytes(message.data)
+        record = guarded(lambda: decoder.decode(message.arbitration_id, data, message.timestamp),
+                         stamp_s=message.timestamp, source=self.source, raw=data)
         return [] if record is None else [record]
 
     def failed(self) -> None:

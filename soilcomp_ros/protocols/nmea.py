@@ -20,6 +20,7 @@ acceleration beyond 16 g come back as ``OUT_OF_RANGE`` records.
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Iterable
 from typing import Any
@@ -27,7 +28,7 @@ from typing import Any
 import pynmea2
 import serial
 
-from .reader import Sink, ThreadedReader
+from .reader import Sink, ThreadedReader, guarded
 from .records import (
     KNOT_MPS,
     STANDARD_GRAVITY_MPS2,
@@ -43,18 +44,60 @@ MAX_ACCEL_G = 16.0
 MAX_LINE_BYTES = 256  # NMEA allows 82 characters; anything much longer is line noise
 
 
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)")
+_CLOCK = re.compile(r"(\d\d)(\d\d)(\d\d(?:\.\d+)?)")
+_DEGREES_MINUTES = re.compile(r"(\d+)(\d\d(?:\.\d*)?)")
+
+
 class _Invalid(Exception):
     """A field failed a check; carries the ProtocolError arguments (kind, detail)."""
 
 
+def _field(sentence: pynmea2.NMEASentence, index: int) -> str:
+    return sentence.data[index].strip() if index < len(sentence.data) else ""
+
+
 def _number(sentence: pynmea2.NMEASentence, index: int, name: str) -> float | None:
-    text = sentence.data[index].strip() if index < len(sentence.data) else ""
+    text = _field(sentence, index)
     if not text:
         return None
-    try:
-        return float(text)
-    except ValueError:
-        raise _Invalid(ErrorKind.MALFORMED, f"{name}={text!r} is not a number") from None
+    if not _NUMBER.fullmatch(text):
+        raise _Invalid(ErrorKind.MALFORMED, f"{name}={text!r} is not a number")
+    return float(text)
+
+
+def _time_of_day(sentence: pynmea2.NMEASentence, index: int, name: str) -> float | None:
+    """UTC time ``hhmmss[.ss]`` as s since midnight (second 60 is a leap second)."""
+    text = _field(sentence, index)
+    if not text:
+        return None
+    match = _CLOCK.fullmatch(text)
+    if match is None or int(match[1]) > 23 or int(match[2]) > 59 or float(match[3]) >= 61:
+        raise _Invalid(ErrorKind.MALFORMED, f"{name}={text!r} is not a time hhmmss.ss")
+    return int(match[1]) * 3600 + int(match[2]) * 60 + float(match[3])
+
+
+def _coordinate(
+    sentence: pynmea2.NMEASentence, index: int, name: str, hemispheres: str, limit_deg: float
+) -> float | None:
+    """Degrees and minutes ``[d]ddmm.mmm`` and the hemisphere letter after them, as degrees.
+
+    ``hemispheres`` is the positive then the negative letter ("NS", "EW"); a value beyond
+    ``limit_deg`` (90 or 180) is out of range.
+    """
+    text, hemisphere = _field(sentence, index), _field(sentence, index + 1)
+    if not text and not hemisphere:
+        return None
+    match = _DEGREES_MINUTES.fullmatch(text)
+    if match is None or float(match[2]) >= 60:
+        raise _Invalid(ErrorKind.MALFORMED, f"{name}={text!r} is not degrees and minutes")
+    if len(hemisphere) != 1 or hemisphere not in hemispheres:
+        raise _Invalid(ErrorKind.MALFORMED,
+                       f"{name} hemisphere={hemisphere!r}, expected one of {hemispheres!r}")
+    degrees = int(match[1]) + float(match[2]) / 60.0
+    if hemisphere == hemispheres[1]:
+        degrees = -degrees
+    return _checked(f"{name}_deg", degrees, -limit_deg, limit_deg)
 
 
 def _checked(name: str, value: float | None, low: float, high: float) -> float | None:
@@ -139,14 +182,11 @@ class NmeaDecoder:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.NO_FIX,
                                  f"RMC status={s.status!r}", str(s))
         fields = self._speed_course(_number(s, 6, "RMC speed"), _number(s, 7, "RMC course"))
-        try:
-            t = s.timestamp
-            lat, lon = (s.latitude, s.longitude) if s.lat and s.lon else (None, None)
-        except ValueError:
-            raise _Invalid(ErrorKind.MALFORMED, f"RMC time/position in {s.data[:6]!r}") from None
-        tod = None if t is None else t.hour * 3600 + t.minute * 60 + t.second + t.microsecond / 1e6
-        return GnssMotion(stamp_s=stamp_s, source=SOURCE, time_of_day_s=tod,
-                          latitude_deg=lat, longitude_deg=lon, **fields)
+        return GnssMotion(stamp_s=stamp_s, source=SOURCE,
+                          time_of_day_s=_time_of_day(s, 0, "RMC time"),
+                          latitude_deg=_coordinate(s, 2, "RMC latitude", "NS", 90.0),
+                          longitude_deg=_coordinate(s, 4, "RMC longitude", "EW", 180.0),
+                          **fields)
 
     def _vtg(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssMotion | ProtocolError:
         if s.faa_mode == "N":
@@ -224,7 +264,9 @@ class NmeaSerialReader(ThreadedReader):
             lines.append(self._buffer)
             self._buffer = b""
         records = [
-            self._decoder.decode(line, stamp_s) if len(line) <= MAX_LINE_BYTES
+            guarded(lambda line=line: self._decoder.decode(line, stamp_s),
+                    stamp_s=stamp_s, source=SOURCE, raw=line)
+            if len(line) <= MAX_LINE_BYTES
             else ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
                                f"line longer than {MAX_LINE_BYTES} bytes", line[:40])
             for line in lines

@@ -7,6 +7,9 @@ the oldest record is dropped and :attr:`ThreadedReader.dropped` counts it). ``st
 at once; a transport exception becomes a ``TRANSPORT`` error record, the reader is told
 (:meth:`ThreadedReader.failed`, where it may close a transport it can open again) and the loop
 retries after ``retry_s``; an exception in a callback sink is logged and counted, never fatal.
+Readers call their decoders through :func:`guarded`, so that a decoder that raises on one input
+(a bug: decoders return error records) costs that input alone, not the transport and the
+other inputs of the same read.
 """
 
 from __future__ import annotations
@@ -24,6 +27,18 @@ from .records import ErrorKind, ProtocolError
 Sink = Callable[[Any], None] | queue.Queue
 
 _LOG = logging.getLogger(__name__)
+
+
+def guarded(decode: Callable[[], Any], *, stamp_s: float, source: str, raw: Any) -> Any:
+    """Return ``decode()``, or a ``MALFORMED`` record of ``raw`` received at ``stamp_s`` (s).
+
+    The record names the exception ``decode`` raised; nothing is logged (no traceback).
+    """
+    try:
+        return decode()
+    except Exception as exc:  # a decoder bug must not pass for a failed transport
+        return ProtocolError(stamp_s, source, ErrorKind.MALFORMED,
+                             f"decoder raised {type(exc).__name__}: {exc}", raw)
 
 
 class ThreadedReader(ABC):

@@ -37,7 +37,7 @@ from typing import Any
 
 from pymodbus.client.base import ModbusBaseSyncClient
 
-from .reader import Sink, ThreadedReader
+from .reader import Sink, ThreadedReader, guarded
 from .records import ErrorKind, ProtocolError
 
 SOURCE = "vtn416_modbus"
@@ -295,7 +295,9 @@ class Vtn416Reader(ThreadedReader):
                     f"exception code {getattr(response, 'exception_code', '?')}",
                 )]
             registers += response.registers
-        scan = self._map.decode(registers, time.time(), device_id=self._device_id)
+        stamp_s = time.time()
+        scan = guarded(lambda: self._map.decode(registers, stamp_s, device_id=self._device_id),
+                       stamp_s=stamp_s, source=SOURCE, raw=str(registers))
         if isinstance(scan, GaugeScan):
             if self._skip_repeated and scan.scan_counter == self._last_counter:
                 return []

@@ -64,7 +64,9 @@ def test_pacc_acceleration_in_mps2():
         (sentence("GPRMC,061831.50,V,,,,,,,130214,,,N"), ErrorKind.NO_FIX),
         (sentence("GPVTG,,T,,M,,N,,K,N"), ErrorKind.NO_FIX),
         (sentence("GPRMC,061831.50,A,2236.9152,N,11403.2422,E,nan,,130214,,,A"),
-         ErrorKind.NOT_A_NUMBER),
+         ErrorKind.MALFORMED),  # NMEA numbers are decimal digits
+        (sentence("GPRMC,061831.50,A,2236.9152,N,11403.2422,E,1_0,,130214,,,A"),
+         ErrorKind.MALFORMED),
         (sentence("GPRMC,061831.50,A,2236.9152,N,11403.2422,E,fast,,130214,,,A"),
          ErrorKind.MALFORMED),
         (sentence("GPRMC,061831.50,A,2236.9152,N,11403.2422,E,500.0,,130214,,,A"),
@@ -78,6 +80,41 @@ def test_bad_sentences_are_error_records(line, kind):
     err = NmeaDecoder().decode(line, 1.5)
     assert isinstance(err, ProtocolError)
     assert err.kind is kind and err.stamp_s == 1.5
+
+
+RMC_FIELDS = "GPRMC,{time},A,{lat},{ns},{lon},{ew},10.00,045.0,130214,,,A"
+RMC_OK = {"time": "061831.50", "lat": "2236.9152", "ns": "N", "lon": "11403.2422", "ew": "W"}
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "kind"),
+    [
+        ("time", "0618x1.50", ErrorKind.MALFORMED),  # pynmea2 gives a str, not a time
+        ("time", "256031.50", ErrorKind.MALFORMED),  # hour 25
+        ("time", "066131", ErrorKind.MALFORMED),  # minute 61
+        ("lat", "9536.9152", ErrorKind.OUT_OF_RANGE),  # 95.6 deg
+        ("lat", "9000.0001", ErrorKind.OUT_OF_RANGE),
+        ("lon", "18103.2422", ErrorKind.OUT_OF_RANGE),  # 181.05 deg
+        ("lat", "2276.9152", ErrorKind.MALFORMED),  # 76 minutes
+        ("lat", "22.5", ErrorKind.MALFORMED),  # no minutes
+        ("lat", "2236.9152x", ErrorKind.MALFORMED),
+        ("ns", "X", ErrorKind.MALFORMED),  # pynmea2 reads latitude 0
+        ("ns", "", ErrorKind.MALFORMED),
+        ("ew", "N", ErrorKind.MALFORMED),
+    ],
+)
+def test_bad_rmc_time_and_position_are_error_records(field, value, kind):
+    err = NmeaDecoder().decode(sentence(RMC_FIELDS.format(**{**RMC_OK, field: value})), 2.0)
+    assert isinstance(err, ProtocolError), err
+    assert err.kind is kind and err.stamp_s == 2.0
+
+
+def test_rmc_position_at_the_limits():
+    s = NmeaDecoder().decode(
+        sentence(RMC_FIELDS.format(time="235960.99", lat="9000.000", ns="S", lon="18000.0",
+                                   ew="E")), 0.0)
+    assert (s.latitude_deg, s.longitude_deg) == (-90.0, 180.0)
+    assert s.time_of_day_s == pytest.approx(86400.99)  # a leap second
 
 
 def test_unused_sentences_and_blank_lines_are_ignored():
@@ -106,6 +143,43 @@ def test_pty_serial_line_end_to_end(pty_pair):
     assert isinstance(bad, ProtocolError) and bad.kind is ErrorKind.CHECKSUM
     assert isinstance(acc, ImuSample) and acc.accel_z_mps2 == pytest.approx(1.14 * G)
     assert out.empty()
+
+
+def test_a_bad_sentence_costs_no_good_sentence_of_its_chunk(pty_pair):
+    master, path = pty_pair
+    bad_time = sentence(RMC_FIELDS.format(**{**RMC_OK, "time": "0618x1.50"}))
+    chunk = [RMC, VTG, bad_time, PACC, RMC, VTG]
+    out = queue.Queue()
+    with NmeaSerialReader(path, out):
+        os.write(master, "".join(f"{line}\r\n" for line in chunk).encode())  # one read
+        got = [out.get(timeout=2) for _ in chunk]
+        with pytest.raises(queue.Empty):
+            out.get(timeout=0.2)
+    kinds = [type(r).__name__ for r in got]
+    assert kinds == ["GnssMotion", "GnssMotion", "ProtocolError", "ImuSample", "GnssMotion",
+                     "GnssMotion"]
+    assert got[2].kind is ErrorKind.MALFORMED and "0618x1.50" in got[2].detail
+
+
+class _RaisingDecoder(NmeaDecoder):
+    """A decoder with a bug on one sentence type: the reader must not take it for the port."""
+
+    def decode(self, line, stamp_s):
+        if b"PACC" in line:
+            raise AttributeError("'str' object has no attribute 'hour'")
+        return super().decode(line, stamp_s)
+
+
+def test_a_decoder_exception_is_reported_for_its_line_alone(pty_pair):
+    master, path = pty_pair
+    out = queue.Queue()
+    with NmeaSerialReader(path, out, decoder=_RaisingDecoder()) as reader:
+        os.write(master, f"{RMC}\r\n{PACC}\r\n{VTG}\r\n".encode())
+        rmc, err, vtg = (out.get(timeout=2) for _ in range(3))
+        assert reader.running
+    assert isinstance(rmc, GnssMotion) and isinstance(vtg, GnssMotion)
+    assert err.kind is ErrorKind.MALFORMED and "AttributeError" in err.detail
+    assert b"PACC" in err.raw
 
 
 def test_pty_runaway_line_is_reported_and_dropped(pty_pair):

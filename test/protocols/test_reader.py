@@ -97,3 +97,28 @@ def test_can_error_frame_is_reported(can_pair):
         err, tire = out.get(timeout=2), out.get(timeout=2)
     assert err.kind is ErrorKind.TRANSPORT and "error frame" in err.detail
     assert isinstance(tire, TirePressureSample) and tire.pressure_pa == 80_000
+
+
+class _RaisingTpms(TpmsDecoder):
+    """A decoder with a bug on one tire: the reader must not take it for the bus."""
+
+    def decode(self, frame_id, data, stamp_s):
+        if data[0] == 3:
+            raise KeyError("Pressure")
+        return super().decode(frame_id, data, stamp_s)
+
+
+def test_a_decoder_exception_costs_its_frame_alone(can_pair):
+    tx, rx = can_pair
+    out = queue.Queue()
+    frames = [encode_frame(load_dbc("soilcomp_sensors"), "TPMS_TIRE", {
+        "TireIndex": tire, "Pressure": 80_000, "Temperature": 10, "SensorFault": 0,
+        "LowBattery": 0, "RapidLeak": 0, "Counter": 0})[1] for tire in (2, 3, 4)]
+    with CanReader(rx, [_RaisingTpms()], out) as reader:
+        for data in frames:
+            tx.send(can.Message(arbitration_id=0x4F0, data=data, is_extended_id=False))
+        got = [out.get(timeout=2) for _ in frames]
+        assert reader.running
+    assert [getattr(r, "tire_index", None) for r in got] == [2, None, 4]
+    assert got[1].kind is ErrorKind.MALFORMED and "decoder raised KeyError" in got[1].detail
+    assert got[1].raw == frames[1]

@@ -147,6 +147,31 @@ def test_a_collector_that_comes_back_is_read_again(modbus_server):
             pass
 
 
+class _RaisingMap(Vtn416RegisterMap):
+    """A register map with a bug on odd scans: the reader must not take it for the link."""
+
+    def decode(self, registers, stamp_s, *, device_id=1):
+        if registers[2] % 2:
+            raise IndexError("channel 9")
+        return super().decode(registers, stamp_s, device_id=device_id)
+
+
+def test_a_decoder_exception_is_a_record_not_a_lost_link(modbus_server):
+    m = _RaisingMap(1)
+    server = modbus_server(m.register_count)
+    server.bank[:] = m.encode(readings((800, 20, OK)), scan_counter=1)
+    out = queue.Queue()
+    client = ModbusTcpClient("127.0.0.1", port=server.port, timeout=1)
+    with Vtn416Reader(client, out, register_map=m, period_s=0.01) as reader:
+        err = out.get(timeout=3)
+        server.bank[2] = 2
+        while not isinstance(scan := out.get(timeout=3), GaugeScan):
+            assert scan.kind is ErrorKind.MALFORMED
+        assert reader.running
+    assert err.kind is ErrorKind.MALFORMED and "decoder raised IndexError" in err.detail
+    assert scan.scan_counter == 2
+
+
 def test_reader_parameters_are_validated():
     client = ModbusTcpClient("127.0.0.1", port=1)
     with pytest.raises(ValueError, match="device_id"):
