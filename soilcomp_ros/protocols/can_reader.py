@@ -1,10 +1,12 @@
 """python-can transport: read frames from a bus and route them to frame decoders by id.
 
-Any ``can.BusABC`` works (socketcan on the tractor, ``interface="virtual"`` in tests). With
-``filter_ids`` (default) the bus is given acceptance filters for the decoders' ids, so other
-traffic on a shared bus never reaches Python; without it, frames no decoder claims come back
-as ``UNKNOWN_ID`` error records. CAN error frames become ``TRANSPORT`` records. A reader given
-a function that opens its bus opens it again after the bus failed (a USB adapter unplugged).
+Any ``can.BusABC`` works (socketcan on the tractor, ``interface="virtual"`` in tests). The
+decoders' ids are 11-bit (standard) identifiers; a 29-bit (extended) frame of the same number
+is another frame, which the decoders refuse. With ``filter_ids`` (default) the bus is given
+acceptance filters for the decoders' 11-bit ids, so other traffic on a shared bus never reaches
+Python; without it, frames no decoder claims come back as ``UNKNOWN_ID`` error records. CAN
+error frames become ``TRANSPORT`` records. A reader given a function that opens its bus opens it
+again after the bus failed (a USB adapter unplugged).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from typing import Any, Protocol
 
 import can
 
+from .dbc import unknown_frame
 from .reader import Sink, ThreadedReader, guarded
 from .records import ErrorKind, ProtocolError
 
@@ -21,9 +24,9 @@ from .records import ErrorKind, ProtocolError
 class FrameDecoder(Protocol):
     """What :class:`CanReader` needs from a decoder."""
 
-    frame_ids: frozenset[int]
+    frame_ids: frozenset[int]  # 11-bit identifiers
 
-    def decode(self, frame_id: int, data: bytes, stamp_s: float) -> Any:
+    def decode(self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool) -> Any:
         """Return a record, a ProtocolError or None for one frame."""
 
 
@@ -68,8 +71,8 @@ class CanReader(ThreadedReader):
                 raise ValueError(f"decoders claim the same frame ids: {sorted(clash)}")
             self._routes.update(dict.fromkeys(decoder.frame_ids, decoder))
         self._poll_s = poll_s
-        self._filters = [{"can_id": i, "can_mask": 0x1FFFFFFF} for i in sorted(self._routes)] \
-            if filter_ids else None
+        self._filters = [{"can_id": i, "can_mask": 0x7FF, "extended": False}
+                         for i in sorted(self._routes)] if filter_ids else None
         self._open_bus = None if isinstance(bus, can.BusABC) else bus
         self._bus: can.BusABC | None = None
         if self._open_bus is None:
@@ -103,13 +106,14 @@ class CanReader(ThreadedReader):
         if message.is_error_frame:
             return [ProtocolError(message.timestamp, self.source, ErrorKind.TRANSPORT,
                                   "CAN error frame", bytes(message.data))]
-        decoder = self._routes.get(message.arbitration_id)
+        frame_id, data, extended = message.arbitration_id, bytes(message.data), \
+            message.is_extended_id
+        decoder = self._routes.get(frame_id)
         if decoder is None:
-            return [ProtocolError(message.timestamp, self.source, ErrorKind.UNKNOWN_ID,
-                                  f"frame_id=0x{message.arbitration_id:X}", bytes(message.data))]
-        data = bytes(message.data)
-        record = guarded(lambda: decoder.decode(message.arbitration_id, data, message.timestamp),
-                         stamp_s=message.timestamp, source=self.source, raw=data)
+            return [unknown_frame(frame_id, data, message.timestamp, self.source, extended)]
+        record = guarded(
+            lambda: decoder.decode(frame_id, data, message.timestamp, extended_id=extended),
+            stamp_s=message.timestamp, source=self.source, raw=data)
         return [] if record is None else [record]
 
     def failed(self) -> None:

@@ -7,9 +7,11 @@ Two DBC files ship in ``soilcomp_ros/protocols/dbc/``:
 * ``soilcomp_sensors.dbc`` -- project-defined TPMS (0x4F0) and hitch load-pin (0x4E0/0x4E1)
   frames; byte 8 is the XOR of bytes 1-7, an all-ones value field means "not available".
 
-:func:`decode_frame` does the checks common to all CAN decoders (unknown id, short payload,
-checksum, not-available sentinel, NaN, value outside the DBC signal range) and returns the
-signals in DBC units or a :class:`~soilcomp_ros.protocols.records.ProtocolError`.
+:func:`decode_frame` does the checks common to all CAN decoders (unknown id, an 11-bit id
+received as a 29-bit one or the reverse, payload length, checksum, not-available sentinel, NaN,
+value outside the DBC signal range) and returns the signals in DBC units or a
+:class:`~soilcomp_ros.protocols.records.ProtocolError`. Every frame of the shipped databases
+has an 11-bit (standard) identifier; a 29-bit frame with the same number is another frame.
 """
 
 from __future__ import annotations
@@ -46,6 +48,19 @@ def load_dbc(name: str) -> Database:
     if name not in DBC_NAMES:
         raise ValueError(f"name must be one of {DBC_NAMES}, got {name!r}")
     return cantools.database.load_file(DBC_DIR / f"{name}.dbc")
+
+
+def format_frame_id(frame_id: int, extended_id: bool = False) -> str:
+    """Name a CAN id for messages: ``0x4F0`` (11-bit) or ``0x000004F0 (29-bit)``."""
+    return f"0x{frame_id:08X} (29-bit)" if extended_id else f"0x{frame_id:X}"
+
+
+def unknown_frame(
+    frame_id: int, data: bytes, stamp_s: float, source: str, extended_id: bool = False
+) -> ProtocolError:
+    """Return the ``UNKNOWN_ID`` record of a frame that no decoder (or DBC message) defines."""
+    return ProtocolError(stamp_s, source, ErrorKind.UNKNOWN_ID,
+                         f"frame_id={format_frame_id(frame_id, extended_id)}", bytes(data))
 
 
 def xor_checksum(data: bytes) -> int:
@@ -95,6 +110,7 @@ def decode_frame(
     stamp_s: float,
     source: str,
     *,
+    extended_id: bool = False,
     not_available: Collection[str] = (),
 ) -> dict[str, float | None] | ProtocolError:
     """Decode and check one CAN frame against the DBC.
@@ -111,6 +127,8 @@ def decode_frame(
         Reception time, s, copied into an error record.
     source : str
         Wire format name for error records.
+    extended_id : bool, optional
+        The frame came with a 29-bit identifier.
     not_available : collection of str, optional
         Signals whose all-ones raw value (max positive when signed) means "not available";
         such signals decode to None.
@@ -124,15 +142,19 @@ def decode_frame(
     try:
         message = db.get_message_by_frame_id(frame_id)
     except KeyError:
-        return ProtocolError(
-            stamp_s, source, ErrorKind.UNKNOWN_ID, f"frame_id=0x{frame_id:X}", data
-        )
+        return unknown_frame(frame_id, data, stamp_s, source, extended_id)
+    if message.is_extended_frame != extended_id:
+        return unknown_frame(frame_id, data, stamp_s, source, extended_id)
     if len(data) < message.length:
         return ProtocolError(
             stamp_s, source, ErrorKind.TRUNCATED,
             f"{message.name}: {len(data)} of {message.length} bytes", data,
         )
-    data = data[: message.length]
+    if len(data) > message.length:
+        return ProtocolError(
+            stamp_s, source, ErrorKind.MALFORMED,
+            f"{message.name}: {len(data)} bytes, expected {message.length}", data,
+        )
     raw_values = message.decode(data, decode_choices=False, scaling=False)
     if CHECKSUM_SIGNAL in raw_values and raw_values[CHECKSUM_SIGNAL] != xor_checksum(data[:-1]):
         return ProtocolError(

@@ -12,8 +12,11 @@ byte  content
 8     XOR of bytes 1-7
 ====  ===========================================================================
 
-0x7FFFFF in a force field means not available. Each pin frame is paired with the other pin's
-latest frame when that one is at most ``max_skew_s`` older; the pair gives the draft force
+0x7FFFFF in a force field means not available. A force beyond the pin's rating
+(``rated_force_n``, either sign) is refused for that pin, naming it: the pin's reading is
+dropped, so no pair is formed with it (two readings beyond the rating of opposite sign would
+otherwise sum to a plausible draft). Each pin frame is paired with the other pin's latest
+frame when that one is at most ``max_skew_s`` older; the pair gives the draft force
 Fx_left + Fx_right and the vertical hitch force Fz_left + Fz_right, N.
 """
 
@@ -21,8 +24,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .dbc import decode_frame, load_dbc
-from .records import ErrorKind, ProtocolError
+from .dbc import decode_frame, load_dbc, unknown_frame
+from .records import ErrorKind, ProtocolError, check_value
 
 SOURCE = "load_pin_can"
 LEFT_PIN_ID = 0x4E0
@@ -76,19 +79,24 @@ class LoadPinDecoder:
     ----------
     max_skew_s : float, optional
         Largest age difference of the two pin readings that may be combined, s.
+    rated_force_n : float, optional
+        Rated force of each pin along x and z, N; a reading beyond +-rated_force_n is refused.
     """
 
     frame_ids = frozenset(_SIDES)
 
-    def __init__(self, *, max_skew_s: float = 0.05) -> None:
+    def __init__(self, *, max_skew_s: float = 0.05, rated_force_n: float = 200_000.0) -> None:
         if not max_skew_s > 0:
             raise ValueError(f"max_skew_s must be > 0, got {max_skew_s!r}")
+        if not 0 < rated_force_n < float("inf"):
+            raise ValueError(f"rated_force_n must be finite and > 0, got {rated_force_n!r}")
         self._db = load_dbc("soilcomp_sensors")
         self._max_skew_s = max_skew_s
+        self._rated_force_n = rated_force_n
         self._latest: dict[str, PinForce] = {}
 
     def decode(
-        self, frame_id: int, data: bytes, stamp_s: float
+        self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
     ) -> HitchForceSample | ProtocolError | None:
         """Decode one pin frame and combine it with the other pin.
 
@@ -100,18 +108,20 @@ class LoadPinDecoder:
             8-byte payload.
         stamp_s : float
             Reception time, s (POSIX).
+        extended_id : bool, optional
+            The frame came with a 29-bit identifier (not a pin frame).
 
         Returns
         -------
         HitchForceSample, ProtocolError or None
-            The pair, an error record (bad frame, sensor fault, other pin stale), or None
+            The pair, an error record (bad frame, sensor fault, force beyond the rating, other
+            pin stale), or None
             while the other pin has not reported yet.
         """
         side = _SIDES.get(frame_id)
         if side is None:
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.UNKNOWN_ID,
-                                 f"frame_id=0x{frame_id:X}", bytes(data))
-        s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE,
+            return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
+        s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id,
                          not_available=("ForceX", "ForceZ"))
         if isinstance(s, ProtocolError):
             return s
@@ -123,6 +133,12 @@ class LoadPinDecoder:
             self._latest.pop(side, None)
             return ProtocolError(stamp_s, SOURCE, ErrorKind.NOT_AVAILABLE,
                                  f"{side} pin: force not available", bytes(data))
+        for axis in ("x", "z"):
+            problem = check_value(f"{side} pin: force_{axis}_n", s[f"Force{axis.upper()}"],
+                                  -self._rated_force_n, self._rated_force_n)
+            if problem is not None:
+                self._latest.pop(side, None)
+                return ProtocolError(stamp_s, SOURCE, *problem, bytes(data))
         self._latest[side] = PinForce(stamp_s, s["ForceX"], s["ForceZ"], bool(s["Overload"]))
         other = self._latest.get("right" if side == "left" else "left")
         if other is None:

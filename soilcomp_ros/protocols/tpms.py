@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .dbc import decode_frame, load_dbc
+from .dbc import decode_frame, load_dbc, unknown_frame
 from .records import ErrorKind, ProtocolError
 
 SOURCE = "tpms_can"
@@ -71,7 +71,7 @@ class TpmsDecoder:
         self._db = load_dbc("soilcomp_sensors")
 
     def decode(
-        self, frame_id: int, data: bytes, stamp_s: float
+        self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
     ) -> TirePressureSample | ProtocolError:
         """Decode one frame.
 
@@ -83,6 +83,8 @@ class TpmsDecoder:
             8-byte payload.
         stamp_s : float
             Reception time, s (POSIX).
+        extended_id : bool, optional
+            The frame came with a 29-bit identifier (not a TPMS frame).
 
         Returns
         -------
@@ -90,9 +92,8 @@ class TpmsDecoder:
             The sample, or why the frame was rejected.
         """
         if frame_id != TPMS_FRAME_ID:
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.UNKNOWN_ID,
-                                 f"frame_id=0x{frame_id:X}", bytes(data))
-        s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE,
+            return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
+        s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id,
                          not_available=("Pressure", "Temperature"))
         if isinstance(s, ProtocolError):
             return s

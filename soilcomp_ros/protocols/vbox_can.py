@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 
-from .dbc import decode_frame, load_dbc
+from .dbc import decode_frame, load_dbc, unknown_frame
 from .records import (
     KNOT_MPS,
     STANDARD_GRAVITY_MPS2,
@@ -139,7 +139,7 @@ class VboxCanDecoder:
         self.frame_ids = frozenset(_FRAMES)
 
     def decode(
-        self, frame_id: int, data: bytes, stamp_s: float
+        self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
     ) -> GnssMotion | ImuSample | ProtocolError | None:
         """Decode one frame.
 
@@ -151,6 +151,8 @@ class VboxCanDecoder:
             8-byte payload.
         stamp_s : float
             Reception time, s (POSIX).
+        extended_id : bool, optional
+            The frame came with a 29-bit identifier (not a VBOX frame).
 
         Returns
         -------
@@ -159,9 +161,8 @@ class VboxCanDecoder:
             0x301 reporting fewer than 3 satellites), else None.
         """
         if frame_id not in _FRAMES:
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.UNKNOWN_ID,
-                                 f"frame_id=0x{frame_id:X}", bytes(data))
-        signals = decode_frame(self._db, frame_id, data, stamp_s, SOURCE)
+            return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
+        signals = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id)
         if isinstance(signals, ProtocolError):
             return signals
         group, convert = _FRAMES[frame_id]

@@ -170,3 +170,53 @@ def test_a_bus_given_open_is_reported_failed_not_opened_again(can_pair):
         for _ in range(2):
             failure = out.get(timeout=2)
             assert failure.kind is ErrorKind.TRANSPORT and "closed bus" in failure.detail
+
+
+def test_a_pin_beyond_its_rating_is_refused_by_name_and_never_paired():
+    # +480 kN and -430 kN passed the DBC range and summed to a plausible 50 kN draught
+    d = LoadPinDecoder(max_skew_s=1.0)
+    err = d.decode(*pin("LOADPIN_LEFT", ForceX=480_000), 1.00)
+    assert isinstance(err, ProtocolError) and err.kind is ErrorKind.OUT_OF_RANGE
+    assert "left pin" in err.detail and "480000" in err.detail and "200000" in err.detail
+    err = d.decode(*pin("LOADPIN_RIGHT", ForceX=-430_000), 1.01)
+    assert err.kind is ErrorKind.OUT_OF_RANGE and "right pin" in err.detail
+    assert d.decode(*pin("LOADPIN_LEFT", ForceX=10_000), 1.02) is None  # no right pin to pair
+    err = d.decode(*pin("LOADPIN_RIGHT", ForceZ=-250_000), 1.03)
+    assert err.kind is ErrorKind.OUT_OF_RANGE
+    assert "right pin" in err.detail and "force_z" in err.detail
+    assert d.decode(*pin("LOADPIN_LEFT", ForceX=11_000), 1.04) is None  # the refused one is gone
+    s = d.decode(*pin("LOADPIN_RIGHT", ForceX=200_000), 1.05)  # at the rating: accepted
+    assert s.draft_force_n == 211_000
+    with pytest.raises(ValueError, match="rated_force_n"):
+        LoadPinDecoder(rated_force_n=0)
+
+
+@pytest.mark.parametrize("decoder", [TpmsDecoder, LoadPinDecoder])
+def test_29_bit_frames_are_not_the_11_bit_frames_of_the_same_number(decoder):
+    d = decoder()
+    frame_id, data = encode_frame(DB, "TPMS_TIRE", TPMS_OK) if decoder is TpmsDecoder \
+        else pin("LOADPIN_LEFT")
+    err = d.decode(frame_id, data, 0.0, extended_id=True)
+    assert isinstance(err, ProtocolError) and err.kind is ErrorKind.UNKNOWN_ID
+    assert f"0x{frame_id:08X} (29-bit)" in err.detail
+    assert not isinstance(d.decode(frame_id, data, 0.0, extended_id=False), ProtocolError)
+
+
+def test_a_longer_payload_than_the_dbc_defines_is_refused():
+    err = TpmsDecoder().decode(0x4F0, TPMS_GOLDEN + bytes(4), 0.0)  # a CAN FD frame
+    assert err.kind is ErrorKind.MALFORMED and "12 bytes, expected 8" in err.detail
+
+
+@pytest.mark.parametrize("filter_ids", [True, False])
+def test_reader_keeps_29_bit_ids_apart(can_pair, filter_ids):
+    tx, rx = can_pair
+    out = queue.Queue()
+    with CanReader(rx, [TpmsDecoder()], out, filter_ids=filter_ids):
+        tx.send(can.Message(arbitration_id=0x4F0, data=TPMS_GOLDEN, is_extended_id=True))
+        tx.send(can.Message(arbitration_id=0x4F0, data=TPMS_GOLDEN, is_extended_id=False))
+        got = [out.get(timeout=2) for _ in range(1 if filter_ids else 2)]
+        with pytest.raises(queue.Empty):
+            out.get(timeout=0.1)
+    assert isinstance(got[-1], TirePressureSample)
+    if not filter_ids:
+        assert got[0].kind is ErrorKind.UNKNOWN_ID and "0x000004F0 (29-bit)" in got[0].detail

@@ -102,10 +102,10 @@ def test_can_error_frame_is_reported(can_pair):
 class _RaisingTpms(TpmsDecoder):
     """A decoder with a bug on one tire: the reader must not take it for the bus."""
 
-    def decode(self, frame_id, data, stamp_s):
+    def decode(self, frame_id, data, stamp_s, *, extended_id=False):
         if data[0] == 3:
             raise KeyError("Pressure")
-        return super().decode(frame_id, data, stamp_s)
+        return super().decode(frame_id, data, stamp_s, extended_id=extended_id)
 
 
 def test_a_decoder_exception_costs_its_frame_alone(can_pair):

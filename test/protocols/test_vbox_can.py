@@ -109,6 +109,13 @@ def test_bad_frames_are_error_records(frame_id, data, kind):
     assert err.kind is kind and err.stamp_s == 5.0 and err.source == "vbox_can"
 
 
+def test_29_bit_frames_are_not_vbox_frames():
+    d = VboxCanDecoder()
+    err = d.decode(0x301, GOLDEN_301, 0.0, extended_id=True)
+    assert err.kind is ErrorKind.UNKNOWN_ID and "0x00000301 (29-bit)" in err.detail
+    assert d.decode(0x301, GOLDEN_301, 0.0) is None
+
+
 def test_cycle_end_must_belong_to_its_group():
     with pytest.raises(ValueError, match="gnss_cycle_end"):
         VboxCanDecoder(gnss_cycle_end=0x603)
