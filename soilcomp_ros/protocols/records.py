@@ -33,6 +33,7 @@ class ErrorKind(StrEnum):
     NO_FIX = "no_fix"
     SENSOR_FAULT = "sensor_fault"
     STALE = "stale"
+    SEQUENCE = "sequence"
     DEVICE = "device"
     TRANSPORT = "transport"
 

@@ -11,19 +11,26 @@ Register map, version 1 -- input registers (function 0x04), 0-based addresses, 1
 address                    content
 =========================  ===============================================================
 0                          map version, = 1
-1                          number of channels the collector scans
+1                          number of channels the collector scans, 1-32
 2                          scan counter, +1 per completed scan (wraps at 65536)
 3-15                       reserved, 0
 16 + 4 (c - 1) + 0, + 1    channel c frequency, u32 in 0.01 Hz, high word first
 16 + 4 (c - 1) + 2         channel c temperature, s16 in 0.1 degC; 0x8000 = no thermistor
-16 + 4 (c - 1) + 3         channel c status bits (:class:`ChannelStatus`)
+16 + 4 (c - 1) + 3         channel c status bits 0-4 (:class:`ChannelStatus`); others 0
 =========================  ===============================================================
 
 Channels are numbered from 1. A scan is read in blocks of at most 125 registers (Modbus
 limit), a single request for up to 27 channels. Output per channel: channel, frequency_hz,
 temperature_c, status; frequency_hz is NaN when the status flags a wire, signal or range fault,
-temperature_c is NaN without a thermistor reading. Conversion of frequency to stress (seed 000
+temperature_c is NaN without a thermistor reading. A temperature outside the thermistor range
+:data:`TEMPERATURE_RANGE_C` is a thermistor fault (a register 0x8001 would read -3276.7 degC and
+spoil the temperature correction of the stress). Conversion of frequency to stress (seed 000
 eq. 22) is done in :mod:`soilcomp_ros.physics.gauge`, not here.
+
+:class:`Vtn416Reader` follows the scan counter of its collector (:mod:`.counters`): a scan read
+again is skipped, a counter that goes back or jumps ahead by more than ``max_counter_step`` is
+reported as a ``SEQUENCE`` record instead of the scan, until the next scan confirms the new
+count (a restarted collector loses one scan).
 """
 
 from __future__ import annotations
@@ -37,6 +44,7 @@ from typing import Any
 
 from pymodbus.client.base import ModbusBaseSyncClient
 
+from .counters import CounterStep, RollingCounter
 from .reader import Sink, ThreadedReader, guarded
 from .records import ErrorKind, ProtocolError
 
@@ -49,10 +57,16 @@ MAX_REGISTERS_PER_READ = 125
 TEMPERATURE_NOT_AVAILABLE = 0x8000
 FREQUENCY_LSB_HZ = 0.01
 TEMPERATURE_LSB_C = 0.1
+TEMPERATURE_RANGE_C = (-50.0, 150.0)  # thermistors of vibrating-wire gauges, degC
+COUNTER_MODULUS = 0x10000
 
 
 class ChannelStatus(IntFlag):
-    """Status bits of one channel (bit 4 is also set by the decoder for out-of-band frequency)."""
+    """Status bits of one channel.
+
+    The decoder also sets bit 3 for a missing or out-of-range temperature and bit 4 for a
+    frequency outside the gauges' band.
+    """
 
     OK = 0
     OPEN_WIRE = 1
@@ -62,6 +76,7 @@ class ChannelStatus(IntFlag):
     FREQUENCY_OUT_OF_RANGE = 16
 
 
+DEFINED_STATUS_BITS = 0x1F
 FREQUENCY_FAULTS = (
     ChannelStatus.OPEN_WIRE
     | ChannelStatus.SHORT_WIRE
@@ -81,7 +96,8 @@ class GaugeChannelReading:
     frequency_hz : float
         Resonant frequency of the wire, Hz; NaN when ``status`` has a frequency fault.
     temperature_c : float
-        Gauge temperature, degC; NaN without a thermistor reading.
+        Gauge temperature, degC, inside :data:`TEMPERATURE_RANGE_C`; NaN when ``status`` has
+        ``THERMISTOR_FAULT``.
     status : ChannelStatus
         Fault flags; ``ChannelStatus.OK`` when healthy.
     """
@@ -205,10 +221,15 @@ class Vtn416RegisterMap:
         if version != MAP_VERSION:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
                                  f"map version={version}, expected {MAP_VERSION}")
-        if device_channels < self.channels:
+        if not self.channels <= device_channels <= MAX_CHANNELS:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
                                  f"collector scans {device_channels} channels, "
-                                 f"{self.channels} configured")
+                                 f"{self.channels} configured, at most {MAX_CHANNELS}")
+        for c in range(1, self.channels + 1):
+            status = registers[HEADER_REGISTERS + REGISTERS_PER_CHANNEL * (c - 1) + 3]
+            if status & ~DEFINED_STATUS_BITS:
+                return ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
+                                     f"channel {c} status 0x{status:04X} sets undefined bits")
         channels = tuple(
             self._channel(c, registers[HEADER_REGISTERS + REGISTERS_PER_CHANNEL * (c - 1):])
             for c in range(1, self.channels + 1)
@@ -218,12 +239,13 @@ class Vtn416RegisterMap:
     def _channel(self, channel: int, block: Sequence[int]) -> GaugeChannelReading:
         frequency = ((block[0] << 16) | block[1]) * FREQUENCY_LSB_HZ
         status = ChannelStatus(block[3])
-        if block[2] == TEMPERATURE_NOT_AVAILABLE:
-            temperature = math.nan
+        signed = block[2] - 0x10000 if block[2] & 0x8000 else block[2]
+        temperature = signed * TEMPERATURE_LSB_C
+        low, high = TEMPERATURE_RANGE_C
+        if block[2] == TEMPERATURE_NOT_AVAILABLE or not low <= temperature <= high:
             status |= ChannelStatus.THERMISTOR_FAULT
-        else:
-            signed = block[2] - 0x10000 if block[2] & 0x8000 else block[2]
-            temperature = signed * TEMPERATURE_LSB_C
+        if status & ChannelStatus.THERMISTOR_FAULT:
+            temperature = math.nan
         if not status & FREQUENCY_FAULTS and not (
             self.min_frequency_hz <= frequency <= self.max_frequency_hz
         ):
@@ -250,6 +272,9 @@ class Vtn416Reader(ThreadedReader):
         Poll period, s (seed 000 sampled every 0.04 s).
     skip_repeated : bool, optional
         Deliver nothing when the scan counter has not moved since the previous poll.
+    max_counter_step : int, optional
+        Largest advance of the scan counter between two scans read (scans the collector made
+        in between) that passes without a ``SEQUENCE`` report; 25 is 1 s of 40 ms scans.
     """
 
     def __init__(
@@ -261,6 +286,7 @@ class Vtn416Reader(ThreadedReader):
         device_id: int = 1,
         period_s: float = 0.04,
         skip_repeated: bool = True,
+        max_counter_step: int = 25,
     ) -> None:
         super().__init__(sink, source=SOURCE)
         if not 1 <= device_id <= 247:
@@ -272,7 +298,10 @@ class Vtn416Reader(ThreadedReader):
         self._device_id = device_id
         self._period_s = period_s
         self._skip_repeated = skip_repeated
-        self._last_counter: int | None = None
+        try:
+            self._counter = RollingCounter(modulus=COUNTER_MODULUS, max_step=max_counter_step)
+        except ValueError as exc:
+            raise ValueError(f"max_counter_step: {exc}") from None
         self._next_poll = time.monotonic()
 
     def read_once(self) -> Iterable[Any]:
@@ -298,15 +327,23 @@ class Vtn416Reader(ThreadedReader):
         stamp_s = time.time()
         scan = guarded(lambda: self._map.decode(registers, stamp_s, device_id=self._device_id),
                        stamp_s=stamp_s, source=SOURCE, raw=str(registers))
-        if isinstance(scan, GaugeScan):
-            if self._skip_repeated and scan.scan_counter == self._last_counter:
-                return []
-            self._last_counter = scan.scan_counter
-        return [scan]
+        if not isinstance(scan, GaugeScan):
+            return [scan]
+        last = self._counter.last
+        step = self._counter.step(scan.scan_counter)
+        if step is CounterStep.REPEATED:  # read again, or the refused scan read again
+            read_again = scan.scan_counter == last
+            return [scan] if read_again and not self._skip_repeated else []
+        if step is CounterStep.NEXT:
+            return [scan]
+        how = "went back" if step is CounterStep.BACKWARD else "jumped"
+        return [ProtocolError(stamp_s, SOURCE, ErrorKind.SEQUENCE,
+                              f"device_id={self._device_id}: scan counter {how} from {last} to "
+                              f"{scan.scan_counter}; scan refused until the next one confirms it")]
 
     def failed(self) -> None:
         """Forget the scan counter: a collector back from a failure may count anew."""
-        self._last_counter = None
+        self._counter.reset()
 
     def close(self) -> None:
         """Close the Modbus connection."""

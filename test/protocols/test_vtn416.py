@@ -57,6 +57,42 @@ def test_bad_register_blocks_are_error_records():
     assert m.decode(regs[:-1] + [70000], 0).kind is ErrorKind.MALFORMED
 
 
+@pytest.mark.parametrize(
+    ("raw", "kept"),
+    [
+        (0x8001, None),  # -3276.7 degC: made a gauge read 599 kPa instead of 204 kPa
+        (0x7FFF, None),  # +3276.7 degC
+        (0xF9C0, None),  # -160.0 degC
+        ((-500) & 0xFFFF, -50.0),
+        (1500, 150.0),
+        (1501, None),
+    ],
+)
+def test_temperature_outside_the_thermistor_range_is_a_thermistor_fault(raw, kept):
+    regs = [1, 1, 9] + [0] * 13 + [0x0001, 0xE240, raw, 0]
+    (c1,) = Vtn416RegisterMap(1).decode(regs, 0.0).channels
+    assert c1.ok and c1.frequency_hz == pytest.approx(1234.56)  # the frequency is still good
+    if kept is None:
+        assert math.isnan(c1.temperature_c) and c1.status == ChannelStatus.THERMISTOR_FAULT
+    else:
+        assert c1.temperature_c == pytest.approx(kept) and c1.status == OK
+
+
+def test_a_thermistor_fault_flagged_by_the_collector_drops_its_value():
+    regs = [1, 1, 9] + [0] * 13 + [0x0001, 0xE240, 200, int(ChannelStatus.THERMISTOR_FAULT)]
+    (c1,) = Vtn416RegisterMap(1).decode(regs, 0.0).channels
+    assert math.isnan(c1.temperature_c) and c1.ok
+
+
+def test_header_and_status_words_outside_the_map_are_malformed():
+    m = Vtn416RegisterMap(1)
+    regs = m.encode(readings((800, 20, OK)))
+    err = m.decode(regs[:1] + [33] + regs[2:], 0)
+    assert err.kind is ErrorKind.MALFORMED and "33 channels" in err.detail
+    err = m.decode(regs[:-1] + [0x0040], 0)
+    assert err.kind is ErrorKind.MALFORMED and "channel 1 status 0x0040" in err.detail
+
+
 def test_read_blocks_respect_modbus_limit():
     assert Vtn416RegisterMap(8).read_blocks() == [(0, 48)]
     blocks = Vtn416RegisterMap(32).read_blocks()
@@ -172,12 +208,36 @@ def test_a_decoder_exception_is_a_record_not_a_lost_link(modbus_server):
     assert scan.scan_counter == 2
 
 
+def test_scan_counter_going_back_or_jumping_is_reported_per_collector(modbus_server):
+    m = Vtn416RegisterMap(1)
+    server = modbus_server(m.register_count, device_id=4)
+    server.bank[:] = m.encode(readings((800, 20, OK)), scan_counter=10)
+    out = queue.Queue()
+    client = ModbusTcpClient("127.0.0.1", port=server.port, timeout=1)
+    got = []
+    with Vtn416Reader(client, out, register_map=m, device_id=4, period_s=0.01):
+        for counter in (10, 5, 6, 20000, 7, 8):
+            server.bank[2] = counter
+            got.append(out.get(timeout=3))
+        with pytest.raises(queue.Empty):
+            out.get(timeout=0.1)  # a refused scan read again is not reported again
+    scans = [r.scan_counter for r in got if isinstance(r, GaugeScan)]
+    assert scans == [10, 6, 7, 8]  # 6 confirms the restart at 5; 7 continues 6
+    back, jump = (r for r in got if isinstance(r, ProtocolError))
+    assert back.kind is ErrorKind.SEQUENCE and jump.kind is ErrorKind.SEQUENCE
+    assert "device_id=4" in back.detail and "back from 10 to 5" in back.detail
+    assert "jumped from 6 to 20000" in jump.detail
+
+
 def test_reader_parameters_are_validated():
     client = ModbusTcpClient("127.0.0.1", port=1)
     with pytest.raises(ValueError, match="device_id"):
         Vtn416Reader(client, queue.Queue(), register_map=Vtn416RegisterMap(1), device_id=0)
     with pytest.raises(ValueError, match="period_s"):
         Vtn416Reader(client, queue.Queue(), register_map=Vtn416RegisterMap(1), period_s=0)
+    with pytest.raises(ValueError, match="max_counter_step"):
+        Vtn416Reader(client, queue.Queue(), register_map=Vtn416RegisterMap(1),
+                     max_counter_step=0)
 
 
 @given(
@@ -192,7 +252,10 @@ def test_round_trip_is_exact_to_one_lsb(values):
     band_flag = ChannelStatus.FREQUENCY_OUT_OF_RANGE
     for (f, t, status), got in zip(values, scan.channels, strict=True):
         assert got.status & ~band_flag == status & ~band_flag  # all frequencies are in band
-        assert got.temperature_c == pytest.approx(t, abs=0.05 + 1e-9)
+        if status & ChannelStatus.THERMISTOR_FAULT:
+            assert math.isnan(got.temperature_c)
+        else:
+            assert got.temperature_c == pytest.approx(t, abs=0.05 + 1e-9)
         assert got.ok == (status & FREQUENCY_FAULTS == 0)
         if got.ok:
             assert got.frequency_hz == pytest.approx(f, abs=0.005 + 1e-9)
