@@ -26,8 +26,10 @@ class FrameDecoder(Protocol):
 
     frame_ids: frozenset[int]  # 11-bit identifiers
 
-    def decode(self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool) -> Any:
-        """Return a record, a ProtocolError or None for one frame."""
+    def decode(
+        self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool
+    ) -> tuple[Any, ...]:
+        """Return the records (samples, ProtocolErrors) one frame completes, maybe none."""
 
 
 class CanReader(ThreadedReader):
@@ -111,10 +113,9 @@ class CanReader(ThreadedReader):
         decoder = self._routes.get(frame_id)
         if decoder is None:
             return [unknown_frame(frame_id, data, message.timestamp, self.source, extended)]
-        record = guarded(
+        return guarded(
             lambda: decoder.decode(frame_id, data, message.timestamp, extended_id=extended),
             stamp_s=message.timestamp, source=self.source, raw=data)
-        return [] if record is None else [record]
 
     def failed(self) -> None:
         """Shut a bus the reader opened down: the next read opens a new one."""

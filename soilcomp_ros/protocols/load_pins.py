@@ -97,7 +97,7 @@ class LoadPinDecoder:
 
     def decode(
         self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
-    ) -> HitchForceSample | ProtocolError | None:
+    ) -> tuple[HitchForceSample | ProtocolError, ...]:
         """Decode one pin frame and combine it with the other pin.
 
         Parameters
@@ -113,49 +113,45 @@ class LoadPinDecoder:
 
         Returns
         -------
-        HitchForceSample, ProtocolError or None
+        tuple of HitchForceSample or ProtocolError
             The pair, an error record (bad frame, sensor fault, force beyond the rating, other
-            pin stale), or None
-            while the other pin has not reported yet.
+            pin stale), or nothing while the other pin has not reported yet.
         """
         side = _SIDES.get(frame_id)
         if side is None:
-            return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
+            return (unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id),)
         s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id,
                          not_available=("ForceX", "ForceZ"))
         if isinstance(s, ProtocolError):
-            return s
+            return (s,)
         if s["SensorFault"]:
             self._latest.pop(side, None)
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.SENSOR_FAULT,
-                                 f"{side} pin: sensor fault flag", bytes(data))
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.SENSOR_FAULT,
+                                  f"{side} pin: sensor fault flag", bytes(data)),)
         if s["ForceX"] is None or s["ForceZ"] is None:
             self._latest.pop(side, None)
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.NOT_AVAILABLE,
-                                 f"{side} pin: force not available", bytes(data))
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.NOT_AVAILABLE,
+                                  f"{side} pin: force not available", bytes(data)),)
         for axis in ("x", "z"):
             problem = check_value(f"{side} pin: force_{axis}_n", s[f"Force{axis.upper()}"],
                                   -self._rated_force_n, self._rated_force_n)
             if problem is not None:
                 self._latest.pop(side, None)
-                return ProtocolError(stamp_s, SOURCE, *problem, bytes(data))
+                return (ProtocolError(stamp_s, SOURCE, *problem, bytes(data)),)
         self._latest[side] = PinForce(stamp_s, s["ForceX"], s["ForceZ"], bool(s["Overload"]))
         other = self._latest.get("right" if side == "left" else "left")
         if other is None:
-            return None
+            return ()
         if abs(stamp_s - other.stamp_s) > self._max_skew_s:
-            return ProtocolError(
+            return (ProtocolError(
                 stamp_s, SOURCE, ErrorKind.STALE,
                 f"other pin reading is {abs(stamp_s - other.stamp_s):.3f} s old "
                 f"(> max_skew_s={self._max_skew_s})", bytes(data),
-            )
+            ),)
         left, right = self._latest["left"], self._latest["right"]
-        return HitchForceSample(
-            stamp_s=stamp_s,
-            source=SOURCE,
-            left=left,
-            right=right,
+        return (HitchForceSample(
+            stamp_s=stamp_s, source=SOURCE, left=left, right=right,
             draft_force_n=left.force_x_n + right.force_x_n,
             vertical_force_n=left.force_z_n + right.force_z_n,
             overload=left.overload or right.overload,
-        )
+        ),)

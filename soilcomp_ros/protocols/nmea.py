@@ -1,20 +1,30 @@
-"""NMEA 0183 over serial (pyserial + pynmea2): speed and course, plus $PACC acceleration.
+"""NMEA 0183 over serial (pyserial + pynmea2): position, speed and course, $PACC acceleration.
 
-Sentences (NMEA 0183, any talker id; checksum mandatory, XOR of the characters between ``$``
-and ``*``):
+Sentences (NMEA 0183, any talker id; ``$`` first, printable ASCII, checksum mandatory: XOR of the
+characters between ``$`` and ``*``). pynmea2 frames a sentence and checks its checksum; the
+fields are parsed and range-checked here (pynmea2's properties return a string for a bad time
+and read an unknown hemisphere as north):
 
-* RMC -- status (A valid / V void), UTC time, position, speed over ground (kn), course over
-  ground (deg true). A GNSS box such as a VBOX emits RMC and VTG on its serial port.
-* VTG -- course over ground (deg true), speed over ground (km/h, kn as fallback), FAA mode
-  (N = not valid).
+* GGA -- UTC time, position, fix quality (0 = no fix), satellites in use, HDOP, altitude above
+  mean sea level and geoid separation (m): one :class:`GnssFix`, whose altitude is the height
+  above the WGS 84 ellipsoid (MSL altitude + geoid separation, None without the separation).
+* RMC -- UTC time, status (A valid / V void), position, speed over ground (kn), course over
+  ground (deg true), date, mode (NMEA 2.3; N = not valid): a :class:`GnssFix` (with the UTC
+  date and time) and a :class:`GnssMotion` (speed and course).
+* VTG -- course over ground (deg true), speed over ground (km/h, kn as fallback), mode
+  (N = not valid): a :class:`GnssMotion`.
 * $PACC,x,y,z,m -- proprietary acceleration sentence documented by Cypress Solutions (CTM-200
   report message 135): x, y, z acceleration and the vector magnitude, g. No standard NMEA
   sentence carries acceleration, and the VBOX documents none; a source that sends no $PACC
   gives speed and course only. $PACC axes are taken as the body axes (x forward, y left,
   z up) of the mounted unit; the values include gravity, like an accelerometer.
 
-Other sentence types (GGA, GSV, ...) are ignored (None). Speed beyond ``max_speed_mps`` or
-acceleration beyond 16 g come back as ``OUT_OF_RANGE`` records.
+A GNSS box such as a VBOX emits GGA, RMC and VTG on its serial port. Other sentence types (GSV,
+GSA, ...) give no record. A sentence the receiver marks invalid (GGA quality 0, RMC status V,
+mode N) is a ``NO_FIX`` record; a time, date, position or number that does not parse is
+``MALFORMED``; a latitude beyond 90 deg, a longitude beyond 180 deg, an altitude outside
+:data:`~soilcomp_ros.protocols.records.ALTITUDE_RANGE_M`, a speed beyond ``max_speed_mps`` or an
+acceleration beyond 16 g is ``OUT_OF_RANGE``.
 """
 
 from __future__ import annotations
@@ -23,6 +33,7 @@ import math
 import re
 import time
 from collections.abc import Iterable
+from datetime import UTC, datetime
 from typing import Any
 
 import pynmea2
@@ -30,9 +41,13 @@ import serial
 
 from .reader import Sink, ThreadedReader, guarded
 from .records import (
+    ALTITUDE_RANGE_M,
+    HDOP_RANGE,
     KNOT_MPS,
     STANDARD_GRAVITY_MPS2,
     ErrorKind,
+    FixQuality,
+    GnssFix,
     GnssMotion,
     ImuSample,
     ProtocolError,
@@ -41,12 +56,20 @@ from .records import (
 
 SOURCE = "nmea"
 MAX_ACCEL_G = 16.0
+MAX_SATELLITES = 99  # two digits in GGA
 MAX_LINE_BYTES = 256  # NMEA allows 82 characters; anything much longer is line noise
 
-
+_PRINTABLE = re.compile(r"\$[\x20-\x7e]*")
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)")
 _CLOCK = re.compile(r"(\d\d)(\d\d)(\d\d(?:\.\d+)?)")
+_DATE = re.compile(r"(\d\d)(\d\d)(\d\d)")
 _DEGREES_MINUTES = re.compile(r"(\d+)(\d\d(?:\.\d*)?)")
+#: RMC/VTG mode indicator (NMEA 2.3 and later) to fix quality; N (not valid) is no fix.
+_MODES = {
+    "A": FixQuality.GPS, "D": FixQuality.DGPS, "P": FixQuality.PPS, "R": FixQuality.RTK_FIXED,
+    "F": FixQuality.RTK_FLOAT, "E": FixQuality.ESTIMATED, "M": FixQuality.MANUAL,
+    "S": FixQuality.SIMULATION,
+}
 
 
 class _Invalid(Exception):
@@ -108,8 +131,46 @@ def _checked(name: str, value: float | None, low: float, high: float) -> float |
     return value
 
 
+def _count(sentence: pynmea2.NMEASentence, index: int, name: str, high: int) -> int | None:
+    text = _field(sentence, index)
+    if not text:
+        return None
+    if not text.isdigit():
+        raise _Invalid(ErrorKind.MALFORMED, f"{name}={text!r} is not a count")
+    return int(_checked(name, int(text), 0, high))
+
+
+def _utc(sentence: pynmea2.NMEASentence, index: int, time_of_day_s: float | None) -> float | None:
+    """POSIX time of date ``ddmmyy`` (years 80-99 are 19xx) at ``time_of_day_s``."""
+    text = _field(sentence, index)
+    if not text or time_of_day_s is None:
+        return None
+    match = _DATE.fullmatch(text)
+    if match is None:
+        raise _Invalid(ErrorKind.MALFORMED, f"RMC date={text!r} is not ddmmyy")
+    day, month, year = int(match[1]), int(match[2]), int(match[3])
+    year += 1900 if year >= 80 else 2000
+    try:
+        midnight = datetime(year, month, day, tzinfo=UTC)
+    except ValueError:
+        raise _Invalid(ErrorKind.MALFORMED, f"RMC date={text!r} is no calendar day") from None
+    return midnight.timestamp() + time_of_day_s
+
+
+def _mode(sentence: pynmea2.NMEASentence, index: int, name: str) -> FixQuality | None:
+    """Fix quality of a mode indicator; None without one (NMEA before 2.3)."""
+    text = _field(sentence, index)
+    if not text:
+        return None
+    if text == "N":
+        raise _Invalid(ErrorKind.NO_FIX, f"{name} mode='N'")
+    if text not in _MODES:
+        raise _Invalid(ErrorKind.MALFORMED, f"{name} mode={text!r}")
+    return _MODES[text]
+
+
 class NmeaDecoder:
-    """Decode NMEA sentences into :class:`GnssMotion` and :class:`ImuSample` records.
+    """Decode NMEA sentences into :class:`GnssFix`, :class:`GnssMotion` and :class:`ImuSample`.
 
     Parameters
     ----------
@@ -122,79 +183,118 @@ class NmeaDecoder:
             raise ValueError(f"max_speed_mps must be > 0, got {max_speed_mps!r}")
         self._max_speed_mps = max_speed_mps
 
-    def decode(
-        self, line: str | bytes, stamp_s: float
-    ) -> GnssMotion | ImuSample | ProtocolError | None:
+    def decode(self, line: str | bytes, stamp_s: float) -> tuple[Any, ...]:
         """Decode one sentence.
 
         Parameters
         ----------
         line : str or bytes
-            One sentence, with or without the trailing CR LF.
+            One sentence, with or without the trailing CR LF; any text or bytes.
         stamp_s : float
             Reception time, s (POSIX).
 
         Returns
         -------
-        GnssMotion, ImuSample, ProtocolError or None
-            A sample for RMC, VTG or $PACC, an error record for a bad sentence, None for a
-            blank line or a sentence type this decoder does not use.
+        tuple of GnssFix, GnssMotion, ImuSample or ProtocolError
+            ``(GnssFix,)`` for GGA, ``(GnssFix, GnssMotion)`` for RMC, ``(GnssMotion,)`` for VTG,
+            ``(ImuSample,)`` for $PACC, ``(ProtocolError,)`` for a bad sentence, ``()`` for a
+            blank line or a sentence type this decoder does not use. Never raises.
         """
         if isinstance(line, bytes):
             try:
                 line = line.decode("ascii")
             except UnicodeDecodeError:
-                return ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED, "non-ASCII bytes", line)
+                return (ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED, "non-ASCII bytes",
+                                      line[:MAX_LINE_BYTES]),)
         text = line.strip()
         if not text:
-            return None
+            return ()
+        if len(text) > MAX_LINE_BYTES:
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
+                                  f"line longer than {MAX_LINE_BYTES} bytes", text[:40]),)
+        if not _PRINTABLE.fullmatch(text):
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
+                                  "not '$' and printable ASCII", text),)
         try:
             sentence = pynmea2.parse(text, check=True)
         except pynmea2.ChecksumError as exc:
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.CHECKSUM, str(exc.args[0]), text)
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.CHECKSUM, str(exc.args[0]), text),)
         except pynmea2.ParseError as exc:
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED, str(exc.args[0]), text)
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED, str(exc.args[0]), text),)
         try:
             return self._convert(sentence, stamp_s)
         except _Invalid as exc:
-            return ProtocolError(stamp_s, SOURCE, *exc.args, text)
+            return (ProtocolError(stamp_s, SOURCE, *exc.args, text),)
 
-    def _convert(
-        self, sentence: pynmea2.NMEASentence, stamp_s: float
-    ) -> GnssMotion | ImuSample | ProtocolError | None:
+    def _convert(self, sentence: pynmea2.NMEASentence, stamp_s: float) -> tuple[Any, ...]:
+        if isinstance(sentence, pynmea2.types.talker.GGA):
+            return (self._gga(sentence, stamp_s),)
         if isinstance(sentence, pynmea2.types.talker.RMC):
             return self._rmc(sentence, stamp_s)
         if isinstance(sentence, pynmea2.types.talker.VTG):
-            return self._vtg(sentence, stamp_s)
+            return (self._vtg(sentence, stamp_s),)
         if isinstance(sentence, pynmea2.ProprietarySentence) and sentence.manufacturer == "ACC":
-            return self._pacc(sentence, stamp_s)
-        return None
+            return (self._pacc(sentence, stamp_s),)
+        return ()
 
-    def _speed_course(self, knots: float | None, course_deg: float | None) -> dict[str, Any]:
+    def _motion(
+        self, stamp_s: float, knots: float | None, course_deg: float | None
+    ) -> GnssMotion:
         speed = None if knots is None else knots * KNOT_MPS
         _checked("speed_mps", speed, 0.0, self._max_speed_mps)
         _checked("course_deg", course_deg, 0.0, 360.0)
         course = None if course_deg is None else math.radians(course_deg)
-        return {"speed_mps": speed, "course_rad": course}
+        return GnssMotion(stamp_s=stamp_s, source=SOURCE, speed_mps=speed, course_rad=course)
 
-    def _rmc(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssMotion | ProtocolError:
-        if s.status != "A":
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.NO_FIX,
-                                 f"RMC status={s.status!r}", str(s))
-        fields = self._speed_course(_number(s, 6, "RMC speed"), _number(s, 7, "RMC course"))
-        return GnssMotion(stamp_s=stamp_s, source=SOURCE,
-                          time_of_day_s=_time_of_day(s, 0, "RMC time"),
-                          latitude_deg=_coordinate(s, 2, "RMC latitude", "NS", 90.0),
-                          longitude_deg=_coordinate(s, 4, "RMC longitude", "EW", 180.0),
-                          **fields)
+    def _gga(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssFix:
+        quality_text = _field(s, 5)
+        try:
+            quality = FixQuality(int(quality_text))
+        except ValueError:
+            raise _Invalid(ErrorKind.MALFORMED, f"GGA fix quality={quality_text!r}") from None
+        if quality is FixQuality.NONE:
+            raise _Invalid(ErrorKind.NO_FIX, "GGA fix quality=0")
+        latitude = _coordinate(s, 1, "GGA latitude", "NS", 90.0)
+        longitude = _coordinate(s, 3, "GGA longitude", "EW", 180.0)
+        if latitude is None or longitude is None:
+            raise _Invalid(ErrorKind.MALFORMED, f"GGA fix quality={quality.value} without position")
+        msl, separation = _number(s, 8, "GGA altitude"), _number(s, 10, "GGA geoid separation")
+        for index, name, value in ((9, "altitude", msl), (11, "geoid separation", separation)):
+            if value is not None and _field(s, index) != "M":
+                raise _Invalid(ErrorKind.MALFORMED,
+                               f"GGA {name} unit={_field(s, index)!r}, expected 'M'")
+        altitude = None if msl is None or separation is None else msl + separation
+        return GnssFix(
+            stamp_s=stamp_s, source=SOURCE, latitude_deg=latitude, longitude_deg=longitude,
+            altitude_m=_checked("GGA altitude_m", altitude, *ALTITUDE_RANGE_M),
+            quality=quality, satellites=_count(s, 6, "GGA satellites", MAX_SATELLITES),
+            hdop=_checked("GGA hdop", _number(s, 7, "GGA hdop"), *HDOP_RANGE),
+            time_of_day_s=_time_of_day(s, 0, "GGA time"),
+        )
 
-    def _vtg(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssMotion | ProtocolError:
-        if s.faa_mode == "N":
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.NO_FIX, "VTG mode='N'", str(s))
+    def _rmc(self, s: pynmea2.NMEASentence, stamp_s: float) -> tuple[GnssFix, GnssMotion]:
+        status = _field(s, 1)
+        if status == "V":
+            raise _Invalid(ErrorKind.NO_FIX, "RMC status='V'")
+        if status != "A":
+            raise _Invalid(ErrorKind.MALFORMED, f"RMC status={status!r}")
+        quality = _mode(s, 11, "RMC")
+        latitude = _coordinate(s, 2, "RMC latitude", "NS", 90.0)
+        longitude = _coordinate(s, 4, "RMC longitude", "EW", 180.0)
+        if latitude is None or longitude is None:
+            raise _Invalid(ErrorKind.MALFORMED, "RMC status='A' without position")
+        motion = self._motion(stamp_s, _number(s, 6, "RMC speed"), _number(s, 7, "RMC course"))
+        time_of_day = _time_of_day(s, 0, "RMC time")
+        fix = GnssFix(stamp_s=stamp_s, source=SOURCE, latitude_deg=latitude,
+                      longitude_deg=longitude, quality=quality, time_of_day_s=time_of_day,
+                      utc_s=_utc(s, 8, time_of_day))
+        return fix, motion
+
+    def _vtg(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssMotion:
+        _mode(s, 8, "VTG")
         kmh = _number(s, 6, "VTG speed km/h")
         knots = _number(s, 4, "VTG speed kn") if kmh is None else kmh / 3.6 / KNOT_MPS
-        fields = self._speed_course(knots, _number(s, 0, "VTG course"))
-        return GnssMotion(stamp_s=stamp_s, source=SOURCE, **fields)
+        return self._motion(stamp_s, knots, _number(s, 0, "VTG course"))
 
     def _pacc(self, s: pynmea2.NMEASentence, stamp_s: float) -> ImuSample:
         # pynmea2 keeps an empty first field after the manufacturer code "ACC"
@@ -260,18 +360,14 @@ class NmeaSerialReader(ThreadedReader):
             return []
         stamp_s = time.time()
         *lines, self._buffer = (self._buffer + chunk).split(b"\n")
-        if len(self._buffer) > MAX_LINE_BYTES:
+        if len(self._buffer) > MAX_LINE_BYTES:  # no line end in sight: line noise
             lines.append(self._buffer)
             self._buffer = b""
-        records = [
-            guarded(lambda line=line: self._decoder.decode(line, stamp_s),
-                    stamp_s=stamp_s, source=SOURCE, raw=line)
-            if len(line) <= MAX_LINE_BYTES
-            else ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
-                               f"line longer than {MAX_LINE_BYTES} bytes", line[:40])
-            for line in lines
+        return [
+            record for line in lines
+            for record in guarded(lambda line=line: self._decoder.decode(line, stamp_s),
+                                  stamp_s=stamp_s, source=SOURCE, raw=line)
         ]
-        return [r for r in records if r is not None]
 
     def failed(self) -> None:
         """Close the port (the next read opens it) and drop the partial line held."""

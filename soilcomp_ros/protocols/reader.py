@@ -29,16 +29,19 @@ Sink = Callable[[Any], None] | queue.Queue
 _LOG = logging.getLogger(__name__)
 
 
-def guarded(decode: Callable[[], Any], *, stamp_s: float, source: str, raw: Any) -> Any:
-    """Return ``decode()``, or a ``MALFORMED`` record of ``raw`` received at ``stamp_s`` (s).
+def guarded(
+    decode: Callable[[], tuple[Any, ...]], *, stamp_s: float, source: str, raw: Any
+) -> tuple[Any, ...]:
+    """Return the records ``decode()`` returns, or a ``MALFORMED`` record of ``raw``.
 
-    The record names the exception ``decode`` raised; nothing is logged (no traceback).
+    The record (stamped ``stamp_s``, s) names the exception ``decode`` raised; nothing is
+    logged (no traceback).
     """
     try:
         return decode()
     except Exception as exc:  # a decoder bug must not pass for a failed transport
-        return ProtocolError(stamp_s, source, ErrorKind.MALFORMED,
-                             f"decoder raised {type(exc).__name__}: {exc}", raw)
+        return (ProtocolError(stamp_s, source, ErrorKind.MALFORMED,
+                              f"decoder raised {type(exc).__name__}: {exc}", raw),)
 
 
 class ThreadedReader(ABC):

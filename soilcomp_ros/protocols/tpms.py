@@ -72,7 +72,7 @@ class TpmsDecoder:
 
     def decode(
         self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
-    ) -> TirePressureSample | ProtocolError:
+    ) -> tuple[TirePressureSample | ProtocolError]:
         """Decode one frame.
 
         Parameters
@@ -88,9 +88,14 @@ class TpmsDecoder:
 
         Returns
         -------
-        TirePressureSample or ProtocolError
+        tuple of one TirePressureSample or ProtocolError
             The sample, or why the frame was rejected.
         """
+        return (self._record(frame_id, bytes(data), stamp_s, extended_id),)
+
+    def _record(
+        self, frame_id: int, data: bytes, stamp_s: float, extended_id: bool
+    ) -> TirePressureSample | ProtocolError:
         if frame_id != TPMS_FRAME_ID:
             return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
         s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id,
@@ -100,10 +105,10 @@ class TpmsDecoder:
         tire = int(s["TireIndex"])
         if s["SensorFault"]:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.SENSOR_FAULT,
-                                 f"tire_index={tire}: sensor fault flag", bytes(data))
+                                 f"tire_index={tire}: sensor fault flag", data)
         if s["Pressure"] is None:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.NOT_AVAILABLE,
-                                 f"tire_index={tire}: pressure not available", bytes(data))
+                                 f"tire_index={tire}: pressure not available", data)
         return TirePressureSample(
             stamp_s=stamp_s,
             source=SOURCE,

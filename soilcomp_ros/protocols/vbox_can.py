@@ -8,7 +8,8 @@ VBOX Speed Sensor CAN output pages; IMU04 CAN output page):
   north positive). With fewer than 3 satellites only 0x301 is sent, bytes 2-8 zero.
 * 0x302: longitude (s32, minutes x 1e5, WEST positive), speed (u16, 0.01 kn), heading (u16,
   0.01 deg).
-* 0x303: altitude (s24, 0.01 m), vertical velocity (s16, 0.01 m/s), status bytes.
+* 0x303: altitude above the WGS 84 ellipsoid (s24, 0.01 m), vertical velocity (s16,
+  0.01 m/s), status bytes.
 * 0x304: brake-trigger distance (u32), longitudinal and lateral acceleration (s16, 0.01 g).
 * 0x600-0x603 (IMU04): IEEE float32 yaw rate (deg/s, clockwise +), x accel (g); y accel (g,
   left +), temperature (degC); pitch rate, roll rate (deg/s); z accel (g, up +). Accelerations
@@ -20,21 +21,27 @@ acceleration (taken as left positive, REP 103) and the sense of the IMU roll rat
 as sent). Yaw rate is negated to REP 103 (counter-clockwise +); pitch rate is negated because
 the VBOX reports nose-down negative while REP 103 pitch is nose-down positive.
 
-Frames of one cycle are merged: the decoder emits a :class:`GnssMotion` when the GNSS cycle's
-last frame (0x304 by default) arrives and an :class:`ImuSample` on the IMU cycle's last frame
-(0x603); fields whose frame was not received in that cycle are None, never stale values.
+Frames of one cycle are merged: when the GNSS cycle's last frame (0x304 by default) arrives
+the decoder emits a :class:`GnssFix` (latitude and satellites from 0x301, longitude from 0x302,
+altitude from 0x303; only when the cycle had both 0x301 and 0x302) and a :class:`GnssMotion`
+(speed and heading from 0x302, vertical velocity, acceleration, slip); on the IMU cycle's last
+frame (0x603) an :class:`ImuSample`. Fields whose frame was not received in that cycle are
+None, never stale values. The VBOX reports no fix quality or HDOP (``quality`` and ``hdop``
+are None); a 0x301 with fewer than 3 satellites is a ``NO_FIX`` record.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
+from dataclasses import fields
 
 from .dbc import decode_frame, load_dbc, unknown_frame
 from .records import (
     KNOT_MPS,
     STANDARD_GRAVITY_MPS2,
     ErrorKind,
+    GnssFix,
     GnssMotion,
     ImuSample,
     ProtocolError,
@@ -63,7 +70,7 @@ def _gnss_speed_heading(s: Signals) -> dict[str, float | None]:
 
 
 def _gnss_vertical(s: Signals) -> dict[str, float | None]:
-    return {"vertical_velocity_mps": s["VerticalVelocity"]}
+    return {"altitude_m": s["AltitudeWgs84"], "vertical_velocity_mps": s["VerticalVelocity"]}
 
 
 def _gnss_accel(s: Signals) -> dict[str, float | None]:
@@ -111,7 +118,7 @@ _FRAMES: dict[int, tuple[str, Callable[[Signals], dict[str, float | None]]]] = {
     0x602: (_IMU, _imu_3),
     0x603: (_IMU, _imu_4),
 }
-_RECORD_TYPES = {_GNSS: GnssMotion, _IMU: ImuSample}
+_FIX_FIELDS = frozenset(f.name for f in fields(GnssFix))
 
 
 class VboxCanDecoder:
@@ -120,8 +127,8 @@ class VboxCanDecoder:
     Parameters
     ----------
     gnss_cycle_end : int, optional
-        Frame id that closes a GNSS cycle and emits a :class:`GnssMotion` (0x302 for boxes
-        that send no 0x304).
+        Frame id that closes a GNSS cycle and emits a :class:`GnssFix` and a
+        :class:`GnssMotion` (0x302 for boxes that send no 0x304).
     imu_cycle_end : int, optional
         Frame id that closes an IMU cycle and emits an :class:`ImuSample`.
     """
@@ -140,7 +147,7 @@ class VboxCanDecoder:
 
     def decode(
         self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
-    ) -> GnssMotion | ImuSample | ProtocolError | None:
+    ) -> tuple[GnssFix | GnssMotion | ImuSample | ProtocolError, ...]:
         """Decode one frame.
 
         Parameters
@@ -156,23 +163,30 @@ class VboxCanDecoder:
 
         Returns
         -------
-        GnssMotion, ImuSample, ProtocolError or None
-            A sample when the frame closes a cycle, an error record for a bad frame (or a
-            0x301 reporting fewer than 3 satellites), else None.
+        tuple of GnssFix, GnssMotion, ImuSample or ProtocolError
+            ``(GnssFix, GnssMotion)`` (or ``(GnssMotion,)`` without a position) when the frame
+            closes a GNSS cycle, ``(ImuSample,)`` when it closes an IMU cycle, an error record
+            for a bad frame (or a 0x301 reporting fewer than 3 satellites), else ``()``.
         """
         if frame_id not in _FRAMES:
-            return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
+            return (unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id),)
         signals = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id)
         if isinstance(signals, ProtocolError):
-            return signals
+            return (signals,)
         group, convert = _FRAMES[frame_id]
         if frame_id == 0x301 and signals["Satellites"] < MIN_SATELLITES:
             self._pending[_GNSS].clear()
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.NO_FIX,
-                                 f"satellites={int(signals['Satellites'])} < {MIN_SATELLITES}",
-                                 bytes(data))
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.NO_FIX,
+                                  f"satellites={int(signals['Satellites'])} < {MIN_SATELLITES}",
+                                  bytes(data)),)
         self._pending[group].update(convert(signals))
         if frame_id != self._cycle_end[group]:
-            return None
-        fields, self._pending[group] = self._pending[group], {}
-        return _RECORD_TYPES[group](stamp_s=stamp_s, source=SOURCE, **fields)
+            return ()
+        values, self._pending[group] = self._pending[group], {}
+        if group == _IMU:
+            return (ImuSample(stamp_s=stamp_s, source=SOURCE, **values),)
+        position = {name: values.pop(name) for name in _FIX_FIELDS & values.keys()}
+        motion = GnssMotion(stamp_s=stamp_s, source=SOURCE, **values)
+        if "latitude_deg" in position and "longitude_deg" in position:
+            return GnssFix(stamp_s=stamp_s, source=SOURCE, **position), motion
+        return (motion,)

@@ -325,8 +325,9 @@ class Vtn416Reader(ThreadedReader):
                 )]
             registers += response.registers
         stamp_s = time.time()
-        scan = guarded(lambda: self._map.decode(registers, stamp_s, device_id=self._device_id),
-                       stamp_s=stamp_s, source=SOURCE, raw=str(registers))
+        (scan,) = guarded(
+            lambda: (self._map.decode(registers, stamp_s, device_id=self._device_id),),
+            stamp_s=stamp_s, source=SOURCE, raw=str(registers))
         if not isinstance(scan, GaugeScan):
             return [scan]
         last = self._counter.last

@@ -140,3 +140,9 @@ def pty_pair():
     yield master, os.ttyname(slave)
     os.close(master)
     os.close(slave)
+
+
+def one(records):
+    """Return the single record of a decoder's answer."""
+    assert len(records) == 1, records
+    return records[0]

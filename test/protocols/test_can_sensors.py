@@ -13,6 +13,8 @@ from soilcomp_ros.protocols.load_pins import HitchForceSample, LoadPinDecoder
 from soilcomp_ros.protocols.records import ErrorKind, ProtocolError
 from soilcomp_ros.protocols.tpms import TirePressureSample, TpmsDecoder
 
+from .conftest import one
+
 DB = load_dbc("soilcomp_sensors")
 TPMS_OK = {"TireIndex": 2, "Pressure": 160_000, "Temperature": 25, "SensorFault": 0,
            "LowBattery": 1, "RapidLeak": 0, "Counter": 7}
@@ -28,7 +30,7 @@ def pin(name, **values):
 
 
 def test_tpms_golden_frame():
-    s = TpmsDecoder().decode(0x4F0, TPMS_GOLDEN, 3.0)
+    s = one(TpmsDecoder().decode(0x4F0, TPMS_GOLDEN, 3.0))
     assert s == TirePressureSample(3.0, "tpms_can", 2, 160_000.0, 25.0, True, False, 7)
     assert encode_frame(DB, "TPMS_TIRE", TPMS_OK) == (0x4F0, TPMS_GOLDEN)
 
@@ -37,34 +39,34 @@ def test_tpms_checksum_truncation_and_unknown_id():
     bad = bytearray(TPMS_GOLDEN)
     bad[1] ^= 0x01
     d = TpmsDecoder()
-    assert d.decode(0x4F0, bytes(bad), 0).kind is ErrorKind.CHECKSUM
-    assert d.decode(0x4F0, TPMS_GOLDEN[:7], 0).kind is ErrorKind.TRUNCATED
-    assert d.decode(0x4E0, TPMS_GOLDEN, 0).kind is ErrorKind.UNKNOWN_ID
+    assert one(d.decode(0x4F0, bytes(bad), 0)).kind is ErrorKind.CHECKSUM
+    assert one(d.decode(0x4F0, TPMS_GOLDEN[:7], 0)).kind is ErrorKind.TRUNCATED
+    assert one(d.decode(0x4E0, TPMS_GOLDEN, 0)).kind is ErrorKind.UNKNOWN_ID
 
 
 def test_tpms_not_available_fault_and_range():
     d = TpmsDecoder()
     raw = {**TPMS_OK, "Pressure": 0xFFFF, "Temperature": 100}
-    err = d.decode(*encode_frame(DB, "TPMS_TIRE", raw, raw=True), 0)
+    err = one(d.decode(*encode_frame(DB, "TPMS_TIRE", raw, raw=True), 0))
     assert err.kind is ErrorKind.NOT_AVAILABLE
     raw = {**TPMS_OK, "Pressure": 1600, "Temperature": 0xFF}
-    s = d.decode(*encode_frame(DB, "TPMS_TIRE", raw, raw=True), 0)
+    s = one(d.decode(*encode_frame(DB, "TPMS_TIRE", raw, raw=True), 0))
     assert s.pressure_pa == 160_000 and s.temperature_c is None
-    assert d.decode(*encode_frame(DB, "TPMS_TIRE", {**TPMS_OK, "SensorFault": 1}), 0).kind is (
-        ErrorKind.SENSOR_FAULT)
+    err = one(d.decode(*encode_frame(DB, "TPMS_TIRE", {**TPMS_OK, "SensorFault": 1}), 0))
+    assert err.kind is ErrorKind.SENSOR_FAULT
     raw = {**TPMS_OK, "TireIndex": 200, "Pressure": 1600, "Temperature": 75}  # index > 15
-    err = d.decode(*encode_frame(DB, "TPMS_TIRE", raw, raw=True), 0)
+    err = one(d.decode(*encode_frame(DB, "TPMS_TIRE", raw, raw=True), 0))
     assert err.kind is ErrorKind.OUT_OF_RANGE and "TireIndex" in err.detail
 
 
 def test_load_pins_pair_into_draft_and_vertical_force():
     d = LoadPinDecoder(max_skew_s=0.05)
-    assert d.decode(*pin("LOADPIN_LEFT", ForceX=12_000, ForceZ=-3_000), 1.00) is None
-    s = d.decode(*pin("LOADPIN_RIGHT", ForceX=10_500, ForceZ=-2_500, Overload=1), 1.01)
+    assert d.decode(*pin("LOADPIN_LEFT", ForceX=12_000, ForceZ=-3_000), 1.00) == ()
+    s = one(d.decode(*pin("LOADPIN_RIGHT", ForceX=10_500, ForceZ=-2_500, Overload=1), 1.01))
     assert isinstance(s, HitchForceSample)
     assert s.draft_force_n == 22_500 and s.vertical_force_n == -5_500
     assert s.overload and s.stamp_s == 1.01
-    s = d.decode(*pin("LOADPIN_LEFT", ForceX=13_000), 1.02)  # pairs with the latest right pin
+    s = one(d.decode(*pin("LOADPIN_LEFT", ForceX=13_000), 1.02))  # pairs with the latest right
     assert s.draft_force_n == 23_500
 
 
@@ -74,20 +76,20 @@ def test_load_pin_golden_frame_and_errors():
     golden = body + bytes([xor_checksum(body)])
     assert decode_frame(DB, 0x4E0, golden, 0, "t")["ForceX"] == -12345
     d = LoadPinDecoder()
-    assert d.decode(0x4E0, golden[:-1] + b"\x00", 0).kind is ErrorKind.CHECKSUM
-    assert d.decode(0x4E0, golden[:5], 0).kind is ErrorKind.TRUNCATED
-    assert d.decode(0x4F0, golden, 0).kind is ErrorKind.UNKNOWN_ID
-    assert d.decode(*pin("LOADPIN_LEFT", SensorFault=1), 0).kind is ErrorKind.SENSOR_FAULT
+    assert one(d.decode(0x4E0, golden[:-1] + b"\x00", 0)).kind is ErrorKind.CHECKSUM
+    assert one(d.decode(0x4E0, golden[:5], 0)).kind is ErrorKind.TRUNCATED
+    assert one(d.decode(0x4F0, golden, 0)).kind is ErrorKind.UNKNOWN_ID
+    assert one(d.decode(*pin("LOADPIN_LEFT", SensorFault=1), 0)).kind is ErrorKind.SENSOR_FAULT
     na = encode_frame(DB, "LOADPIN_LEFT", {**PIN_OK, "ForceX": 0x7FFFFF}, raw=True)
-    assert d.decode(*na, 0).kind is ErrorKind.NOT_AVAILABLE
+    assert one(d.decode(*na, 0)).kind is ErrorKind.NOT_AVAILABLE
     over = encode_frame(DB, "LOADPIN_LEFT", {**PIN_OK, "ForceX": 600_000}, raw=True)
-    assert d.decode(*over, 0).kind is ErrorKind.OUT_OF_RANGE
+    assert one(d.decode(*over, 0)).kind is ErrorKind.OUT_OF_RANGE
 
 
 def test_load_pin_stale_partner_is_reported():
     d = LoadPinDecoder(max_skew_s=0.05)
     d.decode(*pin("LOADPIN_LEFT"), 1.0)
-    err = d.decode(*pin("LOADPIN_RIGHT"), 1.2)
+    err = one(d.decode(*pin("LOADPIN_RIGHT"), 1.2))
     assert isinstance(err, ProtocolError) and err.kind is ErrorKind.STALE
     with pytest.raises(ValueError, match="max_skew_s"):
         LoadPinDecoder(max_skew_s=0)
@@ -125,7 +127,7 @@ def test_reader_rejects_overlapping_decoders(can_pair):
 @given(st.integers(0, 15), st.integers(0, 10_000), st.integers(-50, 150))
 def test_tpms_round_trip_through_the_dbc(tire, hundreds_pa, temp_c):
     values = {**TPMS_OK, "TireIndex": tire, "Pressure": 100 * hundreds_pa, "Temperature": temp_c}
-    s = TpmsDecoder().decode(*encode_frame(DB, "TPMS_TIRE", values), 0.0)
+    s = one(TpmsDecoder().decode(*encode_frame(DB, "TPMS_TIRE", values), 0.0))
     assert (s.tire_index, s.pressure_pa, s.temperature_c) == (tire, 100 * hundreds_pa, temp_c)
 
 
@@ -175,17 +177,17 @@ def test_a_bus_given_open_is_reported_failed_not_opened_again(can_pair):
 def test_a_pin_beyond_its_rating_is_refused_by_name_and_never_paired():
     # +480 kN and -430 kN passed the DBC range and summed to a plausible 50 kN draught
     d = LoadPinDecoder(max_skew_s=1.0)
-    err = d.decode(*pin("LOADPIN_LEFT", ForceX=480_000), 1.00)
+    err = one(d.decode(*pin("LOADPIN_LEFT", ForceX=480_000), 1.00))
     assert isinstance(err, ProtocolError) and err.kind is ErrorKind.OUT_OF_RANGE
     assert "left pin" in err.detail and "480000" in err.detail and "200000" in err.detail
-    err = d.decode(*pin("LOADPIN_RIGHT", ForceX=-430_000), 1.01)
+    err = one(d.decode(*pin("LOADPIN_RIGHT", ForceX=-430_000), 1.01))
     assert err.kind is ErrorKind.OUT_OF_RANGE and "right pin" in err.detail
-    assert d.decode(*pin("LOADPIN_LEFT", ForceX=10_000), 1.02) is None  # no right pin to pair
-    err = d.decode(*pin("LOADPIN_RIGHT", ForceZ=-250_000), 1.03)
+    assert d.decode(*pin("LOADPIN_LEFT", ForceX=10_000), 1.02) == ()  # no right pin to pair
+    err = one(d.decode(*pin("LOADPIN_RIGHT", ForceZ=-250_000), 1.03))
     assert err.kind is ErrorKind.OUT_OF_RANGE
     assert "right pin" in err.detail and "force_z" in err.detail
-    assert d.decode(*pin("LOADPIN_LEFT", ForceX=11_000), 1.04) is None  # the refused one is gone
-    s = d.decode(*pin("LOADPIN_RIGHT", ForceX=200_000), 1.05)  # at the rating: accepted
+    assert d.decode(*pin("LOADPIN_LEFT", ForceX=11_000), 1.04) == ()  # the refused one is gone
+    s = one(d.decode(*pin("LOADPIN_RIGHT", ForceX=200_000), 1.05))  # at the rating: accepted
     assert s.draft_force_n == 211_000
     with pytest.raises(ValueError, match="rated_force_n"):
         LoadPinDecoder(rated_force_n=0)
@@ -196,14 +198,14 @@ def test_29_bit_frames_are_not_the_11_bit_frames_of_the_same_number(decoder):
     d = decoder()
     frame_id, data = encode_frame(DB, "TPMS_TIRE", TPMS_OK) if decoder is TpmsDecoder \
         else pin("LOADPIN_LEFT")
-    err = d.decode(frame_id, data, 0.0, extended_id=True)
+    err = one(d.decode(frame_id, data, 0.0, extended_id=True))
     assert isinstance(err, ProtocolError) and err.kind is ErrorKind.UNKNOWN_ID
     assert f"0x{frame_id:08X} (29-bit)" in err.detail
-    assert not isinstance(d.decode(frame_id, data, 0.0, extended_id=False), ProtocolError)
+    assert not any(isinstance(r, ProtocolError) for r in d.decode(frame_id, data, 0.0))
 
 
 def test_a_longer_payload_than_the_dbc_defines_is_refused():
-    err = TpmsDecoder().decode(0x4F0, TPMS_GOLDEN + bytes(4), 0.0)  # a CAN FD frame
+    err = one(TpmsDecoder().decode(0x4F0, TPMS_GOLDEN + bytes(4), 0.0))  # a CAN FD frame
     assert err.kind is ErrorKind.MALFORMED and "12 bytes, expected 8" in err.detail
 
 

@@ -10,8 +10,17 @@ import pytest
 
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.dbc import encode_frame, load_dbc
-from soilcomp_ros.protocols.records import ErrorKind, GnssMotion, ImuSample, ProtocolError
+from soilcomp_ros.protocols.records import (
+    ALTITUDE_RANGE_M,
+    ErrorKind,
+    GnssFix,
+    GnssMotion,
+    ImuSample,
+    ProtocolError,
+)
 from soilcomp_ros.protocols.vbox_can import VboxCanDecoder
+
+from .conftest import one
 
 G = 9.80665
 KN = 1852 / 3600
@@ -31,15 +40,18 @@ def gnss_cycle(decoder, stamp=100.0):
     return out
 
 
-def test_golden_gnss_cycle_merges_into_one_sample():
+def test_golden_gnss_cycle_merges_into_a_fix_and_a_motion():
     out = gnss_cycle(VboxCanDecoder())
-    assert out[:3] == [None, None, None]
-    s = out[3]
+    assert out[:3] == [(), (), ()]
+    fix, s = out[3]
+    assert isinstance(fix, GnssFix) and fix.source == "vbox_can" and fix.stamp_s == 100.0
+    assert fix.satellites == 9
+    assert fix.time_of_day_s == pytest.approx(53836.90)
+    assert fix.latitude_deg == pytest.approx(51 + 59.24579 / 60, abs=1e-9)
+    assert fix.longitude_deg == pytest.approx(-(1 + 58.82246 / 60), abs=1e-9)
+    assert fix.altitude_m == pytest.approx(123.45)
+    assert (fix.quality, fix.hdop, fix.utc_s) == (None, None, None)  # not sent by a VBOX
     assert isinstance(s, GnssMotion)
-    assert s.satellites == 9
-    assert s.time_of_day_s == pytest.approx(53836.90)
-    assert s.latitude_deg == pytest.approx(51 + 59.24579 / 60, abs=1e-9)
-    assert s.longitude_deg == pytest.approx(-(1 + 58.82246 / 60), abs=1e-9)
     assert s.speed_mps == pytest.approx(12.34 * KN)
     assert s.course_rad == pytest.approx(math.pi / 2)
     assert s.vertical_velocity_mps == pytest.approx(-0.25)
@@ -52,18 +64,23 @@ def test_golden_gnss_cycle_merges_into_one_sample():
 def test_fields_of_missing_frames_are_none_not_stale():
     d = VboxCanDecoder()
     gnss_cycle(d)
-    assert d.decode(0x302, GOLDEN_302, 1.0) is None
-    s = d.decode(0x304, GOLDEN_304, 1.1)
+    assert d.decode(0x302, GOLDEN_302, 1.0) == ()
+    s = one(d.decode(0x304, GOLDEN_304, 1.1))  # no 0x301 latitude: no fix
+    assert isinstance(s, GnssMotion)
     assert s.speed_mps == pytest.approx(12.34 * KN)
-    assert s.satellites is None and s.vertical_velocity_mps is None
+    assert s.vertical_velocity_mps is None
+    d.decode(0x301, GOLDEN_301, 1.2)
+    d.decode(0x302, GOLDEN_302, 1.2)
+    fix, _ = d.decode(0x304, GOLDEN_304, 1.3)
+    assert fix.altitude_m is None and fix.satellites == 9  # no 0x303 in this cycle
 
 
 def test_slip_frame_and_cycle_end_on_0x302():
     d = VboxCanDecoder(gnss_cycle_end=0x302)
     values = {"WheelSpeed": 10.0, "SlipRatio": 0.125}
     _, slip = encode_frame(load_dbc("vbox"), "SOILCOMP_SLIP", values)
-    assert d.decode(0x3A0, slip, 0.0) is None
-    s = d.decode(0x302, GOLDEN_302, 0.01)
+    assert d.decode(0x3A0, slip, 0.0) == ()
+    s = one(d.decode(0x302, GOLDEN_302, 0.01))
     assert s.slip == pytest.approx(0.125)
     assert s.speed_mps == pytest.approx(12.34 * KN)
 
@@ -71,10 +88,10 @@ def test_slip_frame_and_cycle_end_on_0x302():
 def test_golden_imu_floats_to_rep103():
     d = VboxCanDecoder()
     f = lambda *v: b"".join(struct.pack(">f", x) for x in v)  # noqa: E731
-    assert d.decode(0x600, f(10.0, 0.5), 0.0) is None
-    assert d.decode(0x601, f(-0.25, 31.5), 0.0) is None
-    assert d.decode(0x602, f(-2.0, 3.0), 0.0) is None
-    s = d.decode(0x603, f(1.0) + bytes(4), 0.02)
+    assert d.decode(0x600, f(10.0, 0.5), 0.0) == ()
+    assert d.decode(0x601, f(-0.25, 31.5), 0.0) == ()
+    assert d.decode(0x602, f(-2.0, 3.0), 0.0) == ()
+    s = one(d.decode(0x603, f(1.0) + bytes(4), 0.02))
     assert isinstance(s, ImuSample)
     assert s.yaw_rate_radps == pytest.approx(-math.radians(10.0))  # VBOX clockwise +
     assert s.pitch_rate_radps == pytest.approx(math.radians(2.0))  # VBOX nose-down -
@@ -87,10 +104,10 @@ def test_golden_imu_floats_to_rep103():
 def test_few_satellites_is_no_fix_and_resets_cycle():
     d = VboxCanDecoder()
     d.decode(0x302, GOLDEN_302, 0.0)
-    err = d.decode(0x301, bytes([2]) + bytes(7), 0.1)
+    err = one(d.decode(0x301, bytes([2]) + bytes(7), 0.1))
     assert isinstance(err, ProtocolError) and err.kind is ErrorKind.NO_FIX
     assert "satellites=2" in err.detail
-    assert d.decode(0x304, GOLDEN_304, 0.2).speed_mps is None
+    assert one(d.decode(0x304, GOLDEN_304, 0.2)).speed_mps is None
 
 
 @pytest.mark.parametrize(
@@ -101,19 +118,27 @@ def test_few_satellites_is_no_fix_and_resets_cycle():
         (0x600, struct.pack(">ff", math.nan, 0.0), ErrorKind.NOT_A_NUMBER),
         (0x603, struct.pack(">ff", 40.0, 0.0), ErrorKind.OUT_OF_RANGE),
         (0x302, bytes.fromhex("00000000 0000 FFFF"), ErrorKind.OUT_OF_RANGE),  # 655.35 deg
+        (0x303, bytes.fromhex("0F4241 0000 00 00 00"), ErrorKind.OUT_OF_RANGE),  # 10000.01 m
+        (0x301, bytes.fromhex("09 52260A 80000000"), ErrorKind.OUT_OF_RANGE),  # -357 deg N
     ],
 )
 def test_bad_frames_are_error_records(frame_id, data, kind):
-    err = VboxCanDecoder().decode(frame_id, data, 5.0)
+    err = one(VboxCanDecoder().decode(frame_id, data, 5.0))
     assert isinstance(err, ProtocolError)
     assert err.kind is kind and err.stamp_s == 5.0 and err.source == "vbox_can"
 
 
 def test_29_bit_frames_are_not_vbox_frames():
     d = VboxCanDecoder()
-    err = d.decode(0x301, GOLDEN_301, 0.0, extended_id=True)
+    err = one(d.decode(0x301, GOLDEN_301, 0.0, extended_id=True))
     assert err.kind is ErrorKind.UNKNOWN_ID and "0x00000301 (29-bit)" in err.detail
-    assert d.decode(0x301, GOLDEN_301, 0.0) is None
+    assert d.decode(0x301, GOLDEN_301, 0.0) == ()
+
+
+def test_altitude_range_is_the_documented_one():
+    signal = load_dbc("vbox").get_message_by_name("VBOX_GNSS_3").get_signal_by_name(
+        "AltitudeWgs84")
+    assert (signal.minimum, signal.maximum) == ALTITUDE_RANGE_M
 
 
 def test_cycle_end_must_belong_to_its_group():
@@ -146,13 +171,13 @@ def test_virtual_bus_end_to_end(can_pair):
         for name, values in frames:
             frame_id, data = encode_frame(db, name, values)
             tx.send(can.Message(arbitration_id=frame_id, data=data, is_extended_id=False))
-        s = out.get(timeout=2)
+        fix, s = out.get(timeout=2), out.get(timeout=2)
+    assert isinstance(fix, GnssFix) and fix.latitude_deg == pytest.approx(50.0)
+    assert fix.longitude_deg == pytest.approx(10.0) and fix.altitude_m == pytest.approx(80)
+    assert fix.time_of_day_s == pytest.approx(3600.5) and fix.satellites == 11
     assert isinstance(s, GnssMotion)
     assert s.speed_mps == pytest.approx(5 * KN)
     assert s.course_rad == pytest.approx(math.pi)
-    assert s.latitude_deg == pytest.approx(50.0)
-    assert s.longitude_deg == pytest.approx(10.0)
     assert s.accel_x_mps2 == pytest.approx(-0.2 * G)
-    assert s.time_of_day_s == pytest.approx(3600.5)
     assert abs(s.stamp_s - time.time()) < 5
     assert out.empty()
