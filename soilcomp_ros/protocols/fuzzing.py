@@ -449,7 +449,8 @@ def _vtn_garbage(rnd: random.Random) -> Burst:
 
 def _vtn_mutate(rnd: random.Random, burst: Burst) -> Burst:
     registers = list(burst[0])
-    registers[rnd.randrange(len(registers))] = rnd.randrange(0x10000)
+    at = rnd.randrange(len(registers))
+    registers[at] = (registers[at] + rnd.randrange(1, 0x10000)) % 0x10000
     return [registers]
 
 

@@ -183,13 +183,14 @@ class NmeaDecoder:
             raise ValueError(f"max_speed_mps must be > 0, got {max_speed_mps!r}")
         self._max_speed_mps = max_speed_mps
 
-    def decode(self, line: str | bytes, stamp_s: float) -> tuple[Any, ...]:
+    def decode(self, line: str | bytes | bytearray, stamp_s: float) -> tuple[Any, ...]:
         """Decode one sentence.
 
         Parameters
         ----------
-        line : str or bytes
-            One sentence, with or without the trailing CR LF; any text or bytes.
+        line : str, bytes or bytearray
+            One sentence, with or without the trailing CR LF; any text or bytes (anything
+            else is a ``MALFORMED`` record too).
         stamp_s : float
             Reception time, s (POSIX).
 
@@ -200,12 +201,15 @@ class NmeaDecoder:
             ``(ImuSample,)`` for $PACC, ``(ProtocolError,)`` for a bad sentence, ``()`` for a
             blank line or a sentence type this decoder does not use. Never raises.
         """
-        if isinstance(line, bytes):
+        if isinstance(line, bytes | bytearray):
             try:
-                line = line.decode("ascii")
+                line = bytes(line).decode("ascii")
             except UnicodeDecodeError:
                 return (ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED, "non-ASCII bytes",
-                                      line[:MAX_LINE_BYTES]),)
+                                      bytes(line[:MAX_LINE_BYTES])),)
+        if not isinstance(line, str):
+            return (ProtocolError(stamp_s, SOURCE, ErrorKind.MALFORMED,
+                                  f"{type(line).__name__} is neither text nor bytes"),)
         text = line.strip()
         if not text:
             return ()
@@ -247,11 +251,10 @@ class NmeaDecoder:
         return GnssMotion(stamp_s=stamp_s, source=SOURCE, speed_mps=speed, course_rad=course)
 
     def _gga(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssFix:
-        quality_text = _field(s, 5)
-        try:
-            quality = FixQuality(int(quality_text))
-        except ValueError:
-            raise _Invalid(ErrorKind.MALFORMED, f"GGA fix quality={quality_text!r}") from None
+        value = _count(s, 5, "GGA fix quality", max(FixQuality))
+        if value is None:
+            raise _Invalid(ErrorKind.MALFORMED, "GGA without fix quality")
+        quality = FixQuality(value)
         if quality is FixQuality.NONE:
             raise _Invalid(ErrorKind.NO_FIX, "GGA fix quality=0")
         latitude = _coordinate(s, 1, "GGA latitude", "NS", 90.0)
@@ -259,8 +262,8 @@ class NmeaDecoder:
         if latitude is None or longitude is None:
             raise _Invalid(ErrorKind.MALFORMED, f"GGA fix quality={quality.value} without position")
         msl, separation = _number(s, 8, "GGA altitude"), _number(s, 10, "GGA geoid separation")
-        for index, name, value in ((9, "altitude", msl), (11, "geoid separation", separation)):
-            if value is not None and _field(s, index) != "M":
+        for index, name, height in ((9, "altitude", msl), (11, "geoid separation", separation)):
+            if height is not None and _field(s, index) != "M":
                 raise _Invalid(ErrorKind.MALFORMED,
                                f"GGA {name} unit={_field(s, index)!r}, expected 'M'")
         altitude = None if msl is None or separation is None else msl + separation
@@ -291,7 +294,7 @@ class NmeaDecoder:
         return fix, motion
 
     def _vtg(self, s: pynmea2.NMEASentence, stamp_s: float) -> GnssMotion:
-        _mode(s, 8, "VTG")
+        _mode(s, 8, "VTG")  # refuses mode N
         kmh = _number(s, 6, "VTG speed km/h")
         knots = _number(s, 4, "VTG speed kn") if kmh is None else kmh / 3.6 / KNOT_MPS
         return self._motion(stamp_s, knots, _number(s, 0, "VTG course"))

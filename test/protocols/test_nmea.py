@@ -89,8 +89,10 @@ def test_gga_rtk_fix_without_geoid_separation_has_no_altitude():
         ("GPGGA,123519,4807.038,N,01131.000,E,0,00,99.99,,,,,,", ErrorKind.NO_FIX, "quality=0"),
         ("GPGGA,123519,4807.038,N,01131.000,E,X,08,0.9,545.4,M,46.9,M,,", ErrorKind.MALFORMED,
          "quality='X'"),
-        ("GPGGA,123519,4807.038,N,01131.000,E,10,08,0.9,545.4,M,46.9,M,,", ErrorKind.MALFORMED,
-         "quality='10'"),
+        ("GPGGA,123519,4807.038,N,01131.000,E,10,08,0.9,545.4,M,46.9,M,,",
+         ErrorKind.OUT_OF_RANGE, "quality=10"),
+        ("GPGGA,123519,4807.038,N,01131.000,E,,08,0.9,545.4,M,46.9,M,,", ErrorKind.MALFORMED,
+         "without fix quality"),
         ("GPGGA,123519,,,,,1,08,0.9,545.4,M,46.9,M,,", ErrorKind.MALFORMED, "without position"),
         ("GPGGA,123519,9107.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,", ErrorKind.OUT_OF_RANGE,
          "latitude"),
@@ -213,6 +215,8 @@ def test_rmc_position_at_the_limits():
         (GGA.replace("N", "\u039d"), "printable ASCII"),  # a Greek capital nu
         (GGA.replace(",E,", ",E\x00,"), "printable ASCII"),
         ("$" + "A" * 300, "longer than 256"),
+        (bytearray(b"$\xb0GGA"), "non-ASCII"),
+        (None, "neither text nor bytes"),
     ],
 )
 def test_sentences_outside_nmea_framing_are_malformed(line, words):
