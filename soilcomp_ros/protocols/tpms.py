@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .dbc import decode_frame, load_dbc
+from .dbc import decode_frame, load_dbc, unknown_frame
 from .records import ErrorKind, ProtocolError
 
 SOURCE = "tpms_can"
@@ -71,8 +71,8 @@ class TpmsDecoder:
         self._db = load_dbc("soilcomp_sensors")
 
     def decode(
-        self, frame_id: int, data: bytes, stamp_s: float
-    ) -> TirePressureSample | ProtocolError:
+        self, frame_id: int, data: bytes, stamp_s: float, *, extended_id: bool = False
+    ) -> tuple[TirePressureSample | ProtocolError]:
         """Decode one frame.
 
         Parameters
@@ -83,26 +83,32 @@ class TpmsDecoder:
             8-byte payload.
         stamp_s : float
             Reception time, s (POSIX).
+        extended_id : bool, optional
+            The frame came with a 29-bit identifier (not a TPMS frame).
 
         Returns
         -------
-        TirePressureSample or ProtocolError
+        tuple of one TirePressureSample or ProtocolError
             The sample, or why the frame was rejected.
         """
+        return (self._record(frame_id, bytes(data), stamp_s, extended_id),)
+
+    def _record(
+        self, frame_id: int, data: bytes, stamp_s: float, extended_id: bool
+    ) -> TirePressureSample | ProtocolError:
         if frame_id != TPMS_FRAME_ID:
-            return ProtocolError(stamp_s, SOURCE, ErrorKind.UNKNOWN_ID,
-                                 f"frame_id=0x{frame_id:X}", bytes(data))
-        s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE,
+            return unknown_frame(frame_id, data, stamp_s, SOURCE, extended_id)
+        s = decode_frame(self._db, frame_id, data, stamp_s, SOURCE, extended_id=extended_id,
                          not_available=("Pressure", "Temperature"))
         if isinstance(s, ProtocolError):
             return s
         tire = int(s["TireIndex"])
         if s["SensorFault"]:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.SENSOR_FAULT,
-                                 f"tire_index={tire}: sensor fault flag", bytes(data))
+                                 f"tire_index={tire}: sensor fault flag", data)
         if s["Pressure"] is None:
             return ProtocolError(stamp_s, SOURCE, ErrorKind.NOT_AVAILABLE,
-                                 f"tire_index={tire}: pressure not available", bytes(data))
+                                 f"tire_index={tire}: pressure not available", data)
         return TirePressureSample(
             stamp_s=stamp_s,
             source=SOURCE,
