@@ -103,13 +103,13 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
         Namespace of the node and its relative topics (e.g. ``/tractor1``); "" for none.
     """
     command = [str(executable_path(spec.executable)), "--ros-args", "-r", f"__node:={spec.name}"]
-    if namespace:
+    if namespace and check_namespace(namespace) != "/":
         command += ["-r", f"__ns:={check_namespace(namespace)}"]
     for file in spec.parameters:
         command += ["--params-file", file]
     settings = {"use_sim_time": use_sim_time, **_declared(spec.name, overrides or {})}
     for name, value in settings.items():
-        command += ["-p", f"{spec.name}:{name}:={_override_text(value)}"]  # beats the files
+        command += ["-p", f"{name}:={_override_text(value)}"]  # the process's one node
     return command
 
 

@@ -26,7 +26,7 @@
     # frame of the published loads, patches, profiles and verdicts: the vehicle's ground
     #   frame (REP 105), origin on the ground below the centre of gravity
     frame_id: base_footprint
-dynamics:
+'/**/dynamics':
   ros__parameters:
     # largest rate of loads and patches, in sample time (0: every IMU sample); each output
     #   is computed from the IMU sample that is due [Hz]
@@ -64,7 +64,7 @@ dynamics:
     min_tire_pressure: 20000.0
     # largest plausible inflation pressure [Pa]
     max_tire_pressure: 1000000.0
-comparator:
+'/**/comparator':
   ros__parameters:
     # risk classes of stress / precompression stress (one of: terranimo, horn_fleige)
     risk_classes: terranimo

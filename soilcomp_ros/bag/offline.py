@@ -21,7 +21,13 @@ from soilcomp_ros.bag.run import INPUT_TOPICS, Run, RunBuilder
 from soilcomp_ros.graph import config_dir, resolve_config
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.pipeline.chain import OfflineChain, stamp_seconds
-from soilcomp_ros.pipeline.params import NODE_PARAMS, SHARED_SECTION, build_model, input_limits
+from soilcomp_ros.pipeline.params import (
+    NODE_PARAMS,
+    SHARED_SECTION,
+    build_model,
+    input_limits,
+    node_section,
+)
 
 MONITOR_PARAMS = "params/monitor.yaml"
 """Node parameters of the estimation chain, relative to config/."""
@@ -45,7 +51,8 @@ def monitor_params(path=None) -> dict:
     -------
     dict
         The table's defaults of the three nodes, overlaid with the file's ``/**`` section and
-        the ``dynamics``, ``stress`` and ``comparator`` sections.
+        the sections of ``dynamics``, ``stress`` and ``comparator`` (``/**/dynamics`` or
+        ``dynamics``).
 
     Raises
     ------
@@ -64,7 +71,10 @@ def monitor_params(path=None) -> dict:
     params = {}
     for node in CHAIN_NODES:
         params.update({p.name: p.default for p in NODE_PARAMS[node]})
-    for section in (SHARED_SECTION, *CHAIN_NODES):
+    sections = [SHARED_SECTION]
+    for node in CHAIN_NODES:
+        sections += [key for key in (node, node_section(node), f"/{node}") if key in data]
+    for section in sections:
         block = data.get(section) or {}
         values = block.get("ros__parameters") if isinstance(block, dict) else None
         if section in data and not isinstance(values, dict):

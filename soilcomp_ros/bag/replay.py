@@ -272,6 +272,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
 
     from soilcomp_ros.bag.player import Player, PlayOptions
 
+    out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
     specs = load_graph(["monitor"])
     overrides = {**overrides, "lossless": fast}
@@ -305,7 +306,8 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
             before = {n: cpu_seconds(p.pid) for n, p in graph.processes.items()}
             before["player"] = time.process_time()
             pace = _Pace(graph, player, qualified("soilcomp/risk", namespace),
-                         qualified("vehicle/imu", namespace), expected.get("soilcomp/risk", 0))
+                         qualified("vehicle/imu", namespace), expected.get("soilcomp/risk", 0),
+                         timeout_s)
             played = player.play(watch=pace)
             result.played, result.play_wall_s = dict(played.counts), played.wall_s
             result.bag_duration_s = player.duration_s
@@ -340,8 +342,9 @@ class _Pace:
     """
 
     def __init__(self, graph: Graph, player, risk_topic: str, imu_topic: str,
-                 expected: int) -> None:
+                 expected: int, timeout_s: float) -> None:
         self.graph, self.player, self.risk_topic = graph, player, risk_topic
+        self.timeout_s = timeout_s
         imu = player.topics_in_bag().get(imu_topic.removeprefix(
             player.options.namespace.rstrip("/")), 0)
         self.per_imu = expected / imu if imu else 0.0
@@ -349,9 +352,14 @@ class _Pace:
 
     def __call__(self) -> None:
         self.graph.check()
+        waited = 0.0
         while self.per_imu and self.graph.recording.counts.get(self.risk_topic, 0) < \
                 self.per_imu * self.player.result.counts.get(self.imu, 0) - FAST_LEAD:
+            if waited > self.timeout_s:
+                raise GraphFailed(f"the graph gave no verdict for {self.timeout_s:g} s while "
+                                  "the bag played")
             time.sleep(0.01)
+            waited += 0.01
             self.graph.check()
 
 

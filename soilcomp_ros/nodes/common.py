@@ -12,7 +12,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
 from rclpy.utilities import remove_ros_args
 
 from soilcomp_ros.pipeline.health import ERROR, OK, STALE, WARN, Status
@@ -29,13 +35,31 @@ SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
 GRAPH_QOS_DEPTH = 50
 #: Replay without loss: reliable, keep-all; a slow node holds the graph back, drops nothing.
 LOSSLESS_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+#: Replay without loss between the graph's own nodes: also transient-local, so that a reader
+#: that a writer has not matched yet when the first samples go (discovery is per pair of
+#: processes) still gets them; the writer keeps the last LOSSLESS_HISTORY for it, more than a
+#: replay lets the graph fall behind (bag.replay.FAST_LEAD).
+LOSSLESS_HISTORY = 200
+LOSSLESS_GRAPH_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOSSLESS_HISTORY,
+                                    reliability=ReliabilityPolicy.RELIABLE,
+                                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LOSSLESS_GRAPH_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                                    reliability=ReliabilityPolicy.RELIABLE,
+                                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_TOPIC = "/diagnostics"
 DIAGNOSTICS_PERIOD_S = 1.0
 
 
 def qos_profiles(lossless: bool) -> tuple:
-    """Return the (sensor subscription, graph topic) QoS for live use or lossless replay."""
-    return (LOSSLESS_QOS, LOSSLESS_QOS) if lossless else (SENSOR_QOS, GRAPH_QOS_DEPTH)
+    """Return the QoS of (sensor subscriptions, graph publishers, graph subscriptions).
+
+    Live: sensor-data QoS for sensors, reliable depth GRAPH_QOS_DEPTH between the nodes.
+    Lossless (a replay): every topic reliable and keep-all; the graph's own topics also
+    transient-local (see LOSSLESS_GRAPH_PUB_QOS).
+    """
+    if lossless:
+        return LOSSLESS_QOS, LOSSLESS_GRAPH_PUB_QOS, LOSSLESS_GRAPH_SUB_QOS
+    return SENSOR_QOS, GRAPH_QOS_DEPTH, GRAPH_QOS_DEPTH
 
 
 @dataclass(frozen=True)
@@ -197,8 +221,12 @@ def node_main(node_class, argv=None) -> int:
     """
     argv = sys.argv if argv is None else argv
     parser = help_text(node_class)
-    parser.parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
+    try:
+        parser.parse_args(remove_ros_args(argv)[1:])
+        rclpy.init(args=argv)
+    except RuntimeError as err:          # rcl refuses the ROS arguments (a bad params file)
+        print(f"{parser.prog}: cannot start: {str(err).split(', at ')[0]}", file=sys.stderr)
+        return 2
     node = None
     try:
         node = node_class()

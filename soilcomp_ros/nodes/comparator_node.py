@@ -50,7 +50,7 @@ class ComparatorNode(ModelNode):
         self.prediction_pub = self.create_publisher(EarthPressureScan, "soilcomp/gauge_prediction",
                                                     self.graph_qos)
         self.create_subscription(StressProfiles, "soilcomp/stress_profiles", self.on_profiles,
-                                 self.graph_qos)
+                                 self.graph_sub_qos)
         self.outputs = OutputHealth("verdicts")
         self.last_verdict = ""
         self.diagnostics.add("risk", self._risk_status)
@@ -62,7 +62,7 @@ class ComparatorNode(ModelNode):
                                       p["gauge_rate"])
         self.layout_frame = layout.name
         self.create_subscription(ContactPatches, "soilcomp/contact_patches", self.on_patches,
-                                 self.graph_qos)
+                                 self.graph_sub_qos)
         self.create_subscription(TwistStamped, "vehicle/ground_speed", self.on_speed,
                                  self.sensor_qos)
         self.create_subscription(EarthPressureScan, "soil/earth_pressure", self.on_scan,

@@ -28,8 +28,9 @@ class ModelNode(Node):
     ----------
     params : dict
         The parameter values by name (dynamic ones updated as they are set).
-    sensor_qos, graph_qos
-        QoS of the sensor subscriptions and of the graph's own topics.
+    sensor_qos, graph_qos, graph_sub_qos
+        QoS of the sensor subscriptions, and of the publishers and subscriptions of the
+        graph's own topics (:func:`~soilcomp_ros.nodes.common.qos_profiles`).
     model : CompactionModel
         The physics core the parameters describe.
     diagnostics : Diagnostics
@@ -40,7 +41,8 @@ class ModelNode(Node):
         super().__init__(name, **kwargs)
         params = NODE_PARAMS[name]
         self.params = declare(self, params)
-        self.sensor_qos, self.graph_qos = qos_profiles(self.params["lossless"])
+        self.sensor_qos, self.graph_qos, self.graph_sub_qos = qos_profiles(
+            self.params["lossless"])
         self.model = build_model(self.params)
         self.frame_id = self.params["frame_id"]
         self.diagnostics = Diagnostics(self, self.model.vehicle.name)

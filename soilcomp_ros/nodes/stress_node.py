@@ -31,7 +31,7 @@ class StressNode(ModelNode):
         self.publisher = self.create_publisher(StressProfiles, "soilcomp/stress_profiles",
                                                self.graph_qos)
         self.create_subscription(ContactPatches, "soilcomp/contact_patches", self.on_patches,
-                                 self.graph_qos)
+                                 self.graph_sub_qos)
         self.outputs = OutputHealth("profiles")
         self.diagnostics.add("profiles", self.outputs.status)
 

@@ -174,6 +174,11 @@ SHARED_SECTION = "/**"
 """The YAML section every node of a file reads (the model: one machine on one soil)."""
 
 
+def node_section(node: str) -> str:
+    """Return the YAML section of ``node`` in every namespace (``/**/dynamics``)."""
+    return f"{SHARED_SECTION}/{node}"
+
+
 def defaults(node: str) -> dict:
     """Return the default value of every parameter of ``node`` by name."""
     return {p.name: p.default for p in NODE_PARAMS[node]}
@@ -195,12 +200,14 @@ def yaml_text(nodes, header: str, shared: tuple = ()) -> str:
     """Return a ROS 2 parameter file of ``nodes``' defaults, each line with its description.
 
     ``shared`` parameters go once into the ``/**`` section (every node reads it); each node's
-    other parameters into the node's own section.
+    other parameters into the node's own section, ``/**/<node>``, which the node reads in any
+    namespace it is started in.
     """
     lines = [f"# {line}".rstrip() for line in header.splitlines()]
     sections = [(SHARED_SECTION, list(shared))] if shared else []
     names = {p.name for p in shared}
-    sections += [(node, [p for p in NODE_PARAMS[node] if p.name not in names]) for node in nodes]
+    sections += [(node_section(node), [p for p in NODE_PARAMS[node] if p.name not in names])
+                 for node in nodes]
     for section, params in sections:
         if not params:
             continue

@@ -12,7 +12,7 @@ START_NS = 1_700_000_000 * NS
 STREAMS = {
     "/imu": ("sensor_msgs/msg/Imu", 100.0),
     "/twist": ("geometry_msgs/msg/TwistStamped", 50.0),
-    "/gauge": ("soilcomp_ros/msg/EarthPressure", 10.0),
+    "/gauge": ("soilcomp_ros/msg/EarthPressureScan", 10.0),
 }
 STORE = build_typestore()
 
@@ -34,8 +34,9 @@ def sample(msgtype: str, stamp_ns: int, i: int):
     if msgtype == "geometry_msgs/msg/TwistStamped":
         return types[msgtype](header=header, twist=types["geometry_msgs/msg/Twist"](
             linear=vec(x=1.67, y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.0)))
-    return types[msgtype](header=header, gauge_id="g20mid", depth=0.2, lateral_offset=0.0,
-                          stress=1000.0 * i, frequency=float("nan"), temperature=12.5)
+    return types[msgtype](header=header, gauge_ids=["g20mid"], depths=np.array([0.2]),
+                          lateral_offsets=np.zeros(1), stress=np.array([1000.0 * i]),
+                          frequency=np.array([np.nan]), temperature=np.array([12.5]))
 
 
 def schedule(duration_s: float, streams=None):

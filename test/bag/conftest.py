@@ -1,8 +1,6 @@
 """Fixtures of the bag tests: an in-process ROS node, a recorder in another process."""
-import os
 import signal
 import subprocess
-import sys
 import threading
 from pathlib import Path
 
@@ -11,14 +9,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from soilcomp_ros.graph import executable_path
+
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def subprocess_env():
-    """Environment for child processes: this checkout first on the import path."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
-    return env
 
 
 @pytest.fixture(scope="session")
@@ -73,9 +66,8 @@ def collector(node):
 def start_recorder(output, *args):
     """Start the recorder command in a child process; return it once it records."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "soilcomp_ros.bag.recorder", str(output), *args],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=subprocess_env(),
-        cwd=ROOT)
+        [str(executable_path("soilcomp")), "record", str(output), *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
     assert line.startswith("recording to"), line + proc.stderr.read()
     return proc

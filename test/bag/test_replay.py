@@ -12,6 +12,11 @@ load fluctuation, lag, noise); offline their r is 0.69-0.99. Each bag's mean r m
 prediction that has lost the passes (wrong position, wrong gear, wrong load) falls far below
 either.
 """
+import os
+import shutil
+import signal
+import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,8 +24,19 @@ import pytest
 import yaml
 from rosbags.highlevel import AnyReader
 
-from soilcomp_ros.bag.analysis import from_recorded, offline, summarize
-from soilcomp_ros.bag.replay import lost_messages, output_counts, replay
+from soilcomp_ros.bag.offline import monitor_params, offline
+from soilcomp_ros.bag.recorded import from_recorded
+from soilcomp_ros.bag.replay import (
+    DIAGNOSTICS,
+    OUTPUT_TOPICS,
+    GraphFailed,
+    graph_ready,
+    graph_topology,
+    replay,
+    replay_bag,
+)
+from soilcomp_ros.bag.summary import summarize
+from soilcomp_ros.graph import executable_path
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 NAMES = sorted(p.name for p in BAGS.iterdir() if (p / "scenario.yaml").exists())
@@ -37,15 +53,13 @@ def test_the_bundled_scenarios_are_all_there():
 def test_bag_through_the_live_graph(ros, name, tmp_path):
     bag = BAGS / name
     scenario = yaml.safe_load((bag / "scenario.yaml").read_text())
-    result = replay(bag, tmp_path, fast=True, progress=False)
+    result, reference, _ = replay_bag(bag, tmp_path, fast=True, progress=False)
 
     with AnyReader([bag]) as reader:
         in_bag = {c.topic: c.msgcount for c in reader.connections}
     assert result.played == in_bag, "the player must publish every message of the bag"
-
-    expected = output_counts(offline(bag))
-    assert expected["/soilcomp/risk"] > 0
-    assert lost_messages(result, expected) == {}
+    assert result.expected == reference.output_counts() and result.expected["soilcomp/risk"]
+    assert result.lost == {}
 
     run = from_recorded([result.recording, bag])
     summary = summarize(run)
@@ -55,118 +69,78 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     assert len(r) == len(scenario["truth"]["gauges"]), "every gauge must be compared"
     assert min(r.values()) >= MIN_GAUGE_R, r
     assert np.mean(list(r.values())) >= MIN_MEAN_R, r
+    # the replay says what the offline analysis says, warnings included
+    offline_summary = summarize(reference)
+    assert summary.warnings == offline_summary.warnings
+    assert summary.gaps == offline_summary.gaps == ()
+    for name_, seconds in summary.time_at_level_s.items():
+        np.testing.assert_allclose(seconds, offline_summary.time_at_level_s[name_])
 
     with AnyReader([result.recording]) as reader:    # the recording reads back as recorded
         recorded = {c.topic: c.msgcount for c in reader.connections}
         assert sum(1 for _ in reader.messages()) == sum(recorded.values())
-    assert {t: n for t, n in recorded.items() if n} == \
+    assert {t.lstrip("/") if t != DIAGNOSTICS else t: n for t, n in recorded.items() if n} == \
         {t: n for t, n in result.recorded.items() if n}
 
 
 def test_default_bag_with_its_recorded_timing_loses_nothing(ros, tmp_path):
     """Timed playback (twice real time) into the live QoS: sensor-data, best effort."""
-    bag = BAGS / "seed000_6kmh"
-    result = replay(bag, tmp_path, rate=2.0, progress=False)
+    result, _, _ = replay_bag(BAGS / "seed000_6kmh", tmp_path, rate=2.0, progress=False)
     assert 14.0 < result.play_wall_s < 30.0, "timed playback at rate 2 takes about 14.4 s"
-    assert lost_messages(result, output_counts(offline(bag))) == {}
+    assert result.lost == {}
 
 
-def test_the_graph_s_last_output_is_timed_at_its_arrival_not_at_the_drain(ros):
-    # the replay's node is not spun while the bag plays: a risk that came during playback is
-    # timed by its DDS reception, so the replay factor does not count the wait for the drain
-    import time
-
-    from rclpy.node import Node
-
-    from soilcomp_ros.bag.replay import _drain, _OutputTimes
-    from soilcomp_ros.msg import CompactionRisk
-
-    node, comparator = Node("drain_test"), Node("drain_test_comparator")
-    try:
-        outputs = _OutputTimes(node)
-        publisher = comparator.create_publisher(CompactionRisk, "/soilcomp/risk", 10)
-        deadline = time.monotonic() + 10.0
-        while not (outputs.matched() and publisher.get_subscription_count()):
-            assert time.monotonic() < deadline, "the risk subscription never matched"
-            time.sleep(0.02)
-        time.sleep(0.2)
-        sent_s = time.monotonic()
-        publisher.publish(CompactionRisk())
-        time.sleep(0.5)                                   # playback goes on, nothing spins
-        last_s = _drain(node, [], [], outputs, quiet_s=0.3)
-    finally:
-        comparator.destroy_node()
-        node.destroy_node()
-    assert sent_s <= last_s < sent_s + 0.1
-
-
-def test_playback_waits_for_the_recorder_not_for_the_replay_s_own_subscription(ros, tmp_path):
-    # the replay's node subscribes to the risk itself (to time it); that must not pass for
-    # the recorder's subscription, nor may the recorder start without an output whose
-    # publisher shows late: a short fast bag would play out before it is recorded
-    import time
-
-    from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import TwistStamped
+def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_path):
+    # subscribers the graph's nodes and the recorder must have, publishers of every output
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
-    from sensor_msgs.msg import Imu
 
-    from soilcomp_ros.bag.recorder import NODE_NAME, Recorder
-    from soilcomp_ros.bag.replay import (
-        RECORDED_TOPICS,
-        _OutputTimes,
-        graph_ready,
-        graph_subscribers,
-    )
+    from soilcomp_ros.bag.recorder import Recorder
     from soilcomp_ros.msg import (
         CompactionRisk,
         ContactPatches,
-        EarthPressure,
+        EarthPressureScan,
         StressProfiles,
         VehicleLoads,
     )
 
-    types = {**dict(zip(RECORDED_TOPICS, (VehicleLoads, ContactPatches, StressProfiles,
-                                          CompactionRisk, EarthPressure, DiagnosticArray),
-                        strict=True)),
-             "/vehicle/imu": Imu, "/vehicle/ground_speed": TwistStamped,
-             "/soil/earth_pressure": EarthPressure}
-    subscribers = graph_subscribers(gauges=False)
-    node, graph, recorder_node = Node("soilcomp_replay"), Node("graph"), Node(NODE_NAME)
+    types = {"soilcomp/loads": VehicleLoads, "soilcomp/contact_patches": ContactPatches,
+             "soilcomp/stress_profiles": StressProfiles, "soilcomp/risk": CompactionRisk,
+             "soilcomp/gauge_prediction": EarthPressureScan}
+    subscribers, publishers = graph_topology({**monitor_params(), "gauge_layout": ""})
+    assert subscribers["soilcomp/contact_patches"] == 2       # stress and the recorder
+    node, graph, recorder_node = Node("ready_test"), Node("graph"), Node("ready_recorder")
     executor = SingleThreadedExecutor()
+    namespace = "/ready"
 
     def ready():
-        return graph_ready(node, subscribers, graph_nodes=1)
+        return graph_ready(node, namespace, subscribers, publishers, graph_nodes=0)
 
     try:
-        outputs = _OutputTimes(node)
-        for topic, n in subscribers.items():
-            for _ in range(n):
-                graph.create_subscription(types[topic], topic, lambda _: None, 10)
-        late = "/soilcomp/stress_profiles"
-        for topic in RECORDED_TOPICS:
+        late = "soilcomp/stress_profiles"
+        for topic, cls in types.items():
             if topic != late:
-                graph.create_publisher(types[topic], topic, 10)
+                graph.create_publisher(cls, f"{namespace}/{topic}", 10)
+        graph.create_subscription(ContactPatches, f"{namespace}/soilcomp/contact_patches",
+                                  lambda _: None, 10)
+        graph.create_subscription(StressProfiles, f"{namespace}/{late}", lambda _: None, 10)
         deadline = time.monotonic() + 10.0
-        while not outputs.matched() or not node.count_subscribers(late):
+        while node.count_publishers(f"{namespace}/soilcomp/risk") < 1:
             assert time.monotonic() < deadline, "the graph's endpoints never showed"
             time.sleep(0.02)
         time.sleep(0.3)
         assert not ready(), "ready without a recorder"
-
-        recorder = Recorder(recorder_node, tmp_path / "recording", list(RECORDED_TOPICS))
+        recorder = Recorder(recorder_node, tmp_path / "recording",
+                            [f"{namespace}/{t}" for t in OUTPUT_TOPICS])
         executor.add_node(recorder_node)
-        while len(recorder.topics) < len(RECORDED_TOPICS) - 1:
+        while len(recorder.topics) < len(OUTPUT_TOPICS) - 1:
             assert time.monotonic() < deadline, "the recorder never subscribed"
             executor.spin_once(timeout_sec=0.05)
         assert not ready(), "ready while an output has no publisher yet"
-
-        graph.create_publisher(types[late], late, 10)
+        graph.create_publisher(types[late], f"{namespace}/{late}", 10)
         while not ready():
             assert time.monotonic() < deadline, "the recorder's subscription never showed"
             executor.spin_once(timeout_sec=0.05)
-        assert recorder.topics == sorted(RECORDED_TOPICS)
         recorder.close()
     finally:
         executor.shutdown()
@@ -176,14 +150,111 @@ def test_playback_waits_for_the_recorder_not_for_the_replay_s_own_subscription(r
 
 def test_a_scenario_without_gauges_replays_without_gauge_predictions(ros, tmp_path):
     # the comparator then subscribes to neither gauges nor speed: the replay must not wait
-    import shutil
-
     bag = tmp_path / "no_gauges"
     shutil.copytree(BAGS / "seed000_9kmh", bag)
     scenario = yaml.safe_load((bag / "scenario.yaml").read_text())
     scenario["gauge_layout"] = ""
     (bag / "scenario.yaml").write_text(yaml.safe_dump(scenario))
-    result = replay(bag, tmp_path / "out", fast=True, progress=False)
-    expected = output_counts(offline(bag))
-    assert expected["/soilcomp/gauge_prediction"] == 0 and expected["/soilcomp/risk"] > 0
-    assert lost_messages(result, expected) == {}
+    result, _, _ = replay_bag(bag, tmp_path / "out", fast=True, progress=False)
+    assert result.expected["soilcomp/gauge_prediction"] == 0
+    assert result.expected["soilcomp/risk"] > 0 and result.lost == {}
+
+
+def test_two_namespaced_graphs_replay_side_by_side_without_cross_talk(ros, tmp_path):
+    # one graph under /tractor1 replays the 9 km/h bag while another graph under /tractor2
+    # runs idle: the second records none of the first's outputs, the first loses nothing
+    bag = BAGS / "seed000_9kmh"
+    reference = offline(bag, progress=False)
+    idle_out = tmp_path / "idle"
+    idle_out.mkdir()
+    idle = subprocess.Popen([str(executable_path("soilcomp")), "monitor", "--use-sim-time",
+                             "--namespace", "/tractor2"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    record = subprocess.Popen([str(executable_path("soilcomp")), "record",
+                               str(idle_out / "recording"), "--namespace", "/tractor2"],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert record.stdout.readline().startswith("recording to")
+        result = replay(bag, tmp_path / "busy", reference.output_counts(), {}, fast=True,
+                        progress=False, namespace="/tractor1")
+        assert result.lost == {} and result.recorded["soilcomp/risk"] > 0
+    finally:
+        idle.send_signal(signal.SIGINT)
+        record.send_signal(signal.SIGINT)
+        idle.wait(timeout=20)
+        out, _ = record.communicate(timeout=20)
+    counts = {line.split("\t")[0]: int(line.split("\t")[1]) for line in out.splitlines()
+              if "\t" in line}
+    assert not any(n for t, n in counts.items() if t.startswith("/tractor2/soilcomp")), counts
+
+
+def test_a_recorder_that_dies_ends_the_replay_within_a_second_naming_it(ros, tmp_path):
+    from soilcomp_ros.bag.replay import Graph
+
+    killed = []
+    real_check = Graph.check
+
+    def check_and_kill(graph):          # kill -9 of the recorder once the bag plays
+        if not killed and graph.recording.counts:
+            os.kill(graph.recording.process.pid, signal.SIGKILL)
+            killed.append(time.monotonic())
+        return real_check(graph)
+
+    Graph.check = check_and_kill
+    try:
+        with pytest.raises(GraphFailed, match="the recorder exited with code -9"):
+            replay(BAGS / "seed000_6kmh", tmp_path, {"soilcomp/risk": 10**6}, {}, rate=1.0,
+                   progress=False)
+    finally:
+        Graph.check = real_check
+    assert killed and time.monotonic() - killed[0] < 1.5
+
+
+def test_the_replay_s_children_die_with_it_and_ctrl_c_exits_130(tmp_path):
+    env = {**os.environ, "ROS_DOMAIN_ID": str(int(os.environ.get("ROS_DOMAIN_ID", 0)) + 50)}
+    replay = subprocess.Popen([str(executable_path("soilcomp")), "replay", "seed000_6kmh",
+                               "-o", str(tmp_path)], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True, env=env)
+
+    def children():
+        out = subprocess.run(["pgrep", "-P", str(replay.pid)], capture_output=True, text=True)
+        return [int(p) for p in out.stdout.split()]
+    metadata = tmp_path / "seed000_6kmh" / "recording" / "metadata.yaml"
+    deadline = time.monotonic() + 90
+    while not (metadata.exists() and yaml.safe_load(metadata.read_text())[
+            "rosbag2_bagfile_information"]["message_count"]):      # outputs are recorded
+        assert time.monotonic() < deadline and replay.poll() is None, replay.stderr.read()
+        time.sleep(0.2)
+    started = children()
+    assert len(started) == 4                         # three nodes and the recorder
+    replay.send_signal(signal.SIGINT)
+    out, err = replay.communicate(timeout=60)
+    assert replay.returncode == 130, err
+    assert "Traceback" not in err + out and "interrupted" in err
+    with AnyReader([tmp_path / "seed000_6kmh" / "recording"]) as reader:   # readable
+        assert reader.message_count > 0
+    # kill -9 of a replay: its children go too (parent-death signal)
+    replay = subprocess.Popen([str(executable_path("soilcomp")), "replay", "seed000_6kmh",
+                               "-o", str(tmp_path / "killed")], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, env=env)
+    deadline = time.monotonic() + 60
+    while len(children()) < 4:
+        assert time.monotonic() < deadline and replay.poll() is None
+        time.sleep(0.2)
+    orphans = children()
+    replay.kill()
+    replay.wait()
+    deadline = time.monotonic() + 15
+    while any(_alive(pid) for pid in orphans):
+        assert time.monotonic() < deadline, f"children left running: {orphans}"
+        time.sleep(0.2)
+    assert not any(_alive(pid) for pid in started)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return stat.exists() and stat.read_text().split(")")[-1].split()[0] != "Z"

@@ -20,6 +20,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu
 
@@ -120,8 +121,11 @@ class Harness:
 
     def __init__(self, sensor_depth: int = 100):
         self.node = Node(f"graph_test_{uuid.uuid4().hex[:8]}")
-        self.pubs = {topic: self.node.create_publisher(cls, topic, sensor_depth)
-                     for topic, cls in INPUTS.items()}
+        # the graph's own topics as its nodes offer them in a replay: transient-local
+        graph_qos = QoSProfile(depth=sensor_depth, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pubs = {topic: self.node.create_publisher(
+            cls, topic, graph_qos if topic.startswith("/soilcomp") else sensor_depth)
+            for topic, cls in INPUTS.items()}
         self.received = {topic: [] for topic in OUTPUTS}
         self.arrival = {topic: [] for topic in OUTPUTS}
         self.subs = {topic: self.node.create_subscription(cls, topic, self._keep(topic), 1000)
