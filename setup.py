@@ -35,7 +35,7 @@ setup(
     packages=find_packages(include=["soilcomp_ros", "soilcomp_ros.physics*",
                                     "soilcomp_ros.protocols*", "soilcomp_ros.pipeline*",
                                     "soilcomp_ros.bag*"]),
-    package_data={"soilcomp_ros": ["fastdds.xml"], "soilcomp_ros.protocols": ["dbc/*.dbc"]},
+    package_data={"soilcomp_ros.bag": ["fast_acks.xml"], "soilcomp_ros.protocols": ["dbc/*.dbc"]},
     install_requires=["numpy>=1.24", "scipy>=1.10", "PyYAML>=6", "rosbags>=0.11",
                       "matplotlib>=3.7", "tqdm>=4"],
     extras_require={"sensors": ["python-can>=4.3", "cantools>=39", "pymodbus==3.16.1",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -48,6 +49,9 @@ CLOCK_TOPIC = "/clock"
 SETTLE_S = 0.5
 WATCH_S = 0.1
 """Longest wall time (s) between two calls of a playback's watch."""
+FAST_ACKS = Path(__file__).with_name("fast_acks.xml")
+"""Fast DDS profile of the player command in --fast mode: acknowledgements in ms, not s."""
+PROFILE_VARIABLES = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
 @dataclass
 class PlayOptions:
     """How to play a bag.
@@ -473,6 +477,8 @@ def main(argv=None) -> int:
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    if args.fast and not any(os.environ.get(name) for name in PROFILE_VARIABLES):
+        os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(FAST_ACKS)   # see the file
     context = Context()  # its own context: main() also runs inside a process that uses rclpy
     rclpy.init(args=[], context=context)
     node = Node("soilcomp_player", context=context)

@@ -8,18 +8,6 @@ import yaml
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from soilcomp_ros.bag import analysis
-from soilcomp_ros.bag.analysis import (
-    GaugeSeries,
-    MissingTopicError,
-    Run,
-    ScenarioError,
-    TopicTypeError,
-    from_recorded,
-    hold_durations,
-    monitor_params,
-    offline,
-    summarize,
-)
 from soilcomp_ros.bag.common import (
     EXIT_BAG_UNREADABLE,
     EXIT_NOTHING_TO_PLAY,
@@ -29,6 +17,11 @@ from soilcomp_ros.bag.common import (
     BagReadError,
     NothingToPlayError,
 )
+from soilcomp_ros.bag.offline import ScenarioError, monitor_params, offline
+from soilcomp_ros.bag.reading import MissingTopicError, TopicTypeError
+from soilcomp_ros.bag.recorded import from_recorded
+from soilcomp_ros.bag.run import INPUT_TOPICS, OUTPUT_TOPICS, GaugeSeries, Run
+from soilcomp_ros.bag.summary import hold_durations, summarize
 from soilcomp_ros.graph import config_dir, resolve_config
 from soilcomp_ros.physics.config import load_soil, load_vehicle
 from soilcomp_ros.physics.loads import G_MPS2, Readings
@@ -50,7 +43,7 @@ gauges:
   - {id: g30in, channel: 2, line: inner, depth: "30 cm", k_mpa_per_hz2: 2.8e-7, f0_hz: 1800,
      kt_mpa_per_degc: 0, t0_degc: 20}
 """
-TYPES = {**analysis.INPUT_TOPICS, **analysis.OUTPUT_TOPICS}
+TYPES = {f"/{topic}": msgtype for topic, msgtype in {**INPUT_TOPICS, **OUTPUT_TOPICS}.items()}
 
 
 # --- small bags --------------------------------------------------------------------------------
@@ -100,17 +93,19 @@ def input_events(duration_s=1.5, speed=1.5, with_imu=True, with_gauges=True):
     if with_gauges:
         for i in range(int(duration_s * 25)):
             ns = T0_NS + i * NS // 25
-            for gauge, depth, lateral in (("g20mid", 0.2, 0.0), ("g30in", 0.3, -0.16)):
-                stress = 80e3 * math.exp(-(((ns - T0_NS) / NS - 0.8) / 0.15) ** 2)
-                events.append((ns, "/soil/earth_pressure", gauge_msg(ns, gauge, depth, lateral,
-                                                                     stress)))
+            stress = 80e3 * math.exp(-(((ns - T0_NS) / NS - 0.8) / 0.15) ** 2)
+            events.append((ns, "/soil/earth_pressure", gauge_msg(
+                ns, [("g20mid", 0.2, 0.0, stress), ("g30in", 0.3, -0.16, stress)])))
     return sorted(events, key=lambda e: e[0])
 
 
-def gauge_msg(ns, gauge, depth, lateral, stress):
-    return T["soilcomp_ros/msg/EarthPressure"](
-        header=header(ns, gauge), gauge_id=gauge, depth=depth, lateral_offset=lateral,
-        stress=stress, frequency=math.nan, temperature=math.nan)
+def gauge_msg(ns, readings):
+    """Return a gauge scan of readings (gauge id, depth m, lateral m, stress Pa) at ``ns``."""
+    ids, depths, laterals, stress = zip(*readings, strict=True)
+    return T["soilcomp_ros/msg/EarthPressureScan"](
+        header=header(ns, "test_layout"), gauge_ids=list(ids), depths=np.array(depths),
+        lateral_offsets=np.array(laterals), stress=np.array(stress),
+        frequency=np.full(len(ids), math.nan), temperature=np.full(len(ids), math.nan))
 
 
 def write(path, events, types=None):
@@ -156,7 +151,7 @@ def hand_run():
                np.array([0.0, 0.1]), np.array([[20e3, 10e3], [25e3, 9e3]]),
                np.array([0.0, 0.1]), np.array([[80e3, 40e3], [90e3, 35e3]]),
                np.array([0.0, 0.1, 0.2]), ("a", "b", "vehicle"), depths, peak,
-               risk_t, ("overall", "a", "b"), levels, levels * 0.6, "terranimo",
+               risk_t, ("overall", "a", "b"), levels, levels * 0.6, [], "terranimo",
                np.array([0.0, 1.0]), np.array([60e3, 100e3]), {"g": gauge})
 
 
@@ -173,9 +168,12 @@ def test_summary_of_a_hand_made_run():
     assert s.peak_stress_pa["vehicle"] == pytest.approx([120e3, 50e3, 15e3])
     assert s.peak_at("b", 0.25) == pytest.approx((60e3 + 25e3) / 2)
     assert s.pc_pa == pytest.approx([60e3, 80e3, 100e3])
-    # overall levels 0, 1, 1, 2, 0 held 0.1, 0.1, 0.1, 0.2, 0.1 s
-    assert s.time_at_level_s["overall"] == pytest.approx([0.2, 0.2, 0.2])
-    assert s.time_at_level_s["b"] == pytest.approx([0.4, 0.2, 0.0])
+    # overall levels 0, 1, 1, 2, 0 held 0.1, 0.1, 0.1, 0.2, 0.1 s; nothing not assessed
+    assert s.time_at_level_s["overall"] == pytest.approx([0.2, 0.2, 0.2, 0.0])
+    assert s.time_at_level_s["b"] == pytest.approx([0.4, 0.2, 0.0, 0.0])
+    # the 1 s step before the last verdict: 0.2 s of it held, 0.8 s without a verdict
+    assert len(s.gaps) == 1 and s.gaps[0].start_s == pytest.approx(0.5)
+    assert s.gaps[0].length_s == pytest.approx(0.8) and "no verdict came" in s.gaps[0].reason
     assert s.worst_level == {"overall": 2, "a": 2, "b": 1}
     assert s.worst_ratio["a"] == pytest.approx(1.2)
     assert s.peak_load_n == {"a": 25e3, "b": 10e3}
@@ -205,7 +203,8 @@ def recorded_events():
             vertical_stress=grid.ravel(), mean_normal_stress=grid.ravel() / 2,
             concentration_factor=5.0) for name, grid in zip(names, grids, strict=True)]
         events.append((ns, "/soilcomp/stress_profiles", T["soilcomp_ros/msg/StressProfiles"](
-            header=header(ns), profiles=profiles, degraded=False, degraded_reason="")))
+            header=header(ns), profiles=profiles, degraded=False, degraded_reason="",
+            not_assessed_reason="")))
         verdicts = [T["soilcomp_ros/msg/RiskAssessment"](
             name=name, level=level, worst_depth=0.5, worst_ratio=0.4 * level + 0.1,
             worst_stress=1.0, reason="") for name, level in (("overall", k), ("rear_left", k))]
@@ -213,9 +212,9 @@ def recorded_events():
             header=header(ns), overall=verdicts[0], gears=verdicts[1:],
             strength_depths=np.array([0.0, 0.5]), precompression_stress=np.array([50e3, 90e3]),
             risk_classes="terranimo", degraded=False, degraded_reason="")))
-        events.append((ns, "/soil/earth_pressure", gauge_msg(ns, "g", 0.5, 0.0, 10e3 * k)))
+        events.append((ns, "/soil/earth_pressure", gauge_msg(ns, [("g", 0.5, 0.0, 10e3 * k)])))
         events.append((ns, "/soilcomp/gauge_prediction",
-                       gauge_msg(ns, "g", 0.5, 0.0, 12e3 * k + 1e3)))
+                       gauge_msg(ns, [("g", 0.5, 0.0, 12e3 * k + 1e3)])))
     return sorted(events, key=lambda e: e[0])
 
 
@@ -229,13 +228,13 @@ def test_recorded_bag_summary_by_hand(tmp_path):
     assert s.peak_stress_pa["vehicle"] == pytest.approx([30e3, 12e3])
     assert s.pc_pa == pytest.approx([50e3, 90e3])
     # levels 0, 1, 2 every 0.1 s: each held 0.1 s
-    assert s.time_at_level_s["overall"] == pytest.approx([0.1, 0.1, 0.1], abs=1e-6)  # float s
+    assert s.time_at_level_s["overall"] == pytest.approx([0.1, 0.1, 0.1, 0.0], abs=1e-6)
     assert s.worst_ratio["rear_left"] == pytest.approx(0.9)
     g = s.gauges["g"]
     # predicted = 1.2 measured + 1 kPa: a straight line, r = 1, bias = mean(0.2 m + 1 kPa)
     assert (g.n, g.r) == (3, pytest.approx(1.0))
     assert g.bias_pa == pytest.approx(0.2 * 10e3 + 1e3)
-    assert "no messages on /soilcomp/loads" not in run.warnings  # only stress and risk needed
+    assert "no messages on soilcomp/loads" not in run.warnings  # only stress and risk needed
 
 
 # --- offline: the nodes' chain without ROS ---------------------------------------------------
@@ -244,22 +243,28 @@ def node_model():
     """Return the physics core built directly, with the model settings of monitor.yaml."""
     params = yaml.safe_load((config_dir() / "params/monitor.yaml").read_text())
     p = params["/**"]["ros__parameters"]
+    comparator = params["/**/comparator"]["ros__parameters"]
     return CompactionModel(load_vehicle(resolve_config(p["vehicle_config"])),
                            load_soil(resolve_config(p["soil_config"])),
-                           wheel_cell_m=p["contact_cell"], risk_min_depth_m=p["risk_min_depth"],
+                           wheel_cell_m=p["contact_cell"],
+                           risk_min_depth_m=comparator["risk_min_depth"],
                            depths_m=depth_grid(p["depth_step"]))
 
 
 def test_monitor_params_are_read_from_the_config(tmp_path):
     params = monitor_params()
     raw = yaml.safe_load((config_dir() / "params/monitor.yaml").read_text())
-    assert params["publish_rate"] == raw["dynamics"]["ros__parameters"]["publish_rate"]
-    assert params["gauge_layout"] == raw["comparator"]["ros__parameters"]["gauge_layout"]
-    assert params["risk_min_depth"] == raw["/**"]["ros__parameters"]["risk_min_depth"]
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("dynamics: {ros__parameters: {publish_rate: 5.0}}\n")
-    with pytest.raises(ScenarioError, match="bad.yaml"):
-        monitor_params(bad)
+    assert params["publish_rate"] == raw["/**/dynamics"]["ros__parameters"]["publish_rate"]
+    assert params["gauge_layout"] == raw["/**/comparator"]["ros__parameters"]["gauge_layout"]
+    assert params["contact_cell"] == raw["/**"]["ros__parameters"]["contact_cell"]
+    for text, message in (("dynamics: {ros__parameters: {publish_rate: -5.0}}\n", "publish_rate"),
+                          ("dynamics: {ros__parameters: {nosuch: 1}}\n", "nosuch"),
+                          ("- a list\n", "expected node sections"),
+                          ("dynamics: [1, 2\n", "bad.yaml")):
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text)
+        with pytest.raises(ScenarioError, match=message):
+            monitor_params(bad)
 
 
 def test_offline_gives_the_loads_and_risk_of_the_physics_core(input_bag, layout):
@@ -305,7 +310,7 @@ def test_offline_warns_of_missing_inputs(tmp_path):
     events = [e for e in input_events(duration_s=0.5, with_gauges=False)
               if e[1] != "/vehicle/tire_pressure"]
     run = offline(write(tmp_path / "no_tires", events), gauge_layout="")
-    assert any("/vehicle/tire_pressure" in w for w in run.warnings)
+    assert any("vehicle/tire_pressure" in w for w in run.warnings)
     assert run.degraded == run.load_t_s.size == 5
     assert any("degraded" in w and "nominal inflation" in w for w in run.warnings)
 
@@ -343,12 +348,12 @@ def test_garbage_file_and_missing_bag(tmp_path, caplog):
 
 def test_bag_corrupt_inside_a_chunk(tmp_path):
     events = [(T0_NS + i * NS // 10, "/soil/earth_pressure",
-               gauge_msg(T0_NS + i * NS // 10, "g", 0.2, 0.0, 1e3 * i)) for i in range(30)]
+               gauge_msg(T0_NS + i * NS // 10, [("g", 0.2, 0.0, 1e3 * i)])) for i in range(30)]
     bag = write(tmp_path / "corrupt", events)
     data = bytearray(mcap(bag).read_bytes())
     # 30 message records (opcode 5) of equal length in one uncompressed chunk: break the
     # length field of the 21st so that the reader cannot go on
-    size = 22 + len(STORE.serialize_cdr(events[0][2], "soilcomp_ros/msg/EarthPressure"))
+    size = 22 + len(STORE.serialize_cdr(events[0][2], "soilcomp_ros/msg/EarthPressureScan"))
     records = [i for i in range(len(data) - 9) if data[i] == 0x05
                and int.from_bytes(data[i + 1:i + 9], "little") == size]
     assert len(records) == 30, "layout of the test bag changed"
@@ -377,12 +382,12 @@ def test_empty_bag(tmp_path):
 
 def test_missing_topics(tmp_path, caplog):
     bag = write(tmp_path / "no_imu", input_events(duration_s=0.5, with_imu=False))
-    with pytest.raises(MissingTopicError, match="/vehicle/imu"):
+    with pytest.raises(MissingTopicError, match="vehicle/imu"):
         offline(bag)
     with pytest.raises(MissingTopicError, match="--offline"):
         from_recorded(bag)
     assert run_main(bag) == EXIT_NOTHING_TO_PLAY
-    assert str(bag) in caplog.text and "/vehicle/imu" in caplog.text
+    assert str(bag) in caplog.text and "vehicle/imu" in caplog.text
 
 
 def test_topic_of_an_unexpected_type(tmp_path):

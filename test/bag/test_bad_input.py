@@ -20,7 +20,7 @@ from soilcomp_ros.bag.player import Player, PlayOptions
 
 from .bags import NS, START_NS, STORE, sample, write_bag
 
-GAUGE = {"/gauge": ("soilcomp_ros/msg/EarthPressure", 10.0)}
+GAUGE = {"/gauge": ("soilcomp_ros/msg/EarthPressureScan", 10.0)}
 
 
 def run_player(*argv):
@@ -51,8 +51,8 @@ def test_bag_corrupt_inside_a_chunk_stops_playback_with_an_error_naming_it(node,
     data = bytearray(path.read_bytes())
     # the bag's only chunk holds schema, channel, then 30 message records of equal size;
     # break the length field of the 21st record so that the reader cannot go on
-    size = 22 + len(STORE.serialize_cdr(sample("soilcomp_ros/msg/EarthPressure", START_NS, 0),
-                                        "soilcomp_ros/msg/EarthPressure"))
+    size = 22 + len(STORE.serialize_cdr(sample("soilcomp_ros/msg/EarthPressureScan", START_NS, 0),
+                                        "soilcomp_ros/msg/EarthPressureScan"))
     records = [i for i in range(len(data) - 9) if data[i] == 0x05
                and int.from_bytes(data[i + 1:i + 9], "little") == size]
     assert len(records) == 30, "layout of the test bag changed"
@@ -72,7 +72,7 @@ def unknown_type_bag(path, with_gauge: bool):
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
         thing = writer.add_connection("/thing", typename, typestore=STORE,
                                       offered_qos_profiles=[RELIABLE_QOS])
-        gauge = writer.add_connection("/gauge", "soilcomp_ros/msg/EarthPressure",
+        gauge = writer.add_connection("/gauge", "soilcomp_ros/msg/EarthPressureScan",
                                       typestore=STORE, offered_qos_profiles=[RELIABLE_QOS])
         for i in range(5):
             stamp = START_NS + i * NS // 10
@@ -80,8 +80,8 @@ def unknown_type_bag(path, with_gauge: bool):
                                                            typename))
             if with_gauge:
                 writer.write(gauge, stamp, STORE.serialize_cdr(
-                    sample("soilcomp_ros/msg/EarthPressure", stamp, i),
-                    "soilcomp_ros/msg/EarthPressure"))
+                    sample("soilcomp_ros/msg/EarthPressureScan", stamp, i),
+                    "soilcomp_ros/msg/EarthPressureScan"))
 
 
 def test_unknown_message_type_is_skipped_with_a_warning_naming_the_topic(node, tmp_path,
@@ -124,7 +124,7 @@ def test_missing_subscribers_end_the_run_with_their_exit_code(tmp_path, caplog):
     write_bag(bag, duration_s=1.0, streams=GAUGE)
     assert run_player(bag, "--wait-for-subscribers", "1", "--wait-timeout", "0.3") == \
         EXIT_SUBSCRIBERS_MISSING
-    assert "fewer than 1 subscribers" in caplog.text and "/gauge" in caplog.text
+    assert "lack subscribers" in caplog.text and "'/gauge': '0 of 1'" in caplog.text
 
 
 def test_clock_jumps_are_reported_and_the_gap_is_not_waited_for(node, tmp_path, caplog):

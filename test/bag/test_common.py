@@ -26,9 +26,9 @@ def test_types_are_defined_from_the_installed_msg_files():
 
 def test_soilcomp_definitions_carry_the_hash_rosidl_computes():
     store = build_typestore()
-    # hash from install/soilcomp_ros/share/soilcomp_ros/msg/EarthPressure.json (rosidl)
-    assert store.hash_rihs01("soilcomp_ros/msg/EarthPressure") == (
-        "RIHS01_e4e5c32d2528417485cff69642364b464ba8f544c662a86c98d4a662e72c1976")
+    # hash from install/soilcomp_ros/share/soilcomp_ros/msg/EarthPressureScan.json (rosidl)
+    assert store.hash_rihs01("soilcomp_ros/msg/EarthPressureScan") == (
+        "RIHS01_3d0649a5853871174d3574b7d036bba3a55876e80ddc42be8a147919b8a35772")
 
 
 def test_message_classes_are_imported_by_type_name():

@@ -13,9 +13,9 @@ from soilcomp_ros.bag.player import Player, PlayOptions
 
 from .bags import NS, START_NS, write_bag
 
-TYPES = {"/imu": Imu, "/gauge": soilcomp_msg.EarthPressure}
+TYPES = {"/imu": Imu, "/gauge": soilcomp_msg.EarthPressureScan}
 STREAMS = {"/imu": ("sensor_msgs/msg/Imu", 100.0),
-           "/gauge": ("soilcomp_ros/msg/EarthPressure", 10.0)}
+           "/gauge": ("soilcomp_ros/msg/EarthPressureScan", 10.0)}
 
 
 @pytest.fixture(scope="module")
@@ -55,8 +55,8 @@ def test_timed_playback_at_twice_the_speed_takes_half_the_time(node, collector, 
 def test_start_offset_skips_the_beginning(node, collector, bag):
     result, sink = play(node, collector, bag, fast=True, start_offset_s=0.5)
     assert result.counts == sink.counts() == {"/imu": 50, "/gauge": 5}
-    first = deserialize_message(sink.received["/gauge"][0][1], soilcomp_msg.EarthPressure)
-    assert first.stress == 5000.0
+    first = deserialize_message(sink.received["/gauge"][0][1], soilcomp_msg.EarthPressureScan)
+    assert first.stress[0] == 5000.0
 
 
 def test_topic_selection_plays_only_those_topics(node, collector, bag):
@@ -68,7 +68,7 @@ def test_topic_selection_plays_only_those_topics(node, collector, bag):
 def test_loop_count_repeats_the_bag(node, collector, bag):
     result, sink = play(node, collector, bag, fast=True, loops=3)
     assert result.counts == sink.counts() == {"/imu": 300, "/gauge": 30}
-    stresses = [deserialize_message(d, soilcomp_msg.EarthPressure).stress
+    stresses = [deserialize_message(d, soilcomp_msg.EarthPressureScan).stress[0]
                 for _, d in sink.received["/gauge"]]
     assert stresses == [1000.0 * i for i in range(10)] * 3
 

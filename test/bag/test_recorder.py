@@ -3,6 +3,7 @@ import inspect
 import time
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -51,7 +52,7 @@ def publish_and_log_times(bag):
 def test_thousands_of_messages_as_fast_as_possible_lose_none(node, recorder, tmp_path):
     source = tmp_path / "many"
     streams = {"/imu": ("sensor_msgs/msg/Imu", 800.0),
-               "/gauge": ("soilcomp_ros/msg/EarthPressure", 100.0)}
+               "/gauge": ("soilcomp_ros/msg/EarthPressureScan", 100.0)}
     written = write_bag(source, duration_s=5.0, streams=streams)
     out = tmp_path / "recorded"
     proc = recorder(out, "--topics", *streams)
@@ -68,8 +69,8 @@ def test_thousands_of_messages_as_fast_as_possible_lose_none(node, recorder, tmp
 
 
 def publish_gauges(node, topic, seconds, rate_hz):
-    """Publish EarthPressure (stress = index) at ``rate_hz``; return the publish times (s)."""
-    pub = node.create_publisher(soilcomp_msg.EarthPressure, topic, QoSProfile(
+    """Publish EarthPressureScan (stress = index) at ``rate_hz``; return the publish times (s)."""
+    pub = node.create_publisher(soilcomp_msg.EarthPressureScan, topic, QoSProfile(
         depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
     end = time.monotonic() + 20
     while pub.get_subscription_count() < 1 and time.monotonic() < end:
@@ -81,7 +82,7 @@ def publish_gauges(node, topic, seconds, rate_hz):
         delay = start + i / rate_hz - time.monotonic()
         if delay > 0:
             time.sleep(delay)
-        pub.publish(soilcomp_msg.EarthPressure(gauge_id="g", stress=float(i)))
+        pub.publish(soilcomp_msg.EarthPressureScan(gauge_ids=["g"], stress=[float(i)]))
         times.append(time.monotonic())
     node.destroy_publisher(pub)
     return times
@@ -89,7 +90,7 @@ def publish_gauges(node, topic, seconds, rate_hz):
 
 def gauge_stresses(bag):
     with AnyReader([bag]) as reader:
-        return [deserialize_message(bytes(raw), soilcomp_msg.EarthPressure).stress
+        return [deserialize_message(bytes(raw), soilcomp_msg.EarthPressureScan).stress[0]
                 for _, _, raw in reader.messages()]
 
 
@@ -116,15 +117,15 @@ def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
     out = tmp_path / "namespace"
     proc = recorder(out, "--namespace", "/soil")
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    inside = node.create_publisher(soilcomp_msg.EarthPressure, "/soil/gauge", qos)
-    outside = node.create_publisher(soilcomp_msg.EarthPressure, "/other/gauge", qos)
+    inside = node.create_publisher(soilcomp_msg.EarthPressureScan, "/soil/gauge", qos)
+    outside = node.create_publisher(soilcomp_msg.EarthPressureScan, "/other/gauge", qos)
     end = time.monotonic() + 20
     while inside.get_subscription_count() < 1 and time.monotonic() < end:
         time.sleep(0.02)
     time.sleep(0.5)
     for i in range(5):
-        inside.publish(soilcomp_msg.EarthPressure(stress=float(i)))
-        outside.publish(soilcomp_msg.EarthPressure(stress=float(i)))
+        inside.publish(soilcomp_msg.EarthPressureScan(stress=[float(i)]))
+        outside.publish(soilcomp_msg.EarthPressureScan(stress=[float(i)]))
     inside.wait_for_all_acked()
     code, counts, err = stop_recorder(proc)
     node.destroy_publisher(inside)
@@ -136,15 +137,15 @@ def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
 
 
 def test_bag_writer_splits_files_and_keeps_metadata_current(tmp_path):
-    msgtype = "soilcomp_ros/msg/EarthPressure"
+    msgtype = "soilcomp_ros/msg/EarthPressureScan"
     msgdef, rihs01 = message_definition(STORE, msgtype)
     writer = BagWriter(tmp_path / "split")
     writer.add_topic(TopicInfo("/g", msgtype, msgdef, rihs01, []))
     data = bytes(STORE.serialize_cdr(STORE.types[msgtype](
         header=STORE.types["std_msgs/msg/Header"](
             stamp=STORE.types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id=""),
-        gauge_id="g", depth=0.2, lateral_offset=0.0, stress=1.0, frequency=0.0,
-        temperature=0.0), msgtype))
+        gauge_ids=["g"], depths=np.array([0.2]), lateral_offsets=np.zeros(1),
+        stress=np.ones(1), frequency=np.zeros(1), temperature=np.zeros(1)), msgtype))
     for second in range(3):
         for i in range(4):
             writer.write("/g", START_NS + second * NS + i, data)
@@ -164,16 +165,16 @@ def test_bag_writer_splits_files_and_keeps_metadata_current(tmp_path):
 
 
 def gauge_data():
-    msgtype = "soilcomp_ros/msg/EarthPressure"
+    msgtype = "soilcomp_ros/msg/EarthPressureScan"
     return bytes(STORE.serialize_cdr(STORE.types[msgtype](
         header=STORE.types["std_msgs/msg/Header"](
             stamp=STORE.types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id=""),
-        gauge_id="g", depth=0.2, lateral_offset=0.0, stress=1.0, frequency=0.0,
-        temperature=0.0), msgtype))
+        gauge_ids=["g"], depths=np.array([0.2]), lateral_offsets=np.zeros(1),
+        stress=np.ones(1), frequency=np.zeros(1), temperature=np.zeros(1)), msgtype))
 
 
-def test_message_writer_takes_the_info_as_two_arguments_or_one_tuple(tmp_path):
-    msgtype = "soilcomp_ros/msg/EarthPressure"
+def test_message_writer_takes_the_message_and_its_info(tmp_path):
+    msgtype = "soilcomp_ros/msg/EarthPressureScan"
     writer = BagWriter(tmp_path / "callback")
     writer.add_topic(TopicInfo("/g", msgtype, *message_definition(STORE, msgtype), []))
     clock = SimpleNamespace(now=lambda: SimpleNamespace(nanoseconds=START_NS))
@@ -181,11 +182,24 @@ def test_message_writer_takes_the_info_as_two_arguments_or_one_tuple(tmp_path):
     with pytest.raises(TypeError):  # so rclpy hands it the message info too
         inspect.signature(callback).bind(object())
     inspect.signature(callback).bind(object(), object())
-    callback(gauge_data(), {"source_timestamp": START_NS - 5})  # wait-set executors
-    callback((gauge_data(), {"source_timestamp": START_NS - 7}))  # EventsExecutor (rclpy 7.1)
+    callback(gauge_data(), {"source_timestamp": START_NS - 5})
     writer.close()
-    assert publish_and_log_times(tmp_path / "callback") == [(START_NS - 5, START_NS),
-                                                            (START_NS - 7, START_NS)]
+    assert publish_and_log_times(tmp_path / "callback") == [(START_NS - 5, START_NS)]
+
+
+def test_messages_before_the_clock_runs_wait_for_its_first_time(tmp_path):
+    msgtype = "soilcomp_ros/msg/EarthPressureScan"
+    writer = BagWriter(tmp_path / "early")
+    writer.add_topic(TopicInfo("/g", msgtype, *message_definition(STORE, msgtype), []))
+    now = [0]
+    clock = SimpleNamespace(now=lambda: SimpleNamespace(nanoseconds=now[0]))
+    callback = _MessageWriter("/g", clock, writer)
+    callback(gauge_data(), {"source_timestamp": 5})      # sim time not running yet
+    assert writer.counts == {"/g": 0}
+    now[0] = START_NS
+    callback(gauge_data(), {"source_timestamp": 7})
+    writer.close()
+    assert publish_and_log_times(tmp_path / "early") == [(5, START_NS), (7, START_NS)]
 
 
 def whole_dump(topics, files):
@@ -212,7 +226,7 @@ def whole_dump(topics, files):
 
 
 def test_metadata_is_written_as_one_dump_of_the_whole_document(tmp_path):
-    msgtype = "soilcomp_ros/msg/EarthPressure"
+    msgtype = "soilcomp_ros/msg/EarthPressureScan"
     msgdef, rihs01 = message_definition(STORE, msgtype)
     names = ["/g", "/a: b", "/'quoted' #x", "/" + "long_name" * 12]  # the last one wraps
     topics = [TopicInfo(name, msgtype, msgdef, rihs01, [RELIABLE_QOS] * (i % 3))

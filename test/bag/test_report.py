@@ -6,8 +6,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from soilcomp_ros.bag.analysis import offline, summarize
+from soilcomp_ros.bag.offline import offline
 from soilcomp_ros.bag.report import FILES, format_summary, write_report
+from soilcomp_ros.bag.summary import summarize
 
 from .test_analysis import hand_run, input_bag, input_events, layout, write  # noqa: F401
 
@@ -33,7 +34,10 @@ def test_summary_text_of_the_hand_made_run():
     high = next(line for line in lines if line.startswith("1.1 x Pc"))
     assert high.split()[3] == "70.4"
     overall = next(line for line in lines if line.startswith("overall"))
-    assert overall.split()[1:5] == ["0.2", "0.2", "0.2", "high"]
+    assert overall.split()[1:6] == ["0.2", "0.2", "0.2", "0.0", "high"]
+    # the 1 s step before the last verdict, 0.8 s of it without a verdict
+    gap = next(line for line in lines if line.startswith("0.5 ") and "verdict" in line)
+    assert gap.split()[1] == "0.8" and "no verdict came" in gap
     gauge = next(line for line in lines if line.startswith("g "))
     assert gauge.split()[3:6] == ["3", "0.971", "-9.0"]
 
@@ -42,7 +46,8 @@ def test_summary_lists_warnings_and_no_verdicts():
     run = replace(hand_run(), risk_t_s=np.zeros(0), risk_level=np.zeros((0, 3), np.int8),
                   risk_ratio=np.zeros((0, 3)), warnings=["no messages on /soilcomp/risk"])
     text = format_summary(summarize(run))
-    assert "overall worst: no verdict" in text
+    assert "overall worst: no assessed verdict" in text
+    assert "no verdict came" in text
     assert "Warnings:\n  - no messages on /soilcomp/risk" in text
 
 

@@ -53,5 +53,5 @@ def test_played_bag_is_recorded_whole_and_reads_back(node, recorder, tmp_path):
             for schema, channel, _, msg in reader.iter_decoded_messages():
                 assert schema.encoding == "ros2msg"
                 if channel.topic == "/gauge":
-                    stresses.append(msg.stress)
+                    stresses.append(msg.stress[0])
     assert stresses == [1000.0 * i for i in range(10)]

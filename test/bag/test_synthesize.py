@@ -64,7 +64,8 @@ def test_other_seed_other_draws():
     item = syn.scenario("seed000_9kmh")
     runs = [syn.simulate(item, CONFIG, seed) for seed in (None, 7)]
     assert runs[0].scenario.seed == item.seed and runs[1].scenario.seed == 7
-    gauges = [[m[3][1] for m in run.messages if m[2] == syn.GAUGES] for run in runs]
+    gauges = [[r[1] for m in run.messages if m[2] == syn.GAUGES for r in m[3][1]]
+              for run in runs]
     assert len(gauges[0]) == len(gauges[1]) and gauges[0] != gauges[1]
     assert runs[0].truth["gauges"] != runs[1].truth["gauges"]
 
@@ -177,17 +178,21 @@ def test_gauge_frequencies_invert_through_eq22(name, bags):
     rec = record(name)
     sites = {s.calibration.gauge_id: s for s in
              load_gauge_layout(CONFIG / rec["gauge_layout"]).sites}
-    readings = bags[name][syn.GAUGES]
-    assert {m.gauge_id for _, m in readings} == set(sites)
-    for _, m in readings:
-        cal = sites[m.gauge_id].calibration
-        assert m.header.frame_id == m.gauge_id
-        assert (m.depth, m.lateral_offset) == (cal.depth_m, cal.lateral_m)
-        assert m.frequency == pytest.approx(round(m.frequency, 2), abs=1e-9)   # 0.01 Hz
-        assert m.temperature == pytest.approx(round(m.temperature, 1), abs=1e-9)
-        assert m.stress == float(gauge_stress(cal, m.frequency, m.temperature))
-    peaks = {g: max(m.stress for _, m in readings if m.gauge_id == g) for g in sites}
-    quiet = [m.stress for stamp, m in readings if stamp < syn.START_NS + 2 * NS]
+    scans = bags[name][syn.GAUGES]
+    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
+    assert all(m.header.frame_id == layout.name for _, m in scans)
+    assert all(list(m.gauge_ids) == list(sites) for _, m in scans)   # every gauge each scan
+    readings = [(stamp, gauge_id, m.depths[i], m.lateral_offsets[i], m.stress[i],
+                 m.frequency[i], m.temperature[i])
+                for stamp, m in scans for i, gauge_id in enumerate(m.gauge_ids)]
+    for _, gauge_id, depth, lateral, stress, frequency, temperature in readings:
+        cal = sites[gauge_id].calibration
+        assert (depth, lateral) == (cal.depth_m, cal.lateral_m)
+        assert frequency == pytest.approx(round(frequency, 2), abs=1e-9)   # 0.01 Hz
+        assert temperature == pytest.approx(round(temperature, 1), abs=1e-9)
+        assert stress == float(gauge_stress(cal, frequency, temperature))
+    peaks = {g: max(r[4] for r in readings if r[1] == g) for g in sites}
+    quiet = [r[4] for r in readings if r[0] < syn.START_NS + 2 * NS]
     # no load yet: zero offset (clipped at 2 sd) plus frequency noise and thermal residual
     assert max(abs(q) for q in quiet) < 2 * syn.ZERO_OFFSET_PA + 1.5e3
     assert min(peaks.values()) > 8e3                  # every gauge sees the pass
@@ -262,11 +267,11 @@ def test_gauges_are_not_the_monitors_prediction(bags):
         speed_mps=rec["cruise_speed_mps"], drawbar_force_n=inputs["draught_n"],
         drawbar_vertical_n=inputs["hitch_down_n"], inflation_pa=inputs["inflation_pa"]))
     layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
-    readings = bags["seed000_3kmh"][syn.GAUGES]
+    scans = bags["seed000_3kmh"][syn.GAUGES]
     ratios = []
     for site in layout.sites:
         cal = site.calibration
-        peak = max(m.stress for _, m in readings if m.gauge_id == cal.gauge_id)
+        peak = max(m.stress[list(m.gauge_ids).index(cal.gauge_id)] for _, m in scans)
         predicted = evaluation.line_stress(layout.gear, site.line, cal.depth_m)
         ratios.append(peak / predicted)
         assert rec["truth"]["gauges"][cal.gauge_id]["peak_published_stress_pa"] == \

@@ -47,6 +47,8 @@ def to_rosbags(msg, typestore):
         value = getattr(msg, field)
         if type_name == "sequence<double>":
             value = np.asarray(value, dtype=np.float64)
+        elif type_name == "sequence<string>":
+            value = list(value)
         elif type_name.startswith("sequence<"):
             value = [to_rosbags(item, typestore) for item in value]
         elif "/" in type_name:

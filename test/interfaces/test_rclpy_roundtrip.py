@@ -24,7 +24,7 @@ def node(ros):
 
 def test_package_defines_the_interfaces_of_the_design():
     assert MESSAGE_NAMES == [
-        "CompactionRisk", "ContactPatch", "ContactPatches", "EarthPressure", "RiskAssessment",
+        "CompactionRisk", "ContactPatch", "ContactPatches", "EarthPressureScan", "RiskAssessment",
         "RunningGearLoad", "StressProfile", "StressProfiles", "VehicleLoads", "WheelSlip",
     ]
 

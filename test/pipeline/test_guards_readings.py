@@ -21,8 +21,9 @@ VEHICLE = load_vehicle(resolve_config("vehicles/seed000_tractor.yaml"))
 AMBIENT = InputLimits().ambient_pressure_pa
 
 
-def guard():
-    return InputGuard("imu", {"ax": Limits(-20.0, 20.0)}, timeout_s=0.5, jump_s=1.0)
+def guard(backwards_s=0.0):
+    return InputGuard("imu", {"ax": Limits(-20.0, 20.0)}, timeout_s=0.5,
+                      backwards_s=backwards_s)
 
 
 def fed(**skip):
@@ -50,15 +51,24 @@ def test_guard_rejects_non_finite_and_out_of_range_values(value, reason):
     assert g.check(1.0, {"ax": 20.0}) is None                  # the bound itself is plausible
 
 
-def test_guard_rejects_a_small_step_back_and_accepts_a_clock_jump():
+def test_guard_rejects_any_step_back_beyond_its_tolerance_until_reset():
     g = guard()
     assert g.check(10.0, {"ax": 0.0}) is None
-    assert g.check(9.8, {"ax": 0.0}) == "imu: time went backwards by 0.200 s (stamp 9.800 s)"
-    assert g.last_stamp_s == 10.0 and g.rejected == 1 and g.clock_jumps == 0
+    assert g.check(9.8, {"ax": 0.0}) == ("imu: stamp 9.800 s is 0.200 s before the last one "
+                                         "(tolerance 0 s)")
+    assert g.last_stamp_s == 10.0 and g.rejected == 1
     assert g.check(10.0, {"ax": 0.0}) is None                  # the same stamp again is fine
-    assert g.check(2.0, {"ax": 0.0}) is None                   # 8 s back: a jump, accepted
-    assert g.clock_jumps == 1 and g.last_stamp_s == 2.0
-    assert g.check(2.01, {"ax": 0.0}) is None
+    assert "8.000 s before the last one" in g.check(2.0, {"ax": 0.0})   # not taken as a jump
+    g.reset()                                                   # a clock reset, said so
+    assert g.check(2.0, {"ax": 0.0}) is None and g.last_stamp_s == 2.0
+    lenient = guard(backwards_s=0.05)
+    assert lenient.check(1.0, {"ax": 0.0}) is None
+    assert lenient.check(0.97, {"ax": 0.0}) is None and lenient.last_stamp_s == 1.0
+    assert "before the last one" in lenient.check(0.9, {"ax": 0.0})
+
+
+def test_non_finite_stamps_are_rejected():
+    assert guard().check(math.nan, {"ax": 0.0}) == "imu: stamp is nan"
 
 
 def test_guard_staleness_by_node_time():
@@ -98,13 +108,18 @@ def test_reverse_speed_is_taken_as_its_magnitude():
     (lambda a: a.tire_pressure(0.2, "rear_left", AMBIENT), "tire_pressure",
      "p = 0 outside"),                                        # a flat tire reads ambient
     (lambda a: a.tire_pressure(0.2, "spare", AMBIENT + 1e5), "tire_pressure",
-     "frame_id 'spare' names no tire (rear_left, rear_right, front_left, front_right)"),
+     "'spare' names no tire of the vehicle (rear_left, rear_right, front_left, front_right)"),
+    (lambda a: a.hitch(-2.5, -30e3, 0.0), "hitch_force", "2.500 s before the last one"),
     (lambda a: a.imu(0.2, 0.0, 0.0, math.nan), "imu", "az is nan"),
 ])
 def test_bad_samples_are_rejected_and_leave_the_last_valid_value(call, name, text):
     a = fed()
     rejected = call(a)
-    assert isinstance(rejected, Rejected) and rejected.input == name and text in rejected.reason
+    assert isinstance(rejected, Rejected) and rejected.input.startswith(name)
+    assert text in rejected.reason
+    health = a.health.get(rejected.input)
+    if health is not None:                         # counted, the reason kept
+        assert health.rejected == 1 and health.last_rejection == rejected.reason
     readings, degraded = a.imu(0.3, 0.0, 0.0, G_MPS2)
     assert degraded == "" and readings.speed_mps == 2.5 and readings.drawbar_force_n == 18e3
     assert readings.inflation_pa["rear_left"] == pytest.approx(1.5e5)
@@ -150,13 +165,23 @@ def test_inputs_are_looked_up_at_the_imu_stamp_whatever_the_arrival_order():
     assert (late.drawbar_force_n, late.speed_mps) == (30e3, 4.0)
 
 
-def test_history_starts_afresh_after_a_clock_jump_and_stays_bounded():
+def test_history_keeps_stamp_order_stays_bounded_and_clears():
     h = History(size=3)
     for t in range(8):
         h.add(float(t), t)
     assert len(h.stamps) <= 6 and h.at(7.5) == (7.0, 7) and h.at(-1.0) is None
-    h.add(2.0, "after jump")
-    assert h.at(7.5) == (2.0, "after jump") and h.at(1.0) is None
+    h.add(6.5, "late")                          # within a guard's tolerance: in its place
+    assert h.at(6.7) == (6.5, "late") and h.at(7.5) == (7.0, 7)
+    h.clear()
+    assert h.at(7.5) is None
+
+
+def test_assembler_reset_forgets_every_input():
+    a = fed()
+    a.reset()
+    readings, degraded = a.imu(0.1, 0.0, 0.0, G_MPS2)
+    assert "ground_speed: no valid sample before this one" in degraded
+    assert a.speed(-5.0, 1.0) is None           # earlier than before the reset: fine now
 
 
 # --- RateLimiter --------------------------------------------------------------------------
@@ -176,11 +201,12 @@ def test_rate_limiter_zero_rate_passes_everything_and_bad_rates_raise():
             RateLimiter(bad)
 
 
-def test_rate_limiter_restarts_after_a_jump_back_and_after_a_gap():
+def test_rate_limiter_restarts_after_a_reset_and_after_a_gap():
     r = RateLimiter(10.0)
     assert r.due(100.0) and not r.due(100.05)
-    assert r.due(50.0)                                          # replay looped
-    assert not r.due(50.05) and r.due(50.1)
+    assert not r.due(50.0)                                      # back in time: not due
+    r.reset()                                                   # the clock was reset
+    assert r.due(50.0) and not r.due(50.05) and r.due(50.1)
     assert r.due(80.0) and not r.due(80.01)                     # after a gap: a new grid
 
 
@@ -188,10 +214,11 @@ def test_imu_with_a_rate_limiter_checks_every_sample_and_assembles_only_those_le
     a, r = fed(), RateLimiter(10.0)
     assert isinstance(a.imu(0.30, 0.0, 0.0, G_MPS2, r), tuple)
     assert a.imu(0.35, 0.0, 0.0, G_MPS2, r) is None             # held back: no readings
-    rejected = a.imu(0.36, math.nan, 0.0, G_MPS2, r)            # still checked
+    assert a.imu(0.36, math.nan, 0.0, G_MPS2, r) is None        # not due: dropped quietly
+    assert a.health["imu"].rejected == 1                        # but checked and counted
+    rejected = a.imu(0.40, math.nan, 0.0, G_MPS2, r)            # due and bad: said so
     assert isinstance(rejected, Rejected) and "ax is nan" in rejected.reason
-    assert a.guards["imu"].rejected == 1
-    readings, degraded = a.imu(0.40, 0.0, 0.0, G_MPS2, r)
+    readings, degraded = a.imu(0.50, 0.0, 0.0, G_MPS2, r)      # the next slot
     assert degraded == "" and readings.speed_mps == 2.5
 
 
