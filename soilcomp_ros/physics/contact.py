@@ -1,11 +1,12 @@
 """Contact patches of tires and tracks, discretised on a square-cell lattice.
 
-Three models, all returning a :class:`ContactPatch` whose cell loads sum to the vertical load:
+Three models, all returning a :class:`ContactPatch` whose cell loads sum to the vertical load,
+and :func:`lifted_patch` for a gear off the ground:
 
 * :func:`paper_contact`: seed 000 eq. 10/19 (departure angle), eq. 11-13 (super-ellipse) and
   eq. 20 (uniform contact pressure ``F cos(alpha) / ((theta1 + theta2) r b)``).
 * :func:`keller_contact`: Keller (2005) stress distribution as used by SoilFlex and Terranimo
-  (``/work/shared/notes/compaction-models.md``).
+  (as transcribed in the compaction-models notes).
 * :func:`track_contact`: a rectangular track patch carrying a normal-stress distribution along
   its length (from the tracks module, seed 002 eq. 4-8, seed 001 eq. 1-4).
 
@@ -33,6 +34,9 @@ DEFAULT_CELL_M = 0.01
 
 KELLER_ALPHA_RANGE = (1.0, 16.0)
 """Range of Keller's along-length exponent alpha."""
+
+KELLER_PRESSURE_RATIO_RANGE = (0.5, 2.0)
+"""p / p_rec over which Keller's (2005) fit is used as it is (assumed, see keller_contact)."""
 
 _Y_SUBSAMPLES = 4
 
@@ -95,15 +99,20 @@ class ContactPatch:
     mean_stress_pa : float
         Vertical load over ``area_m2``, Pa.
     peak_stress_pa : float
-        Largest cell stress, Pa.
+        Largest cell stress (cell load over cell area), Pa, and never below the mean: a
+        cell averages the stress over its area, so a patch shorter than a cell, or the
+        uniform pressure of the paper model on cells it covers in part, would show less.
     sinkage_m : float
         Bekker sinkage at the mean stress, m (NaN when no soil constants were given).
     model : str
-        ``"paper"``, ``"keller"`` or ``"track"``.
+        ``"paper"``, ``"keller"``, ``"track"`` or ``"lifted"`` (:func:`lifted_patch`).
     lattice : CellLattice
         Cell lattice of ``cell_load_n``.
     cell_load_n : ndarray
         Vertical load per cell, N, shape ``lattice.shape`` (x, y); zero outside the patch.
+    extrapolated : str
+        Empty inside the range the contact model was fitted over; otherwise why and how it
+        was left, e.g. ``"p/p_rec 3.1 above Keller's fitted range 0.5-2: held at 2"``.
     """
 
     area_m2: float
@@ -115,6 +124,7 @@ class ContactPatch:
     model: str
     lattice: CellLattice
     cell_load_n: np.ndarray
+    extrapolated: str = ""
 
     @property
     def cell_x_m(self) -> np.ndarray:
@@ -133,8 +143,21 @@ class ContactPatch:
 
     @property
     def centroid_y_m(self) -> float:
-        """Lateral position of the load resultant, m (+ left)."""
-        return float(self.cell_load_n.sum(axis=0) @ self.lattice.y_m / self.load_n)
+        """Lateral position of the load resultant, m (+ left); 0 without load."""
+        load = self.load_n
+        return float(self.cell_load_n.sum(axis=0) @ self.lattice.y_m / load) if load else 0.0
+
+
+def lifted_patch(cell_m: float = DEFAULT_CELL_M) -> ContactPatch:
+    """Return the patch of a gear lifted off the ground: no load and no contact.
+
+    ``model == "lifted"``; area, length, width, mean and peak stress and sinkage are 0; the
+    lattice is one cell of side ``cell_m`` (m) at the gear centre, carrying 0 N. It embeds in
+    every lattice of that cell size, so a stress kernel sums it like any patch (to zero).
+    """
+    check_positive("cell_m", cell_m)
+    return ContactPatch(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, "lifted", CellLattice(cell_m, 0, 0),
+                        np.zeros((1, 1)))
 
 
 def _half_count(extent_m: float, cell_m: float) -> int:
@@ -284,13 +307,13 @@ def _column_sums(weight: np.ndarray) -> np.ndarray:
 
 def _patch(model: str, load_n: float, area_m2: float, length_m: float, width_m: float,
            lattice: CellLattice, cell_load_n: np.ndarray, soil: BekkerParameters | None,
-           sinkage_width_m: float) -> ContactPatch:
+           sinkage_width_m: float, extrapolated: str = "") -> ContactPatch:
     """Fill a ContactPatch with its mean and peak stress and Bekker sinkage."""
     mean = load_n / area_m2
     sinkage = math.nan if soil is None else _bekker_sinkage(mean, sinkage_width_m, soil)
-    return ContactPatch(area_m2, length_m, width_m, mean,
-                        float(cell_load_n.max() / lattice.cell_m**2), sinkage, model, lattice,
-                        cell_load_n)
+    peak = max(float(cell_load_n.max() / lattice.cell_m**2), mean)
+    return ContactPatch(area_m2, length_m, width_m, mean, peak, sinkage, model, lattice,
+                        cell_load_n, extrapolated)
 
 
 def _bekker_sinkage(pressure_pa: float, width_m: float, soil: BekkerParameters) -> float:
@@ -368,6 +391,11 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
     * Pressure (eq. 20): ``p = F cos(alpha) / ((theta1 + theta2) r b)``.
     * Shape (eq. 11-13): a super-ellipse of half-width b / 2 whose area equals the eq. 20
       surface ``(theta1 + theta2) r b``; the load is spread uniformly over its cells.
+
+    Light loads need no extension: the area shrinks with the load (the sinkage closes
+    theta1), and since ``theta1 >= theta_m / 2 >= l / (2 r)`` with the default hard-road
+    length l, the uniform pressure is bounded, ``mean_stress_pa <= 2 (p_i + p_c)``; without
+    a lateral shift it is the peak too, to the discretisation of the cells (0.1 %).
 
     Parameters
     ----------
@@ -467,6 +495,24 @@ def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
     ``F = sigma_max sum_y g(y) 2 l(y) dy alpha / (alpha + 1)``; it is clipped to [1, 16] and the
     cell loads are then scaled to sum to F exactly (the peak then departs from sigma_max).
 
+    Outside the fitted range. The notes this follows (Keller 2005 as transcribed in
+    compaction-models.md) state alpha's range [1, 16] but no range of p / p_rec; assumed here
+    is ``KELLER_PRESSURE_RATIO_RANGE`` 0.5-2, a halving to a doubling of the recommended
+    pressure. Beyond it the fit fails: L and sigma_max fall linearly in ln(p / p_rec) and
+    reach zero (a lightly loaded wheel whose p_rec follows its load, p / p_rec = 83 at 0.9 kN
+    on a 420/90R30 at 1.6 bar, got a 1.6 cm patch). There the ratio is held at the edge in
+    both terms (q = ln 0.5 or ln 2; p and F enter sigma_max as they are) and the patch says
+    so in ``extrapolated``. The load has no range of its own: it enters sigma_max linearly
+    (positive for every F >= 0) and fixes alpha. So a light wheel keeps the held patch
+    (``L >= 0.47 + 0.11 D^2 - 0.16 ln 2 > 0.35 m``, many cells long) and its stress falls
+    with its load (alpha held at 1, loads scaled to F).
+
+    Peak bound (no lateral shift): with sigma_max* the Keller peak at the held ratio,
+    ``peak_stress_pa <= sigma_max*`` (to the lattice's discretisation, about 1 %) while
+    F <= (16/17) sigma_max* I, I the row integral above (alpha <= 16); a heavier load
+    raises it to ``(17/16) F / I``. Below sigma_max* whenever alpha is held at 1. A
+    lateral shift raises the peak on the loaded side by the tilt.
+
     A lateral shift tilts the distribution by ``exp(k y)`` across the width, k chosen so the
     load resultant moves by ``lateral_shift_m`` (seed 000 section 4.3.3: inner and outer
     stresses change in opposite directions under lateral acceleration).
@@ -492,25 +538,23 @@ def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
     Returns
     -------
     ContactPatch
-        ``model == "keller"``; ``area_m2`` is the exact super-ellipse area.
+        ``model == "keller"``; ``area_m2`` is the exact super-ellipse area; ``extrapolated``
+        e.g. ``"p/p_rec 83.2 above Keller's fitted range 0.5-2: held at 2"``.
 
     Raises
     ------
     ValueError
-        On invalid inputs or a pressure ratio that makes sigma_max or L non-positive.
+        On invalid inputs.
     """
     for name, value in (("load_n", load_n), ("inflation_pa", inflation_pa),
                         ("recommended_inflation_pa", recommended_inflation_pa)):
         check_positive(name, value)
     p_kpa, load_kn = inflation_pa / 1e3, load_n / 1e3
-    log_ratio = math.log(inflation_pa / recommended_inflation_pa)
+    ratio, extrapolated = _held_pressure_ratio(inflation_pa / recommended_inflation_pa)
+    log_ratio = math.log(ratio)
     width, diameter = tire.width_m, tire.diameter_m
     sigma_max = (34.4 + 1.13 * p_kpa + 0.72 * load_kn - 33.4 * log_ratio) * 1e3
     length = 0.47 + 0.11 * diameter**2 - 0.16 * log_ratio
-    if sigma_max <= 0.0 or length <= 0.0:
-        raise ValueError(f"inflation_pa / recommended_inflation_pa = "
-                         f"{inflation_pa / recommended_inflation_pa:.3g} is outside Keller's "
-                         "model (non-positive peak stress or contact length)")
     n = keller_superellipse_n(tire)
     half_width = width / 2.0
     lattice = _lattice_for(length, width, cells)
@@ -526,7 +570,18 @@ def keller_contact(load_n: float, tire: TireSize, inflation_pa: float,
     area = superellipse_area(length / 2.0, half_width, n)
     cell_load = weight * _column_scale(_column_sums(weight), lattice, load_n, lateral_shift_m)
     return _patch("keller", load_n, area, length, width, lattice, cell_load, soil,
-                  min(width, length))
+                  min(width, length), extrapolated)
+
+
+def _held_pressure_ratio(ratio: float) -> tuple[float, str]:
+    """Return p / p_rec held to ``KELLER_PRESSURE_RATIO_RANGE`` and why (empty if inside)."""
+    low, high = KELLER_PRESSURE_RATIO_RANGE
+    held = min(max(ratio, low), high)
+    if held == ratio:
+        return ratio, ""
+    side = "above" if ratio > high else "below"
+    return held, (f"p/p_rec {ratio:.3g} {side} Keller's fitted range {low:g}-{high:g}: "
+                  f"held at {held:g}")
 
 
 @functools.lru_cache(maxsize=64)

@@ -9,6 +9,10 @@ crawler tracks) the pitch moment moves the load resultant along the tracks inste
 (``longitudinal_shift_m``, the eccentricity of seed 001 Fig. 1), and seed 002's tool load shift
 enters through the hitch force and its line of action.
 
+A gear the plane would load with zero or less is lifted off: it carries nothing, and the split
+is solved again over the gears left on the ground (:meth:`LoadDistribution.__call__`), so the
+total vertical force is always carried in full.
+
 Each external action gives one load vector, kept apart in :class:`GearLoads`.
 Sign conventions: accelerations are kinematic (without gravity, docs/design.md); the drawbar
 pull ``drawbar_force_n`` pulls the tractor rearward, ``drawbar_vertical_n`` pushes the hitch
@@ -88,10 +92,11 @@ class GearLoads:
     total_n : ndarray
         Sum of the above, N.
     lateral_shift_m : ndarray
-        Shift of the load resultant across each gear, + toward the vehicle's left, m.
+        Shift of the load resultant across each gear, + toward the vehicle's left, m (0 for a
+        lifted gear).
     longitudinal_shift_m : ndarray
         Shift of the load resultant along each gear, + forward, m (non-zero only when the
-        gears share one x, as two crawler tracks do).
+        gears share one x, as two crawler tracks do; 0 for a lifted gear).
     """
 
     names: tuple[str, ...]
@@ -103,6 +108,11 @@ class GearLoads:
     total_n: np.ndarray
     lateral_shift_m: np.ndarray
     longitudinal_shift_m: np.ndarray
+
+    @property
+    def lifted(self) -> np.ndarray:
+        """Per gear, True if it is lifted off (carries no load), bool array."""
+        return self.total_n <= 0.0
 
 
 class LoadDistribution:
@@ -116,24 +126,15 @@ class LoadDistribution:
 
     def __init__(self, vehicle: Vehicle) -> None:
         self.vehicle = vehicle
-        x = np.array([g.x_m for g in vehicle.gears])
-        y = np.array([g.y_m for g in vehicle.gears])
-        roll = np.array([not (isinstance(g, Wheel) and g.pendulum_axle)
-                         for g in vehicle.gears], dtype=float)
-        self._x = x
-        self._pitch_by_gears = bool(np.ptp(x) > 1e-9)
-        ones = np.ones_like(x)
-        if self._pitch_by_gears:
-            basis = np.column_stack([ones, x, roll * y])
-            constraints = np.column_stack([ones, x, y])
-        else:
-            basis = np.column_stack([ones, roll * y])
-            constraints = np.column_stack([ones, y])
-        system = constraints.T @ basis
-        if abs(np.linalg.det(system)) < 1e-12 * max(1.0, np.abs(system).max() ** 2):
+        self._x = np.array([g.x_m for g in vehicle.gears])
+        self._y = np.array([g.y_m for g in vehicle.gears])
+        self._roll = np.array([not (isinstance(g, Wheel) and g.pendulum_axle)
+                               for g in vehicle.gears], dtype=float)
+        self._pitch_by_gears = _spread(self._x)
+        self._gain, rows = self._gain_over(np.ones(self._x.size, dtype=bool))
+        if 2 not in rows:
             raise ValueError(f"gears of {vehicle.name!r} cannot carry the roll moment "
                              "(all on pendulum axles or on one line)")
-        self._gain = basis @ np.linalg.inv(system)
         self._lever = np.array([g.lateral_lever_m for g in vehicle.gears])
         implement = vehicle.implement
         self._m_impl = implement.carried_mass_kg if implement else 0.0
@@ -142,6 +143,27 @@ class LoadDistribution:
         self._mass_height = mass_height + (self._m_impl * implement.height_m if implement else 0)
         self._mass = vehicle.total_mass_kg
         self._hitch = vehicle.hitch
+
+    def _gain_over(self, on_ground: np.ndarray) -> tuple[np.ndarray, list[int]]:
+        """Return the gain from actions to the loads of the gears ``on_ground``, and its rows.
+
+        The loads follow the plane ``w (a + b x) + r c y`` over those gears, fixed by the
+        vertical force and the moments they can carry: the pitch moment when they span more
+        than one x (and the vehicle's gears do: otherwise it moves the resultant along the
+        tracks), the roll moment when some of them carry roll and the system is regular.
+        ``rows`` lists the rows of :meth:`_actions` the gain takes (0 force, 1 pitch, 2 roll).
+        """
+        x, y, roll = self._x[on_ground], self._y[on_ground], self._roll[on_ground]
+        terms = [(np.ones_like(x), np.ones_like(x), 0)]
+        if self._pitch_by_gears and _spread(x):
+            terms.append((x, x, 1))
+        for extra in ([(roll * y, y, 2)], []):
+            basis, constraints, rows = zip(*terms, *extra, strict=True)
+            basis, constraints = np.column_stack(basis), np.column_stack(constraints)
+            system = constraints.T @ basis
+            if abs(np.linalg.det(system)) >= 1e-12 * max(1.0, np.abs(system).max() ** 2):
+                break
+        return basis @ np.linalg.inv(system), list(rows)
 
     def _actions(self, readings: Readings) -> np.ndarray:
         """Return the vertical force, pitch and roll moment per cause, shape (3, 5).
@@ -167,6 +189,16 @@ class LoadDistribution:
     def __call__(self, readings: Readings) -> GearLoads:
         """Split the loads for one instant of readings (seed 000 eq. 5, 16).
 
+        Lift-off: a gear the rigid-body split loads with zero or less (a front axle unloaded
+        by draught and a heavy mounted implement, a wheel on the inside of a sharp turn)
+        touches the ground no more. It carries nothing in every cause, and the split is
+        solved again over the gears left on the ground (:meth:`_gain_over`), repeated until
+        none of them is loaded negatively. The total vertical force is conserved; a moment
+        those gears cannot carry (the pitch moment once the front axle is off, the rear axle
+        alone sharing one x) is no longer balanced: the vehicle pitches or rolls onto them,
+        the quasi-static balance of seed 000 eq. 5 with zero angular acceleration no longer
+        holds for it.
+
         Parameters
         ----------
         readings : Readings
@@ -182,22 +214,29 @@ class LoadDistribution:
             raise ValueError(f"inflation_pa names unknown gears {sorted(unknown)}; "
                              f"gears are {self.vehicle.gear_names}")
         actions = self._actions(readings)
-        rows = actions if self._pitch_by_gears else actions[[0, 2]]
-        parts = self._gain @ rows
-        total = parts.sum(axis=1)
-        lifted = total <= 0
-        if lifted.any():
-            name = self.vehicle.gear_names[int(np.argmax(lifted))]
-            raise ValueError(f"gear {name!r} lifts off: total load {total[lifted][0]:.0f} N "
-                             "(readings outside the rigid-body model)")
         fz = actions[0].sum()
+        if not fz > 0.0:
+            raise ValueError(f"the gears of {self.vehicle.name!r} carry a vertical force of "
+                             f"{fz:.0f} N: the vehicle is off the ground (readings outside "
+                             "the rigid-body model)")
+        parts = self._gain @ actions[[0, 1, 2] if self._pitch_by_gears else [0, 2]]
+        total = parts.sum(axis=1)
+        on_ground = total > 0.0
+        while not on_ground.all():
+            gain, rows = self._gain_over(on_ground)
+            parts = np.zeros_like(parts)
+            parts[on_ground] = gain @ actions[rows]
+            total = parts.sum(axis=1)
+            if (total[on_ground] > 0.0).all():
+                break
+            on_ground &= total > 0.0
         # lateral ground force shared in proportion to load; its couple about the axle
         # moves the resultant opposite to the kinematic acceleration (seed 000 4.3.3)
-        lateral_shift = -self._lever * self._mass * readings.accel_y_mps2 / fz
-        if self._pitch_by_gears:
-            longitudinal_shift = np.zeros_like(total)
-        else:
-            longitudinal_shift = np.full_like(total, actions[1].sum() / fz - self._x[0])
+        lateral_shift = np.where(on_ground,
+                                 -self._lever * self._mass * readings.accel_y_mps2 / fz, 0.0)
+        longitudinal_shift = np.zeros_like(total)
+        if not self._pitch_by_gears:
+            longitudinal_shift[on_ground] = actions[1].sum() / fz - self._x[0]
         return GearLoads(self.vehicle.gear_names, parts[:, 0], parts[:, 1], parts[:, 2],
                          parts[:, 3], parts[:, 4], total, lateral_shift, longitudinal_shift)
 
@@ -218,3 +257,8 @@ def gear_loads(vehicle: Vehicle, readings: Readings) -> GearLoads:
         Loads per gear, N, split by cause.
     """
     return LoadDistribution(vehicle)(readings)
+
+
+def _spread(x: np.ndarray) -> bool:
+    """Whether positions ``x`` (m) span more than one point."""
+    return bool(np.ptp(x) > 1e-9)

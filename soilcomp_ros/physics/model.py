@@ -17,6 +17,7 @@ error small (test_model checks it against fine summation).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import weakref
 from collections.abc import Mapping, MutableMapping
@@ -26,9 +27,11 @@ import numpy as np
 
 from soilcomp_ros.physics import tracks
 from soilcomp_ros.physics.contact import (
+    KELLER_PRESSURE_RATIO_RANGE,
     CellLattice,
     ContactPatch,
     keller_contact,
+    lifted_patch,
     paper_contact,
     track_contact,
 )
@@ -67,8 +70,6 @@ TRACK_PLANES = (-0.45, -0.25, 0.0, 0.25, 0.45)
 LATERAL_STEP_M = 0.1
 """Lateral grid step; gears at the same y share their grid points."""
 TRACK_SAMPLE_M = 0.01
-MIN_PRESSURE_RATIO = 0.5
-"""Smallest p / p_rec the precomputed Keller lattice covers (larger patches rebuild it)."""
 COARSE_MARGIN = 1.25
 """Coarse vehicle lattice extent relative to the precomputed fine lattice."""
 GROWTH = 1.2
@@ -182,7 +183,9 @@ def _patch_size(gear: Wheel | Track) -> tuple[float, float]:
     """Largest patch (length, width) the precomputed fine lattice of a gear covers, m."""
     if isinstance(gear, Track):
         return gear.length_m, gear.width_m
-    keller_length = 0.47 + 0.11 * gear.tire.diameter_m**2 - 0.16 * math.log(MIN_PRESSURE_RATIO)
+    # Keller's longest patch: at the lowest p / p_rec it takes (a paper patch may be longer)
+    keller_length = 0.47 + 0.11 * gear.tire.diameter_m**2 \
+        - 0.16 * math.log(KELLER_PRESSURE_RATIO_RANGE[0])
     return keller_length, gear.tire.width_m
 
 
@@ -358,7 +361,8 @@ class CompactionModel:
         Returns
         -------
         list of ContactPatch
-            Keller (2005) or seed 000 eq. 20 patches for wheels, seed 001 eq. 2/3 for tracks.
+            Keller (2005) or seed 000 eq. 20 patches for wheels, seed 001 eq. 2/3 for tracks;
+            a gear at zero or negative load is lifted off (`contact.lifted_patch`).
         """
         return [self._patch(i, float(total_n[i]), float(lateral_shift_m[i]),
                             float(longitudinal_shift_m[i]), inflation_pa)
@@ -368,6 +372,8 @@ class CompactionModel:
                inflation: Mapping[str, float]) -> ContactPatch:
         gear = self.vehicle.gears[index]
         cell_m = self._gears[index].cell_m
+        if not load > 0.0:
+            return lifted_patch(cell_m)
         if isinstance(gear, Track):
             x = self._track_x[gear.name]
             half = gear.length_m / 2.0
@@ -428,7 +434,12 @@ class CompactionModel:
         return Profiles(per_gear, planes, envelope)
 
     def risk(self, profiles: Profiles) -> Risk | None:
-        """Return the risk of each gear's profile and of the envelope; None without strength."""
+        """Return the risk of each gear's profile and of the envelope; None without strength.
+
+        A gear whose profile carries no stress at all is lifted off (a gear on the ground
+        stresses every depth below it): NO_RISK, its reason ``"no stress: lifted off, no
+        ground contact (<classes>)"``. The envelope is that of the gears on the ground.
+        """
         return self._risk(profiles.per_gear, profiles.vehicle)
 
     def evaluate(self, readings: Readings) -> Evaluation:
@@ -454,6 +465,10 @@ class CompactionModel:
             return None
 
         def assess(profile: StressProfile) -> RiskAssessment:
-            return self._classify(profile.vertical_pa[self._risk_rows])
+            assessment = self._classify(profile.vertical_pa[self._risk_rows])
+            if assessment.worst_stress_pa == 0.0:       # the largest stress: none at all
+                return dataclasses.replace(assessment, reason="no stress: lifted off, no "
+                                           f"ground contact ({assessment.classes.name})")
+            return assessment
 
         return Risk(assess(envelope), {p.name: assess(p) for p in profiles})

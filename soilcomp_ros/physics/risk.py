@@ -1,6 +1,6 @@
 """Compaction risk: stress at depth against soil strength (precompression stress Pc).
 
-Risk classes are bands of the ratio stress / Pc (see /work/shared/notes/compaction-models.md):
+Risk classes are bands of the ratio stress / Pc (compaction-models notes):
 
 - `TERRANIMO` (default): ratio < 0.5 no risk, 0.5 <= ratio < 1.1 risk, ratio >= 1.1 high risk.
 - `HORN_FLEIGE`: Horn and Fleige's bands at 0.66, 0.83 and 1.25 mapped onto the three levels as

@@ -10,12 +10,13 @@ from soilcomp_ros.physics.contact import (
     CellLattice,
     keller_contact,
     keller_superellipse_n,
+    lifted_patch,
     paper_contact,
     superellipse_area,
     track_contact,
 )
 from soilcomp_ros.physics.sinkage import BEKKER_PRESETS, BekkerParameters, bekker_sinkage
-from soilcomp_ros.physics.tires import parse_tire_size
+from soilcomp_ros.physics.tires import parse_tire_size, recommended_inflation_pa
 
 REAR = parse_tire_size("480/80R46")  # seed 000 rear tire
 FRONT = parse_tire_size("420/90R30")
@@ -26,6 +27,12 @@ P_REAR = 180e3  # seed 000 section 4.1: 1.8 bar
 def keller_sigma_max_pa(p_pa, p_rec_pa, load_n):
     return (34.4 + 1.13 * p_pa / 1e3 + 0.72 * load_n / 1e3
             - 33.4 * math.log(p_pa / p_rec_pa)) * 1e3
+
+
+def held_sigma_max_pa(p_pa, p_rec_pa, load_n):
+    """Keller's sigma_max with p / p_rec held to 0.5-2 (sigma_max* of keller_contact)."""
+    held = min(max(p_pa / p_rec_pa, 0.5), 2.0)
+    return keller_sigma_max_pa(p_pa, p_pa / held, load_n)
 
 
 # ---- lattice and super-ellipse -------------------------------------------------------------
@@ -158,11 +165,101 @@ def test_patch_placed_on_a_given_lattice():
     ((math.nan, REAR, P_REAR, P_REAR), "load_n"),
     ((30e3, REAR, 0.0, P_REAR), "inflation_pa"),
     ((30e3, REAR, P_REAR, math.inf), "recommended_inflation_pa"),
-    ((30e3, REAR, 5e6, 1e3), "outside Keller"),
 ])
 def test_keller_bad_inputs(args, name):
     with pytest.raises(ValueError, match=name):
         keller_contact(*args)
+
+
+# ---- the whole load range: light loads, Keller's fitted range left, lifted gears ----------
+
+# the seed000 tractor's static wheel loads and inflations, the reference of p_rec (TRA law)
+STATIC = {REAR: (31050.0, P_REAR), FRONT: (11952.0, 160e3)}
+TIRE_INFLATION_PA = (60e3, 250e3)   # agricultural radial tires' load tables span ~0.6-2.5 bar
+
+
+def test_light_front_wheel_gets_the_held_keller_patch():
+    # issue: p_rec of the TRA law falls with the load, p / p_rec = 83 at 0.9 kN, and
+    # Keller's L = 0.47 + 0.11 D^2 - 0.16 ln(83) gave a 1.6 cm patch (0 near 0.75 kN)
+    p_rec = recommended_inflation_pa(900.0, *STATIC[FRONT])
+    patch = keller_contact(900.0, FRONT, 160e3, p_rec, cells=0.02)
+    assert patch.extrapolated == "p/p_rec 83.2 above Keller's fitted range 0.5-2: held at 2"
+    assert patch.length_m == pytest.approx(0.47 + 0.11 * FRONT.diameter_m**2
+                                           - 0.16 * math.log(2.0))
+    assert patch.load_n == pytest.approx(900.0)
+    assert 0.0 < patch.mean_stress_pa <= patch.peak_stress_pa \
+        <= held_sigma_max_pa(160e3, p_rec, 900.0)
+    assert patch.peak_stress_pa < 10e3        # alpha held at 1: the stress follows the load
+
+
+@pytest.mark.parametrize(("p_rec", "edge", "text"), [
+    (1e3, 2.0, "p/p_rec 180 above Keller's fitted range 0.5-2: held at 2"),
+    (1.8e6, 0.5, "p/p_rec 0.1 below Keller's fitted range 0.5-2: held at 0.5"),
+])
+def test_keller_holds_the_pressure_ratio_at_the_edge_of_its_range(p_rec, edge, text):
+    outside = keller_contact(30e3, REAR, P_REAR, p_rec)
+    at_edge = keller_contact(30e3, REAR, P_REAR, P_REAR / edge)
+    assert outside.extrapolated == text and at_edge.extrapolated == ""
+    np.testing.assert_array_equal(outside.cell_load_n, at_edge.cell_load_n)
+    assert (outside.area_m2, outside.peak_stress_pa) == (at_edge.area_m2, at_edge.peak_stress_pa)
+
+
+def test_lifted_patch_carries_nothing():
+    patch = lifted_patch(0.02)
+    assert patch.model == "lifted" and patch.extrapolated == ""
+    assert (patch.area_m2, patch.length_m, patch.width_m, patch.mean_stress_pa,
+            patch.peak_stress_pa, patch.sinkage_m, patch.load_n) == (0.0,) * 7
+    assert patch.lattice == CellLattice(0.02, 0, 0)
+    np.testing.assert_array_equal(patch.cell_load_n, [[0.0]])
+    assert patch.centroid_y_m == 0.0
+
+
+def _check_patch(patch, load):
+    values = (patch.area_m2, patch.length_m, patch.width_m, patch.mean_stress_pa,
+              patch.peak_stress_pa)
+    assert all(math.isfinite(v) for v in values) and np.isfinite(patch.cell_load_n).all()
+    assert patch.area_m2 > 0.0 and patch.cell_load_n.min() >= 0.0
+    assert patch.mean_stress_pa <= patch.peak_stress_pa
+    assert patch.load_n == pytest.approx(load, rel=1e-9)
+
+
+LOADS = st.floats(1e-12, 2.0)   # of the static load: a gear just touching to twice it
+WHEELS = st.sampled_from([REAR, FRONT])
+INFLATIONS = st.floats(*TIRE_INFLATION_PA)
+SHIFTS = st.floats(-0.25, 0.25)                         # of the tire width
+CELLS = st.sampled_from([0.01, 0.02])
+
+
+@settings(max_examples=300, deadline=None, database=None)
+@given(WHEELS, LOADS, INFLATIONS, SHIFTS, CELLS)
+def test_keller_over_the_load_and_inflation_range(tire, fraction, inflation, shift, cell):
+    static, nominal = STATIC[tire]
+    load = fraction * static
+    p_rec = recommended_inflation_pa(load, static, nominal)
+    patch = keller_contact(load, tire, inflation, p_rec, lateral_shift_m=shift * tire.width_m,
+                           cells=cell)
+    _check_patch(patch, load)
+    assert patch.centroid_y_m == pytest.approx(shift * tire.width_m, abs=1e-7)
+    assert (patch.extrapolated == "") == (0.5 <= inflation / p_rec <= 2.0)
+    if shift == 0.0 and inflation / p_rec >= 0.5:        # alpha <= 16: the documented bound
+        assert patch.peak_stress_pa <= 1.01 * held_sigma_max_pa(inflation, p_rec, load)
+
+
+@settings(max_examples=300, deadline=None, database=None)
+@given(WHEELS, LOADS, INFLATIONS, SHIFTS, CELLS)
+def test_paper_contact_over_the_load_and_inflation_range(tire, fraction, inflation, shift,
+                                                         cell):
+    load = fraction * STATIC[tire][0]
+    arguments = (load, tire, inflation, BLACK_SOIL)
+    options = {"cone_index_pa": 1.5e6, "lateral_shift_m": shift * tire.width_m, "cells": cell}
+    if load / (inflation * tire.width_m) >= tire.diameter_m:   # a flat tire: no model
+        with pytest.raises(ValueError, match="inflation_pa .* too low"):
+            paper_contact(*arguments, **options)
+        return
+    patch = paper_contact(*arguments, **options)
+    _check_patch(patch, load)
+    assert patch.mean_stress_pa <= 2.0 * inflation
+    assert patch.extrapolated == ""
 
 
 # ---- seed 000 eq. 10/19, 11-13, 20 ---------------------------------------------------------

@@ -140,9 +140,58 @@ def test_bad_readings_raise(kwargs, name):
         Readings(**kwargs)
 
 
-def test_lift_off_raises_naming_the_gear():
-    with pytest.raises(ValueError, match="front_.* lifts off"):
-        SPLIT(Readings(drawbar_force_n=400e3))
+def test_front_axle_lifted_by_draught_leaves_the_rear_axle_carrying_all():
+    # 400 kN of draught at 0.55 m would load the front axle with -53 kN: it lifts off, the
+    # rear axle carries the whole vertical force and the tractor pitches back onto it
+    loads = SPLIT(Readings(drawbar_force_n=400e3, accel_y_mps2=0.5))
+    np.testing.assert_array_equal(loads.lifted, [False, False, True, True])
+    np.testing.assert_array_equal(loads.total_n[2:], 0.0)
+    for part in (loads.static_n, loads.drawbar_n, loads.longitudinal_n, loads.lateral_n,
+                 loads.vertical_n, loads.lateral_shift_m, loads.longitudinal_shift_m):
+        np.testing.assert_array_equal(part[2:], 0.0)
+    assert loads.total_n.sum() == pytest.approx(MASS * G_MPS2, rel=1e-12)
+    roll = -MASS_HEIGHT * 0.5                  # the rear axle alone still carries the roll
+    assert (loads.total_n * Y).sum() == pytest.approx(roll, abs=1e-9 * MASS * G_MPS2)
+    assert loads.lateral_shift_m[0] == pytest.approx(
+        -TRACTOR.gears[0].lateral_lever_m * MASS * 0.5 / (MASS * G_MPS2))
+
+
+def test_tipping_crawler_puts_the_whole_load_on_one_track():
+    loads = gear_loads(CRAWLER, Readings(accel_y_mps2=12.0))   # beyond 0.94 m / 1 m x g
+    np.testing.assert_array_equal(loads.lifted, [True, False])
+    assert loads.total_n[1] == pytest.approx(CRAWLER.mass_kg * G_MPS2)
+    assert loads.longitudinal_shift_m.tolist() == [0.0, pytest.approx(0.165)]
+
+
+wide_readings = st.builds(
+    Readings,
+    accel_x_mps2=st.floats(-20.0, 20.0), accel_y_mps2=st.floats(-20.0, 20.0),
+    accel_z_mps2=st.floats(-9.0, 20.0), drawbar_force_n=st.floats(0.0, 300e3),
+    drawbar_vertical_n=st.floats(-5e3, 300e3),
+)
+
+
+@settings(max_examples=300, deadline=None, database=None)
+@given(st.sampled_from([TRACTOR, CRAWLER, PIPELAYER]), wide_readings)
+def test_lift_off_conserves_the_vertical_load(vehicle, r):
+    # over the dynamics node's whole input range (20 m/s2, 300 kN): no gear carries a
+    # negative load, a lifted gear carries nothing, and the gears on the ground carry the
+    # whole vertical force; the causes still add up to the total
+    loads = gear_loads(vehicle, r)
+    expected = vehicle.total_mass_kg * (G_MPS2 + r.accel_z_mps2) + r.drawbar_vertical_n
+    assert loads.total_n.min() >= 0.0
+    assert loads.total_n.sum() == pytest.approx(expected, rel=1e-9)
+    parts = loads.static_n + loads.drawbar_n + loads.longitudinal_n + loads.lateral_n \
+        + loads.vertical_n
+    np.testing.assert_allclose(parts, loads.total_n, rtol=1e-9, atol=1e-9 * expected)
+    np.testing.assert_array_equal(loads.lifted, loads.total_n == 0.0)
+    assert not loads.lateral_shift_m[loads.lifted].any()
+    assert not loads.lifted.all()
+
+
+def test_vehicle_pulled_off_the_ground_raises():
+    with pytest.raises(ValueError, match="off the ground"):
+        SPLIT(Readings(accel_z_mps2=-9.0, drawbar_vertical_n=-20e3))
 
 
 def test_inflation_for_unknown_gear_raises():

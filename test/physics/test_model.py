@@ -1,12 +1,15 @@
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from soilcomp_ros.physics.config import load_soil, load_vehicle
 from soilcomp_ros.physics.loads import G_MPS2, Readings
-from soilcomp_ros.physics.model import CompactionModel
+from soilcomp_ros.physics.model import CompactionModel, depth_grid
 from soilcomp_ros.physics.risk import RiskLevel
 from soilcomp_ros.physics.soil import NORTH_GOWER_LOAM
 from soilcomp_ros.physics.stress import patch_profile
@@ -117,6 +120,74 @@ def test_elliptic_track_support_lowers_the_stress_peak_seed001():
     flat, elliptic = peak_at_20cm("flat"), peak_at_20cm("elliptic")
     assert flat == pytest.approx(56.1e3, rel=1e-2)
     assert elliptic == pytest.approx(43.6e3, rel=1e-2)
+
+
+# config/params/monitor.yaml's model: 2 cm tire cells, depths every 5 cm, risk from 0.3 m
+MONITOR = {"depths_m": depth_grid(0.05), "wheel_cell_m": 0.02, "risk_min_depth_m": 0.3}
+MONITOR_MODELS = {"keller": CompactionModel(TRACTOR, SOIL, **MONITOR),
+                  "paper": CompactionModel(TRACTOR, SOIL, contact_model="paper",
+                                           cone_index_pa=1.5e6, **MONITOR)}
+
+
+def check_evaluation(evaluation, expected_total_n):
+    """Finite loads, patches, profiles and risk; lifted gears carry nothing, at NO_RISK."""
+    loads, risk = evaluation.loads, evaluation.risk
+    assert loads.total_n.sum() == pytest.approx(expected_total_n, rel=1e-9)
+    np.testing.assert_allclose([p.load_n for p in evaluation.patches], loads.total_n,
+                               rtol=1e-9, atol=1e-6)
+    for profile in (*evaluation.profiles, *evaluation.plane_profiles,
+                    evaluation.vehicle_profile):
+        assert np.isfinite(profile.vertical_pa).all() and np.isfinite(profile.mean_normal_pa).all()
+        assert profile.vertical_pa.min() >= 0.0
+    for lifted, patch, profile in zip(loads.lifted, evaluation.patches, evaluation.profiles,
+                                      strict=True):
+        gear_risk = risk.per_gear[profile.name]
+        assert math.isfinite(gear_risk.worst_ratio)
+        if lifted:
+            assert patch.model == "lifted" and not profile.vertical_pa.any()
+            assert gear_risk.level == RiskLevel.NO_RISK
+            assert gear_risk.reason == "no stress: lifted off, no ground contact (terranimo)"
+        else:
+            assert patch.area_m2 > 0.0 and patch.mean_stress_pa <= patch.peak_stress_pa
+            assert "lifted" not in gear_risk.reason
+    # the vehicle profile superposes the gears on the ground: no gear's own is above it
+    assert risk.overall.worst_ratio >= (1 - 1e-6) * max(r.worst_ratio
+                                                        for r in risk.per_gear.values())
+
+
+@settings(max_examples=150, deadline=None, database=None)
+@given(st.sampled_from(["keller", "paper"]), st.floats(0.0, 250e3), st.floats(0.0, 60e3),
+       st.floats(-3.0, 3.0), st.floats(-1.0, 1.0), st.floats(-2.0, 2.0),
+       st.floats(60e3, 250e3), st.floats(60e3, 250e3))
+def test_tractor_from_a_light_front_axle_to_lift_off(contact, draught, hitch_load, accel_x,
+                                                     accel_y, accel_z, rear_pa, front_pa):
+    # draught at 0.55 m and a heavy rear implement's hitch load unload the front axle until
+    # it lifts off (about 110 kN of draught alone); the verdict comes from the rear
+    if contact == "paper":                     # a flat tire has no paper contact
+        rear_pa, front_pa = max(rear_pa, 150e3), max(front_pa, 100e3)
+    readings = Readings(drawbar_force_n=draught, drawbar_vertical_n=hitch_load,
+                        accel_x_mps2=accel_x, accel_y_mps2=accel_y, accel_z_mps2=accel_z,
+                        inflation_pa={"rear_left": rear_pa, "rear_right": rear_pa,
+                                      "front_left": front_pa, "front_right": front_pa})
+    evaluation = MONITOR_MODELS[contact].evaluate(readings)
+    check_evaluation(evaluation, TRACTOR.total_mass_kg * (G_MPS2 + accel_z) + hitch_load)
+
+
+def test_lifted_front_axle_leaves_the_verdict_to_the_rear():
+    # 150 kN of draught and 40 kN on the hitch: the rear wheels carry 63 kN each
+    model = MONITOR_MODELS["keller"]
+    readings = Readings(drawbar_force_n=150e3, drawbar_vertical_n=40e3)
+    evaluation = model.evaluate(readings)
+    check_evaluation(evaluation, TRACTOR.total_mass_kg * G_MPS2 + 40e3)
+    assert evaluation.loads.lifted.tolist() == [False, False, True, True]
+    assert evaluation.risk.overall.level == RiskLevel.HIGH_RISK
+    assert evaluation.patches[0].extrapolated == \
+        "p/p_rec 0.298 below Keller's fitted range 0.5-2: held at 0.5"
+    rear_axle = evaluation.plane_profiles[0]
+    rear_only = sum(patch_profile(p, model.depths_m, model.vehicle_y_m - g.y_m, 2.0, g.name,
+                                  plane_x_m=rear_axle.plane_x_m - g.x_m).vertical_pa
+                    for p, g in zip(evaluation.patches[:2], TRACTOR.gears[:2], strict=True))
+    np.testing.assert_allclose(rear_axle.vertical_pa, rear_only, atol=1e-3 * rear_only.max())
 
 
 def test_paper_contact_model_runs_on_the_tractor():
