@@ -28,6 +28,7 @@ from scipy.special import gamma
 from soilcomp_ros.physics.checks import check_finite, check_positive
 from soilcomp_ros.physics.sinkage import BekkerParameters, bekker_sinkage
 from soilcomp_ros.physics.tires import TireSize
+from soilcomp_ros.physics.tracks import eccentric_loads
 
 DEFAULT_CELL_M = 0.01
 """Default cell side, m."""
@@ -140,6 +141,12 @@ class ContactPatch:
     def load_n(self) -> float:
         """Total vertical load, N."""
         return float(self.cell_load_n.sum())
+
+    @property
+    def centroid_x_m(self) -> float:
+        """Position of the load resultant along the patch, m (+ forward); 0 without load."""
+        load = self.load_n
+        return float(self.cell_load_n.sum(axis=1) @ self.lattice.x_m / load) if load else 0.0
 
     @property
     def centroid_y_m(self) -> float:
@@ -600,12 +607,17 @@ def _keller_across_width(lattice: CellLattice, half_width_m: float) -> np.ndarra
 
 def track_contact(x_m, normal_stress_pa, width_m: float, *,
                   soil: BekkerParameters | None = None, lateral_shift_m: float = 0.0,
+                  longitudinal_shift_m: float | None = None,
                   cells: float | CellLattice = DEFAULT_CELL_M) -> ContactPatch:
     """Rectangular track patch carrying a normal-stress distribution along its length.
 
     The stress (e.g. seed 002 eq. 4-8 or seed 001 eq. 1-4 from the tracks module) is
     interpolated linearly at the cell centres and taken uniform across the width; edge cells
     carry their covered fraction. The cell loads are scaled to ``width * trapz(stress, x)``.
+    With ``longitudinal_shift_m``, the cells' loads along x are then weighted by the linear
+    no-tension factor of ``tracks.eccentric_loads`` that puts the resultant of the cell loads
+    exactly there (a centred base law, e.g. seed 001 eq. 2 or 3 with d = 0, takes the
+    eccentricity d of the load split).
 
     Parameters
     ----------
@@ -620,6 +632,9 @@ def track_contact(x_m, normal_stress_pa, width_m: float, *,
         Bekker constants for ``sinkage_m`` at the mean stress (NaN without).
     lateral_shift_m : float
         Shift of the load resultant across the track, m (+ left).
+    longitudinal_shift_m : float, optional
+        Position of the load resultant along the track, m (+ forward) from the patch centre;
+        None keeps that of the stress given.
     cells : float or CellLattice
         Cell side in m, or the lattice to place the patch on.
 
@@ -631,7 +646,7 @@ def track_contact(x_m, normal_stress_pa, width_m: float, *,
     Raises
     ------
     ValueError
-        On invalid inputs.
+        On invalid inputs, or a longitudinal shift outside the loaded cells.
     """
     x = np.asarray(x_m, dtype=float)
     stress = np.asarray(normal_stress_pa, dtype=float)
@@ -650,6 +665,8 @@ def track_contact(x_m, normal_stress_pa, width_m: float, *,
     centre = 0.5 * (x[0] + x[-1])
     cover_x, cover_y = _rectangle_cover(lattice, length / 2.0, width_m / 2.0)
     along = np.interp(_centres(lattice)[0] + centre, x, stress) * cover_x
+    if longitudinal_shift_m is not None:
+        along = eccentric_loads(along, _centres(lattice)[0], longitudinal_shift_m)
     load = width_m * float((x[1:] - x[:-1]) @ (stress[1:] + stress[:-1])) / 2.0  # trapezoidal
     # cell weights along[i] cover_y[j]: their column sums are cover_y times along.sum()
     across = cover_y * _column_scale(along.sum() * cover_y, lattice, load, lateral_shift_m)

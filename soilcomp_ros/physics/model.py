@@ -361,7 +361,8 @@ class CompactionModel:
         Returns
         -------
         list of ContactPatch
-            Keller (2005) or seed 000 eq. 20 patches for wheels, seed 001 eq. 2/3 for tracks;
+            Keller (2005) or seed 000 eq. 20 patches for wheels, seed 001 eq. 2/3 for tracks
+            with their load resultant at ``longitudinal_shift_m``;
             a gear at zero or negative load is lifted off (`contact.lifted_patch`).
         """
         return [self._patch(i, float(total_n[i]), float(lateral_shift_m[i]),
@@ -375,19 +376,7 @@ class CompactionModel:
         if not load > 0.0:
             return lifted_patch(cell_m)
         if isinstance(gear, Track):
-            x = self._track_x[gear.name]
-            half = gear.length_m / 2.0
-            if gear.support == "flat":
-                stress = tracks.flat_track_pressure(x, load, gear.width_m, half, offset)
-            else:
-                stress = tracks.elliptic_track_pressure(x, load, gear.width_m, half, offset)
-            # eq. 2 leaves 18 % of P beyond the rollers and a large offset lifts one end:
-            # clip and rescale so the patch carries the gear load
-            stress = np.maximum(stress, 0.0)
-            integral = (x[1:] - x[:-1]) @ (stress[1:] + stress[:-1]) / 2.0  # trapezoidal rule
-            stress *= load / (gear.width_m * integral)
-            return track_contact(x, stress, gear.width_m, soil=self._bekker,
-                                 lateral_shift_m=shift, cells=cell_m)
+            return self._track_patch(gear, load, shift, offset, cell_m)
         pressure = inflation.get(gear.name, gear.inflation_pa)
         if self.contact_model == "paper":
             return paper_contact(load, gear.tire, pressure, self._bekker,
@@ -397,6 +386,29 @@ class CompactionModel:
                                          gear.recommended_inflation_pa)
         return keller_contact(load, gear.tire, pressure, p_rec, soil=self._bekker,
                               lateral_shift_m=shift, cells=cell_m)
+
+    def _track_patch(self, track: Track, load: float, shift: float, offset: float,
+                     cell_m: float) -> ContactPatch:
+        """Seed 001 eq. 2 (flat) or eq. 3 (elliptic) patch with its resultant at ``offset``.
+
+        The papers' laws at d = 0 give the shape along the track: the rigid punch
+        ``1 / sqrt(a_c^2 - x^2)`` of eq. 2, whose edge peaks sit under the end rollers (over
+        |x| <= a it carries 82 % of P, the rest lying beyond the rollers: scaled to P), or
+        the uniform p_av of eq. 3. Their eccentric factors, eq. 2's ``1 + 2 x d / a_c^2`` over
+        a contact longer than the track and eq. 3's ``1 + 2 x d / a^2`` as printed, put the
+        resultant at about 0.79 d and 0.67 d of the patch; instead the linear factor is
+        solved on the patch's cells so that the resultant is d exactly, with no tension
+        beyond the kern (`tracks.eccentric_loads`: ``1 + 3 x d / a^2`` and the triangle over
+        ``3 (a - |d|)`` beyond ``|d| = a / 3`` on the elliptic support).
+        """
+        x = self._track_x[track.name]
+        law = tracks.flat_track_pressure if track.support == "flat" \
+            else tracks.elliptic_track_pressure
+        stress = law(x, load, track.width_m, track.length_m / 2.0, 0.0)
+        integral = (x[1:] - x[:-1]) @ (stress[1:] + stress[:-1]) / 2.0   # trapezoidal rule
+        stress *= load / (track.width_m * integral)
+        return track_contact(x, stress, track.width_m, soil=self._bekker,
+                             lateral_shift_m=shift, longitudinal_shift_m=offset, cells=cell_m)
 
     def profiles(self, patches: list[ContactPatch]) -> Profiles:
         """Return the stress profiles of patches: per gear, per plane, and the vehicle envelope.

@@ -176,6 +176,82 @@ def uniform_cog_offset_m(hook_force_n: float, load_n: float, hitch_height_m: flo
     return phi * lever + rolling_coefficient * rolling_shift_m
 
 
+def eccentric_loads(loads_n, x_m, offset_m: float) -> np.ndarray:
+    """Return loads ``loads_n f(x)``, f linear and >= 0, of the same total, resultant at d.
+
+    The classical no-tension treatment of an eccentric load, on a base distribution: the
+    loads ``w_i`` at ``x_i`` (e.g. a centred pressure law summed over cells) are weighted by
+    a linear factor chosen so that the resultant ``sum f w x / sum f w`` is exactly
+    ``offset_m`` (d) and the total is kept:
+
+    * while the factor stays >= 0 at every loaded position (d within the kern),
+      ``f = c0 + c1 x`` from the force and moment balance: on a uniform base over |x| <= a,
+      ``1 + 3 x d / a^2``, non-negative for |d| <= a / 3 = L / 6 (seed 001 eq. 3 prints the
+      factor 2, whose first moment is only (2/3) P d; the rigid punch of eq. 2 has this form
+      too, ``1 + 2 x d / a_c^2`` over its whole contact |x| <= a_c);
+    * beyond, the end away from d lifts: ``f = (x - x0)+`` (or ``(x0 - x)+`` for d behind
+      the base's resultant), the contact shortened to the positions past x0, chosen so
+      that the resultant is at d; on a uniform base the triangle over ``3 (a - |d|)``.
+
+    Parameters
+    ----------
+    loads_n : array_like
+        Base loads w_i, N (>= 0, not all zero), shape (n,).
+    x_m : array_like
+        Their positions, m, shape (n,), distinct where loaded.
+    offset_m : float
+        d, position of the resultant, m; strictly inside the loaded positions.
+
+    Returns
+    -------
+    numpy.ndarray
+        Loads, N, shape (n,), >= 0, summing to ``sum(loads_n)``, resultant at ``offset_m``.
+
+    Raises
+    ------
+    ValueError
+        If d is not strictly inside the loaded positions (the track tips over its end).
+    """
+    w, x = np.asarray(loads_n, dtype=float), np.asarray(x_m, dtype=float)
+    check_finite("offset_m", offset_m)
+    loaded = w > 0.0
+    if not loaded.any() or not x[loaded].min() < offset_m < x[loaded].max():
+        raise ValueError(f"offset_m {offset_m!r} m is not inside the loaded length "
+                         f"({x[loaded].min():.3f} m to {x[loaded].max():.3f} m): the track "
+                         "tips over its end")
+    total = w.sum()
+    centroid = w @ x / total
+    slope = (offset_m - centroid) / (w @ (x - centroid) ** 2 / total)
+    factor = 1.0 + slope * (x - centroid)      # about the base's resultant: keeps the total
+    if not factor[loaded].min() >= 0.0:        # beyond the kern: an end lifts
+        factor = _lifted_end_factor(w[loaded], x[loaded], x, offset_m, slope > 0.0)
+    shifted = w * factor
+    return shifted * (total / shifted.sum())
+
+
+def _lifted_end_factor(w: np.ndarray, x: np.ndarray, x_all: np.ndarray, offset_m: float,
+                       forward: bool) -> np.ndarray:
+    """``(x - x0)+`` (forward) or ``(x0 - x)+`` at ``x_all`` that puts the resultant at d.
+
+    In u = +-(x - d), toward d's side and from d, the loads past u0 have their resultant at
+    u = 0 when ``u0 = S2 / S1``, S_k the sums of w u^k over them: with the loads sorted by u,
+    descending, each count (two or more) of loads past u0 gives u0 in closed form; the one
+    that lies below them and at or above the next is the answer (the resultant grows
+    monotonically with u0).
+    """
+    sign = 1.0 if forward else -1.0
+    order = np.argsort(-sign * x)
+    u, w = sign * (x[order] - offset_m), w[order]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u0 = np.cumsum(w * u * u) / np.cumsum(w * u)
+    u0[0] = math.nan            # one load alone has its resultant at its own position
+    below = np.append(u[1:], -np.inf)
+    count = np.flatnonzero((below <= u0) & (u0 < u))
+    if not count.size:              # rounding: loads too unequal to carry d (e.g. 1e-300 N)
+        raise ValueError(f"offset_m {offset_m!r} m cannot be carried by these loads")
+    return np.maximum(sign * (x_all - offset_m) - u0[count[0]], 0.0)
+
+
 def _check_profile(x_m, load_n: float, width_m: float, half_length_m: float,
                    offset_m: float) -> np.ndarray:
     check_positive("load_n", load_n)

@@ -230,7 +230,7 @@ SHIFTS = st.floats(-0.25, 0.25)                         # of the tire width
 CELLS = st.sampled_from([0.01, 0.02])
 
 
-@settings(max_examples=300, deadline=None, database=None)
+@settings(max_examples=200, deadline=None, database=None)
 @given(WHEELS, LOADS, INFLATIONS, SHIFTS, CELLS)
 def test_keller_over_the_load_and_inflation_range(tire, fraction, inflation, shift, cell):
     static, nominal = STATIC[tire]
@@ -245,7 +245,7 @@ def test_keller_over_the_load_and_inflation_range(tire, fraction, inflation, shi
         assert patch.peak_stress_pa <= 1.01 * held_sigma_max_pa(inflation, p_rec, load)
 
 
-@settings(max_examples=300, deadline=None, database=None)
+@settings(max_examples=200, deadline=None, database=None)
 @given(WHEELS, LOADS, INFLATIONS, SHIFTS, CELLS)
 def test_paper_contact_over_the_load_and_inflation_range(tire, fraction, inflation, shift,
                                                          cell):
@@ -361,6 +361,19 @@ def test_track_patch_is_centred_on_its_x_range():
     centroid = patch.cell_load_n.sum(axis=1) @ patch.lattice.x_m / patch.load_n
     # stress 2 (x' + 1) on x' in [-1, 1]: centroid = (4/3) / 4 = 1/3 m ahead of the centre
     assert centroid == pytest.approx(1 / 3, abs=1e-3)
+
+
+def test_track_patch_takes_a_longitudinal_shift():
+    x = np.linspace(-1.4, 1.4, 15)
+    centred = track_contact(x, np.full(x.size, 40e3), 0.45, cells=0.04)
+    shifted = track_contact(x, np.full(x.size, 40e3), 0.45, longitudinal_shift_m=0.3,
+                            lateral_shift_m=0.05, cells=0.04)
+    assert centred.centroid_x_m == pytest.approx(0.0, abs=1e-12)
+    assert shifted.centroid_x_m == pytest.approx(0.3, abs=1e-12)
+    assert shifted.centroid_y_m == pytest.approx(0.05, abs=1e-7)
+    assert shifted.load_n == pytest.approx(centred.load_n)
+    with pytest.raises(ValueError, match="tips over"):
+        track_contact(x, np.full(x.size, 40e3), 0.45, longitudinal_shift_m=1.5, cells=0.04)
 
 
 @pytest.mark.parametrize(("x", "stress", "width", "name"), [

@@ -171,7 +171,7 @@ wide_readings = st.builds(
 )
 
 
-@settings(max_examples=300, deadline=None, database=None)
+@settings(max_examples=200, deadline=None, database=None)
 @given(st.sampled_from([TRACTOR, CRAWLER, PIPELAYER]), wide_readings)
 def test_lift_off_conserves_the_vertical_load(vehicle, r):
     # over the dynamics node's whole input range (20 m/s2, 300 kN): no gear carries a

@@ -110,16 +110,52 @@ def test_risk_against_the_soil_strength():
     assert no_strength.evaluate(Readings()).risk is None
 
 
+def crawler_model(support):
+    gears = tuple(dataclasses.replace(g, support=support) for g in CRAWLER.gears)
+    return CompactionModel(dataclasses.replace(CRAWLER, gears=gears), SOIL)
+
+
+CRAWLER_MODELS = {support: crawler_model(support) for support in ("flat", "elliptic")}
+
+
 def test_elliptic_track_support_lowers_the_stress_peak_seed001():
     # seed 001: lowering the middle rollers (elliptic support) reduces the maximum pressure
     def peak_at_20cm(support):
-        gears = tuple(dataclasses.replace(g, support=support) for g in CRAWLER.gears)
-        model = CompactionModel(dataclasses.replace(CRAWLER, gears=gears), SOIL)
+        model = CRAWLER_MODELS[support]
         profile = model.evaluate(Readings()).vehicle_profile
         return profile.vertical_pa[np.searchsorted(model.depths_m, 0.2 - 1e-9)].max()
     flat, elliptic = peak_at_20cm("flat"), peak_at_20cm("elliptic")
-    assert flat == pytest.approx(56.1e3, rel=1e-2)
-    assert elliptic == pytest.approx(43.6e3, rel=1e-2)
+    # the static CoG offset d = 0.165 m at the patches' resultant (56.1 and 43.6 kPa with
+    # the resultant at 0.80 d and 0.67 d, before it was placed exactly)
+    assert flat == pytest.approx(58.3e3, rel=1e-2)
+    assert elliptic == pytest.approx(45.8e3, rel=1e-2)
+
+
+@pytest.mark.parametrize("support", ["flat", "elliptic"])
+def test_track_patch_resultant_is_the_load_shift(support):
+    # issue: eq. 2/3 clipped and rescaled put the resultant at 0.79 d (flat), 0.67 d
+    # (elliptic); now d exactly, inside the kern and beyond it (an end lifts: no tension)
+    model = CRAWLER_MODELS[support]
+    half = CRAWLER.gears[0].length_m / 2
+    for d in np.linspace(-0.97, 0.97, 15) * half:
+        patches = model.patches([60e3, 70e3], [0.0, 0.02], [d, d], {})
+        for patch, load in zip(patches, (60e3, 70e3), strict=True):
+            assert patch.centroid_x_m == pytest.approx(d, abs=1e-9)
+            assert patch.load_n == pytest.approx(load, rel=1e-12)
+            assert patch.cell_load_n.min() >= 0.0
+        along = patches[0].cell_load_n.sum(axis=1)
+        far_end = along[:3] if d > 0 else along[-3:]
+        assert far_end.all() == (abs(d) < (0.43 if support == "flat" else 1 / 3) * half)
+
+
+@pytest.mark.parametrize("support", ["flat", "elliptic"])
+def test_track_patches_carry_the_shift_of_the_load_split(support):
+    # seed 001: the hook force at 0.4 m moves the resultant back along the tracks
+    model = CRAWLER_MODELS[support]
+    for hook in (0.0, 40e3, 80e3, 200e3):
+        evaluation = model.evaluate(Readings(drawbar_force_n=hook))
+        shifts = evaluation.loads.longitudinal_shift_m
+        assert [p.centroid_x_m for p in evaluation.patches] == pytest.approx(shifts, abs=1e-9)
 
 
 # config/params/monitor.yaml's model: 2 cm tire cells, depths every 5 cm, risk from 0.3 m

@@ -123,6 +123,50 @@ def test_seed001_eq3_elliptic_support_one_peak_and_two_thirds_moment():
                                load / (2 * A * 0.51))
 
 
+@pytest.mark.parametrize("d", [0.0, 0.2, -0.45])
+def test_eccentric_loads_within_the_kern_are_linear_with_factor_3(d):
+    # no tension within |d| <= a / 3: p_av (1 + 3 x d / a^2), eq. 3's form with 3 for 2
+    uniform = np.full(X.size, 70e3 / X.size)
+    loads = tracks.eccentric_loads(uniform, X, d)
+    # to the sampling of X: its variance is a^2 / 3 (1 + 2 / (n - 1))
+    np.testing.assert_allclose(loads, uniform * (1 + 3 * X * d / A**2), atol=5e-3 * uniform[0])
+    assert loads @ X / loads.sum() == pytest.approx(d, abs=1e-12)
+
+
+@pytest.mark.parametrize("d", [0.6, -1.0, 1.4])
+def test_eccentric_loads_beyond_the_kern_are_a_triangle_over_3_a_minus_d(d):
+    uniform = np.full(X.size, 70e3 / X.size)
+    loads = tracks.eccentric_loads(uniform, X, d)
+    contact = X[loads > 0]
+    step = X[1] - X[0]
+    assert contact.max() - contact.min() == pytest.approx(3 * (A - abs(d)), abs=2 * step)
+    assert loads @ X / loads.sum() == pytest.approx(d, abs=1e-12)
+    assert loads.sum() == pytest.approx(70e3, rel=1e-12)
+    loaded_end = loads[-1] if d > 0 else loads[0]
+    assert loaded_end == loads.max()                       # the peak at the loaded end
+
+
+@settings(max_examples=200, deadline=None, database=None)
+@given(st.lists(st.one_of(st.just(0.0), st.floats(1e-3, 1e4)), min_size=3, max_size=40).filter(
+    lambda w: sum(v > 0 for v in w) >= 2), st.floats(0.001, 0.999))
+def test_eccentric_loads_put_the_resultant_at_d(weights, where):
+    # any base (e.g. eq. 2's rigid punch at d = 0 on cells), any d inside its loaded length
+    w = np.array(weights)
+    x = np.linspace(-1.0, 1.0, w.size)
+    loaded = x[w > 0]
+    d = loaded.min() + where * (loaded.max() - loaded.min())
+    loads = tracks.eccentric_loads(w, x, d)
+    assert loads.min() >= 0.0 and not loads[w == 0].any()
+    assert loads.sum() == pytest.approx(w.sum(), rel=1e-12)
+    assert loads @ x / loads.sum() == pytest.approx(d, abs=1e-8)   # rounding: 7 decades
+
+
+@pytest.mark.parametrize("d", [1.44, -1.5, math.nan])
+def test_eccentric_loads_outside_the_loaded_length_raise(d):
+    with pytest.raises(ValueError, match="offset_m"):
+        tracks.eccentric_loads(np.ones(X.size), X, d)
+
+
 @pytest.mark.parametrize(("hook_kn", "kpa"), [
     (0, (94.29, 88.301, 45.124)), (40, (72.05, 92.941, 93.524)), (80, (49.81, 97.581, 141.924)),
 ])
