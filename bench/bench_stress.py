@@ -2,11 +2,16 @@
 
 Prints the time per sample of (a) one wheel's full grid and (b) a four-wheel tractor's
 superposed profile, Keller contact on 1 cm cells, depths 0-1 m every 2.5 cm, 7 lateral offsets,
-against a plain per-cell Python loop over the same grid, measured side by side in this run.
+against a plain per-cell Python loop over the same grid, measured side by side in this run;
+then (c) ``CompactionModel.profiles`` of the seed000 tractor and the t170 crawler with
+config/params/monitor.yaml's model (Keller, 2 cm tire cells, depths every 5 cm) over a
+sequence of samples, for the code as it is and for the variant without each of its special
+cases (each switched off where the code decides on it), and a plain dense product with none.
 Pinned to one core with single-threaded BLAS; times are the best of 9 runs (the machine is
-shared, so the best run is the uncontended cost). Targets (issue 3): one wheel <= 0.5 ms, the
-tractor <= 2 ms. Context: the R package soilphysics (stressTraffic) takes about 0.2 s for one
-wheel's profile under the tire centre only.
+shared, so the best run is the uncontended cost). Targets: one wheel <= 0.5 ms, the tractor
+<= 2 ms (issue 3); ``profiles`` <= 1 ms per sample for the tractor and the crawler (issue 12).
+Context: the R package soilphysics (stressTraffic) takes about 0.2 s for one wheel's profile
+under the tire centre only.
 """
 
 from __future__ import annotations
@@ -18,16 +23,24 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 if hasattr(os, "sched_setaffinity"):
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
+import contextlib  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
+from unittest import mock  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
+from soilcomp_ros.physics import model as model_module  # noqa: E402
+from soilcomp_ros.physics import stress  # noqa: E402
+from soilcomp_ros.physics.config import load_soil, load_vehicle  # noqa: E402
 from soilcomp_ros.physics.contact import CellLattice, keller_contact  # noqa: E402
+from soilcomp_ros.physics.loads import Readings  # noqa: E402
+from soilcomp_ros.physics.model import CompactionModel, depth_grid  # noqa: E402
 from soilcomp_ros.physics.stress import InfluenceKernel, superpose  # noqa: E402
 from soilcomp_ros.physics.tires import parse_tire_size  # noqa: E402
 
@@ -173,10 +186,163 @@ def tractor() -> None:
     print(f"  max vertical stress at 50 cm under the rear axle {at_50 / 1e3:.1f} kPa")
 
 
+# config/params/monitor.yaml's model
+MONITOR = {"depths_m": depth_grid(0.05), "wheel_cell_m": 0.02, "risk_min_depth_m": 0.3}
+PROFILES_BUDGET_S = 1e-3
+SOIL = load_soil(ROOT / "config" / "soils" / "seed000_black_soil.yaml")
+VEHICLES = ("seed000_tractor", "t170_crawler")
+
+
+def sample_readings(count: int = 40) -> list[Readings]:
+    """Return a field run's samples: draught, pitch and roll vary."""
+    phase = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
+    return [Readings(drawbar_force_n=40e3 + 20e3 * math.sin(a),
+                     accel_x_mps2=0.3 * math.sin(3 * a), accel_y_mps2=0.4 * math.cos(2 * a))
+            for a in phase]
+
+
+def profiles_run(vehicle_name: str):
+    """Build the monitor's model; return a run of ``profiles`` over the samples, and values."""
+    model = CompactionModel(load_vehicle(ROOT / "config" / "vehicles" /
+                                         f"{vehicle_name}.yaml"), SOIL, **MONITOR)
+    samples = [model.loads_and_patches(r)[1] for r in sample_readings()]
+    for patches in samples:                 # warm: what a run keeps from sample to sample
+        model.profiles(patches)
+    return (lambda: [model.profiles(p) for p in samples],
+            [model.profiles(p).vehicle.vertical_pa for p in samples[:3]])
+
+
+def interleaved_best(runs: dict, rounds: int = 9) -> dict:
+    """Best time of one call of each run, s, the runs taking turns round by round.
+
+    ``runs`` maps a label to (context factory, function): a shared machine's slow spell then
+    hits every run alike instead of the one it happens to fall on.
+    """
+    best = dict.fromkeys(runs, math.inf)
+    for _ in range(rounds):
+        for label, (context, function) in runs.items():
+            with context():
+                start = time.perf_counter()
+                function()
+                best[label] = min(best[label], time.perf_counter() - start)
+    return best
+
+
+def dense_profiles_run(vehicle_name: str):
+    """Return a run of the same profiles as one plain float32 product per gear.
+
+    No special case: each gear's kernel covers the largest lattice its patches take, in full,
+    and every point of the vehicle (all planes, depths and lateral offsets, both stresses),
+    fine cells throughout (seed 000 eq. 21); its product with the cell loads is the gear's
+    share of every profile.
+    """
+    model = CompactionModel(load_vehicle(ROOT / "config" / "vehicles" /
+                                         f"{vehicle_name}.yaml"), SOIL, **MONITOR)
+    samples = [model.loads_and_patches(r)[1] for r in sample_readings()]
+    dense = []
+    for index, gear in enumerate(model.vehicle.gears):
+        lattices = [patches[index].lattice for patches in samples]
+        lattice = CellLattice(lattices[0].cell_m, max(la.half_nx for la in lattices),
+                              max(la.half_ny for la in lattices))
+        px, pz, py = (a.reshape(-1, 1) for a in np.meshgrid(
+            model.plane_x_m - gear.x_m, model.depths_m, model.vehicle_y_m - gear.y_m,
+            indexing="ij"))
+        cx = np.repeat(lattice.x_m, lattice.shape[1])[None, :]
+        cy = np.tile(lattice.y_m, lattice.shape[0])[None, :]
+        both = stress._unit_influence(cx - px, cy - py, pz + 0.0 * cx,
+                                      model.concentration_factor, lattice.cell_m)
+        dense.append((lattice, np.concatenate(both).astype(np.float32)))
+
+    def one(patches):
+        total = 0.0
+        for (lattice, matrix), patch in zip(dense, patches, strict=True):
+            loads = np.zeros(lattice.shape)
+            dx = lattice.half_nx - patch.lattice.half_nx
+            dy = lattice.half_ny - patch.lattice.half_ny
+            loads[dx:dx + patch.lattice.shape[0], dy:dy + patch.lattice.shape[1]] = \
+                patch.cell_load_n
+            total = total + matrix @ loads.ravel().astype(np.float32)
+        return total
+
+    return lambda: [one(p) for p in samples]
+
+
+def _no_odd_skip():
+    """Make every patch fail the exact x-symmetry test (the odd part's product then runs)."""
+    original = CompactionModel.loads_and_patches
+
+    def perturbed(self, readings):
+        loads, patches = original(self, readings)
+        for patch in patches:
+            patch.cell_load_n[-1, patch.lattice.half_ny] += 1e-300
+        return loads, patches
+    return mock.patch.object(CompactionModel, "loads_and_patches", perturbed)
+
+
+VARIANTS = {
+    "as it is": contextlib.nullcontext,
+    "no fold cache (fold again each call)": lambda: mock.patch.object(
+        stress.InfluenceKernel, "_fold", lambda self, sub: self._new_fold(sub)),
+    "no sharing of a cached copy (SHARE_MARGIN)": lambda: mock.patch.object(
+        stress, "_holds", lambda columns, other: False),
+    "no column copies (full kernel, no fold)": lambda: mock.patch.object(
+        stress, "_columns_of", lambda ids, kernel, hosts: (
+            np.arange(kernel.shape[1]), kernel, ids)),
+    "no odd-part skip (x-symmetric patches)": _no_odd_skip,
+    "no mirror take (y >= 0 rows only)": lambda: mock.patch.object(
+        stress, "_mirror_of", lambda y: None),
+    "no fine-kernel sharing between gears": lambda: mock.patch.object(
+        model_module.weakref, "WeakValueDictionary", _NeverShares),
+}
+
+
+class _NeverShares(dict):
+    """A kernel cache that keeps nothing: every gear builds its own fine kernel."""
+
+    def __setitem__(self, key, value) -> None:
+        pass
+
+
+def model_profiles() -> None:
+    """Time ``CompactionModel.profiles`` as it is and without each special case."""
+    print(f"CompactionModel.profiles, monitor.yaml's model (Keller, 2 cm tire cells, 4 cm track "
+          f"cells, depths every 5 cm), {len(sample_readings())} samples; budget "
+          f"{PROFILES_BUDGET_S * 1e3:.1f} ms")
+    runs, values = {}, {}
+    for label, variant in VARIANTS.items():
+        for name in VEHICLES:
+            with variant():
+                function, values[label, name] = profiles_run(name)
+            runs[label, name] = (variant, function)
+    for (label, name), computed in values.items():    # every variant computes the same
+        error = max(float(np.abs(a - b).max() / np.abs(b).max()) for a, b in
+                    zip(computed, values["as it is", name], strict=True))
+        assert error < 1e-5, f"{label!r} changed the stress of {name} by {error:.1e}"
+    for name in VEHICLES:
+        runs["dense", name] = (contextlib.nullcontext, dense_profiles_run(name))
+    best = {key: seconds / len(sample_readings())
+            for key, seconds in interleaved_best(runs).items()}
+    print(f"  {'variant':44s}" + "".join(f"{name:>18s}" for name in VEHICLES))
+    for label in (*VARIANTS, "dense"):
+        row = []
+        for name in VEHICLES:
+            seconds, base = best[label, name], best["as it is", name]
+            ratio = "" if label == "as it is" else f"{seconds / base:4.2f}x"
+            row.append(f"{seconds * 1e3:8.3f} ms {ratio:5s}")
+        text = "plain dense product per gear, fine cells" if label == "dense" else label
+        print(f"  {text:44s}" + "".join(f"{r:>18s}" for r in row))
+    for name in VEHICLES:
+        seconds = best["as it is", name]
+        print(f"  {name}: {seconds * 1e3:.3f} ms per sample, "
+              f"{'within' if seconds <= PROFILES_BUDGET_S else 'OVER'} the budget")
+
+
 if __name__ == "__main__":
     print(f"numpy {np.__version__}, one core (affinity {sorted(os.sched_getaffinity(0))}), "
           "single-threaded BLAS")
-    one_wheel()
-    tractor()
+    if "--profiles" not in sys.argv:
+        one_wheel()
+        tractor()
+    model_profiles()
     print("context: R soilphysics stressTraffic takes ~0.2 s for one wheel's profile under the "
           "tire centre only (issue 3)")
