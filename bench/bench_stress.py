@@ -6,12 +6,14 @@ against a plain per-cell Python loop over the same grid, measured side by side i
 then (c) ``CompactionModel.profiles`` of the seed000 tractor and the t170 crawler with
 config/params/monitor.yaml's model (Keller, 2 cm tire cells, depths every 5 cm) over a
 sequence of samples, for the code as it is and for the variant without each of its special
-cases (each switched off where the code decides on it), and a plain dense product with none.
+cases (each switched off where the code decides on it), and dense products with none; and
+(d) how often a growing patch rebuilds the kernels, with and without the growth margin.
 Pinned to one core with single-threaded BLAS; times are the best of 9 runs (the machine is
-shared, so the best run is the uncontended cost). Targets: one wheel <= 0.5 ms, the tractor
-<= 2 ms (issue 3); ``profiles`` <= 1 ms per sample for the tractor and the crawler (issue 12).
-Context: the R package soilphysics (stressTraffic) takes about 0.2 s for one wheel's profile
-under the tire centre only.
+shared, so the best run is the uncontended cost), in (c) the CPU time of the bench's thread,
+best of 25 interleaved rounds.
+Targets: one wheel <= 0.5 ms, the tractor <= 2 ms (issue 3); ``profiles`` <= 1 ms per sample
+for the tractor and the crawler (issue 12). Context: the R package soilphysics
+(stressTraffic) takes about 0.2 s for one wheel's profile under the tire centre only.
 """
 
 from __future__ import annotations
@@ -193,7 +195,7 @@ SOIL = load_soil(ROOT / "config" / "soils" / "seed000_black_soil.yaml")
 VEHICLES = ("seed000_tractor", "t170_crawler")
 
 
-def sample_readings(count: int = 40) -> list[Readings]:
+def sample_readings(count: int = 20) -> list[Readings]:
     """Return a field run's samples: draught, pitch and roll vary."""
     phase = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
     return [Readings(drawbar_force_n=40e3 + 20e3 * math.sin(a),
@@ -212,95 +214,138 @@ def profiles_run(vehicle_name: str):
             [model.profiles(p).vehicle.vertical_pa for p in samples[:3]])
 
 
-def interleaved_best(runs: dict, rounds: int = 9) -> dict:
-    """Best time of one call of each run, s, the runs taking turns round by round.
+def interleaved_best(runs: dict, rounds: int = 25) -> dict:
+    """Best CPU time of one call of each run, s, the runs taking turns round by round.
 
-    ``runs`` maps a label to (context factory, function): a shared machine's slow spell then
-    hits every run alike instead of the one it happens to fall on.
+    ``runs`` maps a label to (context factory, function). The machine is shared: the CPU
+    time of this thread leaves out the time others hold the core, and taking turns makes a
+    slow spell (another process thrashing the shared cache) hit every run alike.
     """
     best = dict.fromkeys(runs, math.inf)
     for _ in range(rounds):
         for label, (context, function) in runs.items():
             with context():
-                start = time.perf_counter()
+                start = time.thread_time()
                 function()
-                best[label] = min(best[label], time.perf_counter() - start)
+                best[label] = min(best[label], time.thread_time() - start)
     return best
 
 
-def dense_profiles_run(vehicle_name: str):
-    """Return a run of the same profiles as one plain float32 product per gear.
+class DenseKernel(stress.InfluenceKernel):
+    """The model's kernels with no special case: every plane, every cell, one product.
 
-    No special case: each gear's kernel covers the largest lattice its patches take, in full,
-    and every point of the vehicle (all planes, depths and lateral offsets, both stresses),
-    fine cells throughout (seed 000 eq. 21); its product with the cell loads is the gear's
-    share of every profile.
+    Same points and lattice as :class:`InfluenceKernel` (seed 000 eq. 21); no even and odd
+    parts, no plane pairs; stored cell by cell like it (``loads @ K``), or point by point
+    (``K @ loads``) with ``points_first``.
     """
-    model = CompactionModel(load_vehicle(ROOT / "config" / "vehicles" /
-                                         f"{vehicle_name}.yaml"), SOIL, **MONITOR)
-    samples = [model.loads_and_patches(r)[1] for r in sample_readings()]
-    dense = []
-    for index, gear in enumerate(model.vehicle.gears):
-        lattices = [patches[index].lattice for patches in samples]
-        lattice = CellLattice(lattices[0].cell_m, max(la.half_nx for la in lattices),
-                              max(la.half_ny for la in lattices))
+
+    points_first = False
+
+    def __init__(self, lattice, depths_m, lateral_m, concentration_factor, x_planes_m=(0.0,),
+                 gear_x_m=0.0, gear_y_m=0.0, dtype=np.float32):
+        self.lattice = lattice
+        self.concentration_factor = concentration_factor
+        self.depths_m, self.lateral_m = np.asarray(depths_m), np.asarray(lateral_m)
+        self.x_planes_m = np.asarray(x_planes_m, dtype=float)
+        self.shape = (self.x_planes_m.size, self.depths_m.size, self.lateral_m.size)
         px, pz, py = (a.reshape(-1, 1) for a in np.meshgrid(
-            model.plane_x_m - gear.x_m, model.depths_m, model.vehicle_y_m - gear.y_m,
+            self.x_planes_m - gear_x_m, self.depths_m, self.lateral_m - gear_y_m,
             indexing="ij"))
         cx = np.repeat(lattice.x_m, lattice.shape[1])[None, :]
         cy = np.tile(lattice.y_m, lattice.shape[0])[None, :]
-        both = stress._unit_influence(cx - px, cy - py, pz + 0.0 * cx,
-                                      model.concentration_factor, lattice.cell_m)
-        dense.append((lattice, np.concatenate(both).astype(np.float32)))
+        kernel = np.concatenate(stress._unit_influence(
+            cx - px, cy - py, pz + 0.0 * cx, concentration_factor, lattice.cell_m))
+        self._kernel = np.ascontiguousarray(kernel if self.points_first else kernel.T, dtype)
 
-    def one(patches):
-        total = 0.0
-        for (lattice, matrix), patch in zip(dense, patches, strict=True):
-            loads = np.zeros(lattice.shape)
-            dx = lattice.half_nx - patch.lattice.half_nx
-            dy = lattice.half_ny - patch.lattice.half_ny
-            loads[dx:dx + patch.lattice.shape[0], dy:dy + patch.lattice.shape[1]] = \
-                patch.cell_load_n
-            total = total + matrix @ loads.ravel().astype(np.float32)
-        return total
-
-    return lambda: [one(p) for p in samples]
+    def stacked(self, patch):
+        """Stress of a patch, Pa, (2, planes, depths, lateral): one product, all cells."""
+        sub, own = patch.lattice, self.lattice
+        ix = np.rint(sub.x_m / own.cell_m).astype(int) + own.half_nx
+        iy = np.rint(sub.y_m / own.cell_m).astype(int) + own.half_ny
+        index = (ix[:, None] * own.shape[1] + iy[None, :]).ravel()
+        loads = np.bincount(index, patch.cell_load_n.ravel(), own.shape[0] * own.shape[1])
+        loads = loads.astype(self._kernel.dtype)
+        both = self._kernel @ loads if self.points_first else loads @ self._kernel
+        return both.astype(float).reshape(2, *self.shape)
 
 
-def _no_odd_skip():
-    """Make every patch fail the exact x-symmetry test (the odd part's product then runs)."""
-    original = CompactionModel.loads_and_patches
+class PointsFirstKernel(DenseKernel):
+    """:class:`DenseKernel` stored point by point: ``K @ loads``."""
 
-    def perturbed(self, readings):
-        loads, patches = original(self, readings)
-        for patch in patches:
-            patch.cell_load_n[-1, patch.lattice.half_ny] += 1e-300
-        return loads, patches
-    return mock.patch.object(CompactionModel, "loads_and_patches", perturbed)
+    points_first = True
+
+
+def _coarse_everywhere():
+    """Give every gear a coarse kernel over every point (the crawler's tracks too)."""
+    original = model_module._GearGrid.__init__
+
+    def everywhere(self, *args):
+        original(self, *args)
+        self.beyond_only, self.coarse_columns = False, slice(None)
+    return mock.patch.object(model_module._GearGrid, "__init__", everywhere)
+
+
+def _no_twin_kernels():
+    """Give every gear a fine kernel of its own (no kernel shared by the wheels of an axle)."""
+    original = model_module._GearGrid.__init__
+
+    def own_key(self, gear, *args):
+        original(self, gear, *args)
+        self.fine_key = (*self.fine_key, gear.name)
+    return mock.patch.object(model_module._GearGrid, "__init__", own_key)
 
 
 VARIANTS = {
     "as it is": contextlib.nullcontext,
-    "no fold cache (fold again each call)": lambda: mock.patch.object(
-        stress.InfluenceKernel, "_fold", lambda self, sub: self._new_fold(sub)),
-    "no sharing of a cached copy (SHARE_MARGIN)": lambda: mock.patch.object(
-        stress, "_holds", lambda columns, other: False),
-    "no column copies (full kernel, no fold)": lambda: mock.patch.object(
-        stress, "_columns_of", lambda ids, kernel, hosts: (
-            np.arange(kernel.shape[1]), kernel, ids)),
-    "no odd-part skip (x-symmetric patches)": _no_odd_skip,
-    "no mirror take (y >= 0 rows only)": lambda: mock.patch.object(
-        stress, "_mirror_of", lambda y: None),
-    "no fine-kernel sharing between gears": lambda: mock.patch.object(
-        model_module.weakref, "WeakValueDictionary", _NeverShares),
+    "no plane pairs (a row for every plane)": lambda: mock.patch.object(
+        stress, "_plane_pairs", lambda x: (np.arange(x.size), np.arange(x.size),
+                                           np.ones(x.size))),
+    "no fold-index cache (lru_cache)": lambda: mock.patch.object(
+        stress, "_folding", stress._folding.__wrapped__),
+    "no fine kernel shared by twin gears": _no_twin_kernels,
+    "coarse kernels over every point (tracks too)": _coarse_everywhere,
+    "no even/odd split (dense, loads @ K)": lambda: mock.patch.object(
+        model_module, "InfluenceKernel", DenseKernel),
+    "dense, stored point by point (K @ loads)": lambda: mock.patch.object(
+        model_module, "InfluenceKernel", PointsFirstKernel),
 }
 
 
-class _NeverShares(dict):
-    """A kernel cache that keeps nothing: every gear builds its own fine kernel."""
+def growth() -> None:
+    """Count the kernel rebuilds of a patch growing a cell per sample, with and without GROWTH."""
+    model = CompactionModel(load_vehicle(ROOT / "config" / "vehicles" /
+                                         "seed000_tractor.yaml"), SOIL, **MONITOR)
+    patches = model.loads_and_patches(Readings())[1]
+    first = model._kernels[0].fine.lattice
+    longer = [CellLattice(first.cell_m, first.half_nx + k, first.half_ny)
+              for k in range(first.half_nx // 2)]          # up to 1.5 times the lattice
+    print(f"growing patches: the rear wheels' lattice {2 * first.half_nx + 1} cells long grown "
+          f"to {2 * longer[-1].half_nx + 1}, one cell per sample")
+    for margin in (model_module.GROWTH, 1.0):
+        model = CompactionModel(load_vehicle(ROOT / "config" / "vehicles" /
+                                             "seed000_tractor.yaml"), SOIL, **MONITOR)
+        rebuilds, start = 0, time.perf_counter()
+        with mock.patch.object(model_module, "GROWTH", margin):
+            for lattice in longer:
+                embedded = [_embedded(p, lattice) if i < 2 else p
+                            for i, p in enumerate(patches)]
+                kernels = model._kernels[0]
+                model.profiles(embedded)
+                rebuilds += model._kernels[0] is not kernels
+        seconds = time.perf_counter() - start
+        print(f"  GROWTH {margin:.1f}: {rebuilds:2d} rebuilds over {len(longer)} samples, "
+              f"{seconds * 1e3 / len(longer):6.1f} ms per sample")
 
-    def __setitem__(self, key, value) -> None:
-        pass
+
+def _embedded(patch, lattice: CellLattice):
+    """Return the patch on a larger lattice (zero loads around it)."""
+    from soilcomp_ros.physics.contact import ContactPatch
+    loads = np.zeros(lattice.shape)
+    dx = lattice.half_nx - patch.lattice.half_nx
+    dy = lattice.half_ny - patch.lattice.half_ny
+    loads[dx:dx + patch.lattice.shape[0], dy:dy + patch.lattice.shape[1]] = patch.cell_load_n
+    return ContactPatch(patch.area_m2, patch.length_m, patch.width_m, patch.mean_stress_pa,
+                        patch.peak_stress_pa, patch.sinkage_m, patch.model, lattice, loads)
 
 
 def model_profiles() -> None:
@@ -318,19 +363,16 @@ def model_profiles() -> None:
         error = max(float(np.abs(a - b).max() / np.abs(b).max()) for a, b in
                     zip(computed, values["as it is", name], strict=True))
         assert error < 1e-5, f"{label!r} changed the stress of {name} by {error:.1e}"
-    for name in VEHICLES:
-        runs["dense", name] = (contextlib.nullcontext, dense_profiles_run(name))
     best = {key: seconds / len(sample_readings())
             for key, seconds in interleaved_best(runs).items()}
     print(f"  {'variant':44s}" + "".join(f"{name:>18s}" for name in VEHICLES))
-    for label in (*VARIANTS, "dense"):
+    for label in VARIANTS:
         row = []
         for name in VEHICLES:
             seconds, base = best[label, name], best["as it is", name]
             ratio = "" if label == "as it is" else f"{seconds / base:4.2f}x"
             row.append(f"{seconds * 1e3:8.3f} ms {ratio:5s}")
-        text = "plain dense product per gear, fine cells" if label == "dense" else label
-        print(f"  {text:44s}" + "".join(f"{r:>18s}" for r in row))
+        print(f"  {label:44s}" + "".join(f"{r:>18s}" for r in row))
     for name in VEHICLES:
         seconds = best["as it is", name]
         print(f"  {name}: {seconds * 1e3:.3f} ms per sample, "
@@ -344,5 +386,6 @@ if __name__ == "__main__":
         one_wheel()
         tractor()
     model_profiles()
+    growth()
     print("context: R soilphysics stressTraffic takes ~0.2 s for one wheel's profile under the "
           "tire centre only (issue 3)")

@@ -4,23 +4,22 @@
 split of the vehicle, one fine Frohlich influence kernel per gear (its own planes, its lateral
 grid with the inner/mid/outer lines, seed 000 sec. 4.3.2; gears with the same tire or track and
 the same grid, such as the left and right wheels of an axle, share one) and one coarse kernel
-per gear for the vehicle profile (all gears superposed on one soil volume).
-:meth:`CompactionModel.evaluate` is then two matrix-vector products per gear.
+per gear for the rest of the vehicle profile (all gears superposed on one soil volume).
+:meth:`CompactionModel.profiles` is then two to four matrix-vector products per gear.
 
 Planes are vertical sections across the travel direction: one through each wheel axle and,
 for a track, ``TRACK_PLANES`` along its length (seed 001: the peaks sit under the end
 rollers). A gear's profile is the envelope (maximum) over its own planes. The vehicle profile
-combines, in every plane, the fine stress of each gear over its own span with the coarse
-(``vehicle_cell_m`` blocks) stress of the gears farther away, whose distance keeps the coarse
-error small (test_model checks it against fine summation).
+sums, in every plane, the fine stress of each gear over its own planes and span and its coarse
+(``vehicle_cell_m`` blocks) stress everywhere else, whose distance keeps the coarse error small
+(test_model checks it against fine summation).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import weakref
-from collections.abc import Mapping, MutableMapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,10 +69,8 @@ TRACK_PLANES = (-0.45, -0.25, 0.0, 0.25, 0.45)
 LATERAL_STEP_M = 0.1
 """Lateral grid step; gears at the same y share their grid points."""
 TRACK_SAMPLE_M = 0.01
-COARSE_MARGIN = 1.25
-"""Coarse vehicle lattice extent relative to the precomputed fine lattice."""
 GROWTH = 1.2
-"""Margin a fine kernel grows by when a patch outgrows it."""
+"""Margin a gear's kernels grow by when a patch outgrows them."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -189,73 +186,57 @@ def _patch_size(gear: Wheel | Track) -> tuple[float, float]:
     return keller_length, gear.tire.width_m
 
 
-class _GearStress:
-    """Fine kernel over the gear's own planes and span, coarse kernel for the vehicle.
+class _GearGrid:
+    """Where a gear's stress goes: its own planes and span in the vehicle grid, its lines."""
 
-    ``fine_kernels`` (a weak-valued dict) is shared by the gears of one model: a fine kernel
-    depends only on the lattice and the points in the gear's own frame, so twins (the two
-    wheels of an axle, whose grids are symmetric about their centres) use one, and on patches
-    of the same or nearly the same lattice read its columns once per sample. A kernel that
-    no gear uses any more (it grew) is freed.
-    """
-
-    def __init__(self, gear: Wheel | Track, depths_m: np.ndarray, v: float, cell_m: float,
-                 vehicle_cell_m: float, plane_x_m: np.ndarray, vehicle_y_m: np.ndarray,
-                 fine_kernels: MutableMapping) -> None:
-        self.gear = gear
-        self._fine_kernels = fine_kernels
+    def __init__(self, gear: Wheel | Track, cell_m: float, plane_x_m: np.ndarray,
+                 vehicle_y_m: np.ndarray) -> None:
+        self.gear, self.cell_m = gear, cell_m
         nominal, lines = _lateral_grid(gear.width_m, 1.0 if gear.y_m >= 0 else -1.0)
         # every vehicle-grid point within the gear's span gets the fine kernel
         local = np.round(vehicle_y_m - gear.y_m, 9)
         inside = (local >= nominal[0]) & (local <= nominal[-1])
-        self.columns = np.flatnonzero(inside)
         self.lateral_m = local[inside]
         self.lines = {name: int(np.searchsorted(self.lateral_m, nominal[i]))
                       for name, i in lines.items()}
         half_length = gear.length_m / 2.0 if isinstance(gear, Track) else 0.0
-        self.planes = np.flatnonzero(np.abs(plane_x_m - gear.x_m) <= half_length + 1e-9)
-        self._own_x = plane_x_m[self.planes] - gear.x_m
-        self._depths, self._v, self.cell_m = depths_m, v, cell_m
-        self.fine = self._fine_kernel(CellLattice.covering(*_patch_size(gear), cell_m))
-        fine = self.fine.lattice
-        half = (math.ceil(COARSE_MARGIN * fine.half_nx * cell_m / vehicle_cell_m + 0.5),
-                math.ceil(COARSE_MARGIN * fine.half_ny * cell_m / vehicle_cell_m + 0.5))
-        self.coarse = InfluenceKernel(CellLattice(vehicle_cell_m, *half), depths_m,
-                                      vehicle_y_m - gear.y_m, v, plane_x_m - gear.x_m,
-                                      dtype=np.float32)
-        self.own_index = np.ix_(range(2), self.planes, range(depths_m.size), self.columns)
+        planes = np.flatnonzero(np.abs(plane_x_m - gear.x_m) <= half_length + 1e-9)
+        self.own_x_m = plane_x_m[planes] - gear.x_m
+        columns = np.flatnonzero(inside)      # an interval of the sorted grids, as the planes
+        own_planes, own_columns = (slice(planes[0], planes[-1] + 1),
+                                   slice(columns[0], columns[-1] + 1))
+        self.own_index = (slice(None), own_planes, slice(None), own_columns)
         """Index of the gear's own planes and span in the (2, plane, depth, y) vehicle arrays."""
+        # the coarse kernel: every plane, and beyond the span only when every plane is the
+        # gear's own (the tracks of a crawler: half the work); otherwise the fine stress
+        # takes the place of the coarse over the own planes and span
+        self.beyond_only = planes.size == plane_x_m.size
+        self.coarse_columns = np.flatnonzero(~inside) if self.beyond_only else slice(None)
+        self.lattice = CellLattice.covering(*_patch_size(gear), cell_m)
+        self.fine_key = (self.lattice, self.lateral_m.tobytes(), self.own_x_m.tobytes())
+        """Gears with equal keys have equal fine kernels (the two wheels of an axle)."""
 
-    def _fine_kernel(self, lattice: CellLattice) -> InfluenceKernel:
-        key = (lattice, self.lateral_m.tobytes(), self._own_x.tobytes())
-        kernel = self._fine_kernels.get(key)
-        if kernel is None:
-            kernel = InfluenceKernel(lattice, self._depths, self.lateral_m, self._v,
-                                     self._own_x, dtype=np.float32)
-            self._fine_kernels[key] = kernel
-        return kernel
+    def check(self, patch: ContactPatch) -> None:
+        """Raise ValueError unless the patch has the model's cells for this gear."""
+        if not math.isclose(patch.lattice.cell_m, self.cell_m, rel_tol=1e-9):
+            raise ValueError(f"contact patch of {self.gear.name!r} has cells of "
+                             f"{patch.lattice.cell_m!r} m, the model's are {self.cell_m!r} m "
+                             "(another contact_cell?)")
 
-    def own(self, patch: ContactPatch) -> np.ndarray:
-        """Vertical and mean normal stress in the own planes, Pa, (2, n_own, n_depth, n_lat)."""
-        own, sub = self.fine.lattice, patch.lattice
-        if not math.isclose(sub.cell_m, self.cell_m, rel_tol=1e-9):
-            raise ValueError(f"contact patch of {self.gear.name!r} has cells of {sub.cell_m!r} m, "
-                             f"the model's are {self.cell_m!r} m (another contact_cell?)")
-        if not own.contains(sub):
-            # extreme readings: grow the kernel with a margin so that a noisy sequence of
-            # ever so slightly larger patches rebuilds it once, not on every sample
-            self.fine = self._fine_kernel(CellLattice(
-                own.cell_m, max(own.half_nx, math.ceil(GROWTH * sub.half_nx)),
-                max(own.half_ny, math.ceil(GROWTH * sub.half_ny))))
-        return self.fine.stacked(patch)
 
-    def vehicle(self, patch: ContactPatch) -> np.ndarray:
-        """Stress of the patch summed in coarse blocks, Pa, (2, n_plane, n_depth, n_y)."""
-        try:
-            return self.coarse.stacked(patch)
-        except ValueError as err:
-            raise ValueError(f"patch of gear {self.gear.name!r} exceeds the coarse lattice: "
-                             f"{err}") from None
+@dataclass(frozen=True, eq=False)
+class _Kernels:
+    """The fine kernel that gears ``members`` share, and each one's coarse kernel."""
+
+    members: tuple[int, ...]
+    fine: InfluenceKernel
+    coarse: tuple[InfluenceKernel, ...]
+
+
+def _blocks(lattice: CellLattice, block_m: float) -> CellLattice:
+    """Return the lattice of ``block_m`` blocks that the cells of ``lattice`` fall in."""
+    return CellLattice(block_m, int(np.rint(lattice.x_m[-1] / block_m)),
+                       int(np.rint(lattice.y_m[-1] / block_m)))
 
 
 class CompactionModel:
@@ -308,7 +289,6 @@ class CompactionModel:
         if not self._risk_rows.any():
             raise ValueError(f"risk_min_depth_m {risk_min_depth_m!r} is below the deepest "
                              f"depth of the grid ({self.depths_m.max()} m)")
-        self._depth_index = np.arange(self.depths_m.size)
         self._bekker = BekkerParameters(soil.kc, soil.kphi, soil.n)
         self._split = LoadDistribution(vehicle)
         self._static_n = self._split(Readings()).total_n
@@ -318,13 +298,16 @@ class CompactionModel:
         lateral = [_lateral_grid(g.width_m, 1.0 if g.y_m >= 0 else -1.0)[0] + g.y_m
                    for g in vehicle.gears]
         self.vehicle_y_m = np.unique(np.round(np.concatenate(lateral), 9))
-        fine_kernels = weakref.WeakValueDictionary()
-        self._gears = [
-            _GearStress(g, self.depths_m, v, TRACK_CELL_M if isinstance(g, Track)
-                        else wheel_cell_m,
-                        vehicle_cell_m, self.plane_x_m, self.vehicle_y_m, fine_kernels)
-            for g in vehicle.gears]
-        self.concentration_factor = self._gears[0].fine.concentration_factor
+        self._plane_names = [f"plane at x={x:+.3f} m" for x in self.plane_x_m]
+        self._gears = [_GearGrid(g, TRACK_CELL_M if isinstance(g, Track) else wheel_cell_m,
+                                 self.plane_x_m, self.vehicle_y_m) for g in vehicle.gears]
+        self._v, self._vehicle_cell_m = v, vehicle_cell_m
+        members: dict[tuple, list[int]] = {}
+        for index, grid in enumerate(self._gears):
+            members.setdefault(grid.fine_key, []).append(index)
+        self._kernels = [self._build(tuple(m), self._gears[m[0]].lattice)
+                         for m in members.values()]
+        self.concentration_factor = self._kernels[0].fine.concentration_factor
         self.line_columns = {s.gear.name: s.lines for s in self._gears}
         self._track_x = {g.name: np.linspace(-g.length_m / 2, g.length_m / 2,
                                              int(round(g.length_m / TRACK_SAMPLE_M)) + 1)
@@ -423,27 +406,61 @@ class CompactionModel:
         Profiles
             Vertical and mean normal stress, Pa (seed 000 eq. 14, 21).
         """
-        vehicle = None
-        per_gear = []
-        for gear, patch in zip(self._gears, patches, strict=True):
-            own = gear.own(patch)
-            both = gear.vehicle(patch)
-            both[gear.own_index] = own           # the gear's own span: the fine kernel
-            if vehicle is None:
-                vehicle = both
-            else:
-                vehicle += both
-            vertical, mean = own.max(axis=1)
-            per_gear.append(StressProfile(gear.gear.name, self.depths_m, gear.lateral_m,
-                                          vertical, mean, self.concentration_factor))
-        planes = [StressProfile(f"plane at x={x:+.3f} m", self.depths_m, self.vehicle_y_m,
-                                vehicle[0, i], vehicle[1, i], self.concentration_factor,
-                                float(x))
-                  for i, x in enumerate(self.plane_x_m)]
+        if len(patches) != len(self._gears):
+            raise ValueError(f"{len(patches)} patches for {len(self._gears)} gears")
+        vehicle = np.zeros((2, self.plane_x_m.size, self.depths_m.size, self.vehicle_y_m.size))
+        per_gear = [None] * len(self._gears)
+        for k, kernels in enumerate(self._kernels):
+            own_patches = [patches[i] for i in kernels.members]
+            kernels = self._fitting(k, own_patches)
+            for i, coarse, patch in zip(kernels.members, kernels.coarse, own_patches,
+                                        strict=True):
+                grid = self._gears[i]
+                own = kernels.fine.stacked(patch)
+                both = coarse.stacked(patch)
+                if grid.beyond_only:
+                    vehicle[grid.own_index] += own
+                else:
+                    both[grid.own_index] = own
+                vehicle[..., grid.coarse_columns] += both
+                vertical, mean = own.max(axis=1)
+                per_gear[i] = StressProfile(grid.gear.name, self.depths_m, grid.lateral_m,
+                                            vertical, mean, self.concentration_factor)
+        planes = [StressProfile(name, self.depths_m, self.vehicle_y_m, vehicle[0, i],
+                                vehicle[1, i], self.concentration_factor, float(x))
+                  for i, (name, x) in enumerate(zip(self._plane_names, self.plane_x_m,
+                                                    strict=True))]
         vertical, mean = vehicle.max(axis=1)
         envelope = StressProfile("vehicle", self.depths_m, self.vehicle_y_m, vertical, mean,
                                  self.concentration_factor)
         return Profiles(per_gear, planes, envelope)
+
+    def _build(self, members: tuple[int, ...], lattice: CellLattice) -> _Kernels:
+        """Build the fine kernel of gears ``members`` on ``lattice``, and their coarse ones."""
+        grid = self._gears[members[0]]
+        fine = InfluenceKernel(lattice, self.depths_m, grid.lateral_m, self._v, grid.own_x_m)
+        blocks = _blocks(lattice, self._vehicle_cell_m)
+        coarse = tuple(InfluenceKernel(blocks, self.depths_m,
+                                       self.vehicle_y_m[grid.coarse_columns] - grid.gear.y_m,
+                                       self._v, self.plane_x_m - grid.gear.x_m)
+                       for grid in (self._gears[i] for i in members))
+        return _Kernels(members, fine, coarse)
+
+    def _fitting(self, k: int, patches: list[ContactPatch]) -> _Kernels:
+        """Return kernels ``k``, rebuilt larger first if one of the patches outgrows them."""
+        kernels = self._kernels[k]
+        for i, patch in zip(kernels.members, patches, strict=True):
+            self._gears[i].check(patch)
+        own = kernels.fine.lattice
+        if all(own.contains(p.lattice) for p in patches):
+            return kernels
+        # extreme readings: grow with a margin so that a noisy sequence of ever so slightly
+        # larger patches rebuilds the kernels once, not on every sample
+        half_nx = max(own.half_nx, *(math.ceil(GROWTH * p.lattice.half_nx) for p in patches))
+        half_ny = max(own.half_ny, *(math.ceil(GROWTH * p.lattice.half_ny) for p in patches))
+        self._kernels[k] = self._build(kernels.members,
+                                       CellLattice(own.cell_m, half_nx, half_ny))
+        return self._kernels[k]
 
     def risk(self, profiles: Profiles) -> Risk | None:
         """Return the risk of each gear's profile and of the envelope; None without strength.

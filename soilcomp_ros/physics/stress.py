@@ -15,11 +15,12 @@ unbounded for v <= 2. Depths between 0 and about two cell sides are dominated by
 discretisation.
 
 The fast path is :class:`InfluenceKernel`: for a fixed cell lattice and a fixed set of points,
-``stresses = K @ cell_loads`` is one matrix-vector product per sample.
+``stresses = K @ cell_loads`` is a matrix-vector product or two per sample.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -160,54 +161,6 @@ def superpose(name: str, profiles: Sequence[StressProfile]) -> StressProfile:
                          first.concentration_factor, first.plane_x_m)
 
 
-FOLD_CACHE = 8
-"""Sub-lattices whose kernel columns an InfluenceKernel keeps (a few patch sizes recur)."""
-
-
-@dataclass(frozen=True)
-class _Fold:
-    """The kernel columns one sub-lattice uses, and the map of its cells onto them."""
-
-    even_columns: np.ndarray
-    """Columns of K in ``even_kernel``, ascending."""
-    even_kernel: np.ndarray
-    even_index: np.ndarray
-    odd_columns: np.ndarray | None = None
-    odd_kernel: np.ndarray | None = None
-    odd_index: np.ndarray | None = None
-    ahead: np.ndarray | None = None
-    """Flat indices of the cells off the centre row (the odd part's loads)."""
-    sign: np.ndarray | None = None
-    """+1 for the cells ahead, -1 for those behind, in ``ahead`` order."""
-    mirror_index: np.ndarray | None = None
-    """Column of each cell's mirror image across y = 0 (a mirrored kernel only)."""
-
-
-SHARE_MARGIN = 1.25
-"""Largest ratio of a shared copy's columns to those a sub-lattice uses itself."""
-
-
-def _columns_of(ids: np.ndarray, kernel: np.ndarray, hosts) -> tuple:
-    """Return (columns, their copy of ``kernel``, the index of every id in them).
-
-    The columns and copy of the first ``hosts`` entry ``(columns, copy)`` that holds every id,
-    with at most ``SHARE_MARGIN`` times as many columns, are shared: two patches on slightly
-    different sub-lattices (the left and right wheels of an axle) then read the same memory,
-    once per sample. Otherwise ``ids``' own columns are copied.
-    """
-    own = np.unique(ids)
-    for columns, copy in hosts:
-        if _holds(columns, own):
-            return columns, copy, np.searchsorted(columns, ids)
-    return own, kernel[:, own], np.searchsorted(own, ids)
-
-
-def _holds(columns: np.ndarray, other: np.ndarray) -> bool:
-    """Whether ``columns`` hold all of ``other``, with at most ``SHARE_MARGIN`` times more."""
-    return other.size <= columns.size <= SHARE_MARGIN * other.size and \
-        bool(np.isin(other, columns).all())
-
-
 class InfluenceKernel:
     """Precomputed Frohlich influence of every lattice cell on a fixed set of points.
 
@@ -216,17 +169,19 @@ class InfluenceKernel:
     which the patch centre sits at (``gear_x_m``, ``gear_y_m``): the patch's own frame by
     default, or e.g. the vehicle body frame, so that the profiles of all gears share one grid
     and :func:`superpose` adds them (front and rear axle on one soil volume). Building costs
-    O(points x cells) once; :meth:`stresses` is then one matrix-vector product over half the
-    lattice for patches symmetric in x (all tire models; see ``_split_even_odd``), and two for
-    others (tracks) unless every plane passes through the patch centre, where K(x) = K(-x).
-    Where, in addition, the lateral offsets are symmetric about the patch centre, K holds only
-    those >= 0 and the product takes the patch and its mirror image (see ``_mirror_take``).
+    O(points x cells) once; :meth:`stresses` is then a matrix-vector product or two.
+
+    Even and odd parts in x (``_split_even_odd``): Frohlich's kernel depends on dx only
+    through dx^2, so the plane at -x_p has the even part of the plane at x_p and the opposite
+    odd part; one row of each serves both planes of a pair (a track's planes at -+x_p), and a
+    plane through the patch centre has no odd part (a tire's own plane): its product reads the
+    even part alone, half the lattice.
 
     Parameters
     ----------
     lattice : CellLattice
         Lattice of the largest patch to evaluate (e.g. ``CellLattice.covering(L, b)``); smaller
-        patches of the same cell size embed in it.
+        patches of the same cell size embed in it, finer ones are summed into its cells.
     depths_m : array_like
         Depths z, m (>= 0).
     lateral_m : array_like
@@ -255,89 +210,39 @@ class InfluenceKernel:
             if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value)):
                 raise ValueError(f"{name} must be finite, got {value!r}")
         self.shape = (self.x_planes_m.size, self.depths_m.size, self.lateral_m.size)
-        centred = bool(np.all(self.x_planes_m == gear_x_m))
-        x_cells = lattice.x_m[lattice.half_nx:] if centred else lattice.x_m
-        y = self.lateral_m - gear_y_m
-        mirror = _mirror_of(y) if centred else None
-        kept = np.arange(y.size) if mirror is None else np.flatnonzero(y >= 0.0)
-        px, pz, py = (a.reshape(-1, 1) for a in
-                      np.meshgrid(self.x_planes_m - gear_x_m, self.depths_m, y[kept],
-                                  indexing="ij"))
-        cx = np.repeat(x_cells, lattice.y_m.size)[None, :]
-        cy = np.tile(lattice.y_m, x_cells.size)[None, :]
-        parts = []
+        x = self.x_planes_m - gear_x_m
+        kept, row, sign = _plane_pairs(x)
+        px, pz, py = (a.reshape(-1, 1) for a in np.meshgrid(
+            x[kept], self.depths_m, self.lateral_m - gear_y_m, indexing="ij"))
+        cx = np.repeat(lattice.x_m, lattice.shape[1])[None, :]
+        cy = np.tile(lattice.y_m, lattice.shape[0])[None, :]
+        full = np.empty((2, px.size, cx.size))
         chunk = max(1, _BUILD_ELEMENTS // cx.size)  # bounds the temporaries of the build
         for start in range(0, px.size, chunk):
             rows = slice(start, start + chunk)
-            vertical, mean = _unit_influence(cx - px[rows], cy - py[rows], pz[rows],
-                                             self.concentration_factor, lattice.cell_m)
-            both = np.stack([vertical, mean]).reshape(-1, x_cells.size, lattice.y_m.size)
-            parts.append([None if part is None else part.reshape(2, vertical.shape[0], -1)
-                          for part in _split_even_odd(both, None if centred
-                                                      else lattice.half_nx)])
-        even, odd = zip(*parts, strict=True)
-        self._even = np.concatenate(even, axis=1).reshape(2 * px.size, -1).astype(dtype)
-        self._odd = (None if odd[0] is None else
-                     np.concatenate(odd, axis=1).reshape(2 * px.size, -1).astype(dtype))
-        self._take = None if mirror is None else _mirror_take(self.shape, y, kept, mirror)
-        """Where each point's stress is in the product of a mirrored kernel (None: not one)."""
-        self._folds: dict[tuple[float, int, int], _Fold] = {}
-
-    def _fold(self, sub: CellLattice) -> _Fold:
-        """Return the columns of K a patch on ``sub`` uses and how its cells sum into them.
-
-        A cell goes to the kernel cell its centre falls in: the same cell on a lattice of the
-        kernel's cell size (an embedding), a block of cells on a coarser kernel lattice. The
-        even load vector holds ``L_0`` and ``L_i + L_-i``, the odd one ``L_i - L_-i`` (i >= 1,
-        see ``_split_even_odd``); ``sign`` is +1 ahead, -1 behind, 0 on the centre row. Only
-        the kernel columns that some cell of ``sub`` reaches are kept, as contiguous copies:
-        the product reads no column of a kernel grown with a margin, or of a coarse lattice
-        larger than the patch. A sub-lattice whose columns a cached copy holds, with at most
-        ``SHARE_MARGIN`` times as many, shares that copy, and a new copy replaces the cached
-        folds it so holds: patches a cell longer or shorter (the two wheels of an axle) read
-        the same memory. Cached per sub-lattice (a patch keeps its lattice from one sample to
-        the next), the ``FOLD_CACHE`` latest.
-        """
-        key = (sub.cell_m, sub.half_nx, sub.half_ny)
-        fold = self._folds.pop(key, None)
-        if fold is None:
-            fold = self._new_fold(sub)
-            for other_key, other in list(self._folds.items()):
-                if other.even_kernel is not fold.even_kernel and \
-                        _holds(fold.even_columns, other.even_columns):
-                    del self._folds[other_key]   # next used, it shares the new copy
-            while len(self._folds) >= FOLD_CACHE:
-                del self._folds[next(iter(self._folds))]
-        self._folds[key] = fold                  # the most recent last
-        return fold
-
-    def _new_fold(self, sub: CellLattice) -> _Fold:
-        own = self.lattice
-        if sub.cell_m > own.cell_m * (1.0 + 1e-9):
-            raise ValueError(f"patch lattice {sub} is coarser than the kernel lattice {own}")
-        ix = np.rint(sub.x_m / own.cell_m).astype(int)
-        iy = np.rint(sub.y_m / own.cell_m).astype(int) + own.half_ny
-        if np.abs(ix).max() > own.half_nx or iy.min() < 0 or iy.max() >= own.shape[1]:
-            raise ValueError(f"patch lattice {sub} does not fit the kernel lattice {own}")
-        ny = own.shape[1]
-        folds = list(self._folds.values())[::-1]          # the most recent first
-        even_columns, even_kernel, even = _columns_of(
-            (np.abs(ix)[:, None] * ny + iy[None, :]).ravel(), self._even,
-            [(f.even_columns, f.even_kernel) for f in folds])
-        if self._odd is None:
-            mirror = None
-            if self._take is not None:           # each cell's mirror image across y = 0
-                mirror = np.searchsorted(even_columns, (np.abs(ix)[:, None] * ny
-                                                        + (ny - 1 - iy)[None, :]).ravel())
-            return _Fold(even_columns, even_kernel, even, mirror_index=mirror)
-        ahead = np.abs(ix) > 0                   # the centre row has no odd part
-        odd_columns, odd_kernel, odd = _columns_of(
-            ((np.abs(ix[ahead]) - 1)[:, None] * ny + iy[None, :]).ravel(), self._odd,
-            [(f.odd_columns, f.odd_kernel) for f in folds])
-        sign = np.sign(ix)[:, None] * np.ones(iy.size)
-        return _Fold(even_columns, even_kernel, even, odd_columns, odd_kernel, odd,
-                     np.flatnonzero(np.broadcast_to(ahead[:, None], sub.shape).ravel()),
-                     sign[ahead].ravel())
+            full[:, rows] = _unit_influence(cx - px[rows], cy - py[rows], pz[rows],
+                                            self.concentration_factor, lattice.cell_m)
+        even, odd = _split_even_odd(full.reshape(2, kept.size, -1, *lattice.shape),
+                                    lattice.half_nx)
+        # stored cell by cell, (cells, points): ``loads @ K`` runs along contiguous points,
+        # up to twice as fast as ``K @ loads`` on these few-cells-many-points kernels
+        self._even = np.ascontiguousarray(even.reshape(even[..., 0, 0].size, -1).T, dtype)
+        # each point's stress: its row of the even product, plus (times its plane's sign) its
+        # row of the odd product, where a plane through the centre reads an appended zero
+        points = (2, -1, *self.shape[1:])
+        self._even_take = np.arange(self._even.shape[1]).reshape(points)[:, row].ravel()
+        odd_planes = np.flatnonzero(x[kept] != 0.0)
+        self._odd = None
+        if odd_planes.size and lattice.half_nx:
+            odd = odd[:, odd_planes]
+            self._odd = np.ascontiguousarray(odd.reshape(odd[..., 0, 0].size, -1).T, dtype)
+            odd_of = np.full(kept.size, -1)
+            odd_of[odd_planes] = np.arange(odd_planes.size)
+            rows = np.arange(self._odd.shape[1]).reshape(points)
+            self._odd_take = np.where(odd_of[row][None, :, None, None] >= 0,
+                                      rows[:, np.maximum(odd_of[row], 0)], rows.size).ravel()
+            self._odd_sign = np.broadcast_to(sign[None, :, None, None],
+                                             (2, *self.shape)).astype(dtype).ravel()
 
     def stresses(self, patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
         """Vertical and mean normal stress of a patch at the kernel's points.
@@ -358,24 +263,15 @@ class InfluenceKernel:
 
     def stacked(self, patch: ContactPatch) -> np.ndarray:
         """:meth:`stresses` as one array, Pa, shape (2, n_planes, n_depth, n_lateral)."""
-        fold = self._fold(patch.lattice)
+        even_index, odd_index, sign = _folding(patch.lattice, self.lattice)
         loads = patch.cell_load_n.ravel()
-        columns = fold.even_kernel.shape[1]
-        even = np.bincount(fold.even_index, loads, columns)
-        if fold.mirror_index is not None:        # the stress at -y is that of the mirror image
-            mirrored = np.bincount(fold.mirror_index, loads, columns)
-            both = fold.even_kernel @ np.stack([even, mirrored], axis=1).astype(
-                fold.even_kernel.dtype)
-            return both.ravel()[self._take].astype(float).reshape((2, *self.shape))
-        both = fold.even_kernel @ even.astype(fold.even_kernel.dtype)
-        cells = patch.cell_load_n
-        # the odd part of a patch symmetric in x is zero: tested exactly, since its sum in
-        # floating point would only be rounding noise, not worth a product
-        if fold.odd_kernel is not None and not (cells == cells[::-1]).all():
-            odd = np.bincount(fold.odd_index, loads[fold.ahead] * fold.sign,
-                              fold.odd_kernel.shape[1])
-            both += fold.odd_kernel @ odd.astype(fold.odd_kernel.dtype)
-        return both.astype(float).reshape((2, *self.shape))
+        even = np.bincount(even_index, loads, self._even.shape[0]).astype(self._even.dtype)
+        both = (even @ self._even)[self._even_take]
+        if self._odd is not None:
+            odd = np.bincount(odd_index, loads * sign, self._odd.shape[0])
+            odd = odd.astype(self._odd.dtype) @ self._odd
+            both += self._odd_sign * np.append(odd, odd.dtype.type(0))[self._odd_take]
+        return both.astype(float).reshape(2, *self.shape)
 
     def profile(self, patch: ContactPatch, name: str, plane: int = 0) -> StressProfile:
         """Stress profile of a patch in one of the kernel's planes.
@@ -399,42 +295,56 @@ class InfluenceKernel:
                              self.concentration_factor, float(self.x_planes_m[plane]))
 
 
-def _mirror_of(y: np.ndarray) -> np.ndarray | None:
-    """Return the index of -y[j] for each y[j], or None if the offsets are not symmetric."""
-    mirror = np.abs(y[None, :] + y[:, None]).argmin(axis=1)
-    return mirror if np.allclose(y[mirror], -y, rtol=0.0, atol=1e-12) else None
+@functools.lru_cache(maxsize=64)
+def _folding(sub: CellLattice, own: CellLattice) -> tuple[np.ndarray, ...]:
+    """Return where the cells of ``sub`` go among the even and odd columns of a kernel on ``own``.
 
-
-def _mirror_take(shape: tuple, y: np.ndarray, kept: np.ndarray, mirror: np.ndarray
-                 ) -> np.ndarray:
-    """Flat index of every point (component, plane, depth, lateral) in a mirrored product.
-
-    A mirrored kernel keeps the lateral offsets ``kept`` (y >= 0) only, and its product has two
-    columns: the patch and its mirror image across y = 0. Frohlich's kernel depends on dy
-    through dy**2 and |dy| alone, so the stress at -y is the mirror image's at +y: the kernel
-    over a lateral grid symmetric about the patch centre is half as large.
+    A cell goes to the kernel cell its centre falls in: the same cell on a lattice of the same
+    cell size (an embedding), a block of cells on a coarser one; at x index i, to the even
+    column of |i| and, with ``sign(i)``, to the odd column of |i| - 1 (``_split_even_odd``).
+    Returns (even column, odd column, sign) per cell of ``sub``, flat, read-only. Cached: a
+    gear's patches take a few lattices, sample after sample.
     """
-    row = np.full(y.size, -1)
+    if sub.cell_m > own.cell_m * (1.0 + 1e-9):
+        raise ValueError(f"patch lattice {sub} is coarser than the kernel lattice {own}")
+    ix = np.rint(sub.x_m / own.cell_m).astype(int)
+    iy = np.rint(sub.y_m / own.cell_m).astype(int) + own.half_ny
+    if np.abs(ix).max() > own.half_nx or iy.min() < 0 or iy.max() >= own.shape[1]:
+        raise ValueError(f"patch lattice {sub} does not fit the kernel lattice {own}")
+    ny = own.shape[1]
+    even = (np.abs(ix)[:, None] * ny + iy[None, :]).ravel()
+    odd = (np.maximum(np.abs(ix) - 1, 0)[:, None] * ny + iy[None, :]).ravel()
+    sign = np.repeat(np.sign(ix).astype(float), iy.size)
+    for array in (even, odd, sign):
+        array.flags.writeable = False
+    return even, odd, sign
+
+
+def _plane_pairs(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the planes that get rows, each plane's row among them, and its odd part's sign.
+
+    A plane at -x_p < 0 whose mirror x_p is a plane too reads x_p's row with the odd part
+    negated (sign -1); every other plane has its own row (sign +1).
+    """
+    mirror = np.abs(x[None, :] + x[:, None]).argmin(axis=1)
+    paired = (x < 0.0) & (x[mirror] > 0.0) & np.isclose(x[mirror], -x, rtol=0.0, atol=1e-12)
+    kept = np.flatnonzero(~paired)
+    row = np.empty(x.size, dtype=int)
     row[kept] = np.arange(kept.size)
-    half = np.where(y >= 0.0, row, row[mirror])
-    rows = np.arange(2 * shape[0] * shape[1])[:, None] * kept.size + half[None, :]
-    return (2 * rows + (y < 0.0)[None, :]).ravel()
+    row[paired] = row[mirror[paired]]
+    return kept, row, np.where(paired, -1.0, 1.0)
 
 
-def _split_even_odd(matrix: np.ndarray,
-                    half_nx: int | None) -> tuple[np.ndarray, np.ndarray | None]:
-    """Split K over x cells into parts acting on the even and odd halves of the loads.
+def _split_even_odd(kernel: np.ndarray, half_nx: int) -> tuple[np.ndarray, np.ndarray]:
+    """Split a kernel over x cells (axis -2, i = -m..m) into its even and odd parts.
 
-    With cells at x_i, i = -m..m, ``K_i L_i + K_-i L_-i = E_i (L_i + L_-i) + O_i (L_i - L_-i)``
-    for ``E_i = (K_i + K_-i) / 2`` and ``O_i = (K_i - K_-i) / 2`` (i >= 1; E_0 = K_0). An
-    x-symmetric patch (every tire model) needs E only, half the product. ``half_nx`` None
-    means ``matrix`` already holds only i >= 0 of a kernel symmetric in x (O = 0).
+    With cells at x_i, ``K_i L_i + K_-i L_-i = E_i (L_i + L_-i) + O_i (L_i - L_-i)`` for
+    ``E_i = (K_i + K_-i) / 2`` and ``O_i = (K_i - K_-i) / 2`` (i >= 1; E_0 = K_0).
     """
-    if half_nx is None:
-        return matrix, None
-    ahead, behind = matrix[:, half_nx + 1:], matrix[:, half_nx - 1::-1]
-    even = np.concatenate([matrix[:, half_nx:half_nx + 1], 0.5 * (ahead + behind)], axis=1)
-    return even, 0.5 * (ahead - behind)
+    centre = kernel[..., half_nx:half_nx + 1, :]
+    ahead, behind = kernel[..., half_nx + 1:, :], kernel[..., :half_nx, :][..., ::-1, :]
+    return (np.concatenate([centre, 0.5 * (ahead + behind)], axis=-2),
+            0.5 * (ahead - behind))
 
 
 def patch_profile(patch: ContactPatch, depths_m, lateral_m, concentration_factor: float,

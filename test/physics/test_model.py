@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from soilcomp_ros.physics.config import load_soil, load_vehicle
+from soilcomp_ros.physics.contact import keller_contact
 from soilcomp_ros.physics.loads import G_MPS2, Readings
 from soilcomp_ros.physics.model import CompactionModel, depth_grid
 from soilcomp_ros.physics.risk import RiskLevel
@@ -224,6 +225,45 @@ def test_lifted_front_axle_leaves_the_verdict_to_the_rear():
                                   plane_x_m=rear_axle.plane_x_m - g.x_m).vertical_pa
                     for p, g in zip(evaluation.patches[:2], TRACTOR.gears[:2], strict=True))
     np.testing.assert_allclose(rear_axle.vertical_pa, rear_only, atol=1e-3 * rear_only.max())
+
+
+def on_lattice(patch, lattice):
+    """Return the patch on a larger lattice (zero loads around it)."""
+    loads = np.zeros(lattice.shape)
+    dx = lattice.half_nx - patch.lattice.half_nx
+    dy = lattice.half_ny - patch.lattice.half_ny
+    loads[dx:dx + patch.lattice.shape[0], dy:dy + patch.lattice.shape[1]] = patch.cell_load_n
+    return dataclasses.replace(patch, lattice=lattice, cell_load_n=loads)
+
+
+def test_a_patch_outgrowing_the_kernels_grows_them_with_a_margin():
+    # a paper patch may be longer than the Keller lattice the kernels start with: the rear
+    # axle's kernels grow by GROWTH, once for a patch a cell longer still
+    model = CompactionModel(TRACTOR, SOIL, **MONITOR)
+    patches = model.loads_and_patches(Readings(drawbar_force_n=DRAUGHT_N))[1]
+    reference = model.profiles(patches)
+    start, front = model._kernels
+    grown = []
+    for extra in (4, 5):
+        lattice = dataclasses.replace(start.fine.lattice,
+                                      half_nx=start.fine.lattice.half_nx + extra)
+        longer = [on_lattice(p, lattice) if i < 2 else p for i, p in enumerate(patches)]
+        profiles = model.profiles(longer)
+        grown.append(model._kernels[0])
+        np.testing.assert_allclose(profiles.vehicle.vertical_pa, reference.vehicle.vertical_pa,
+                                   rtol=1e-5, atol=1e-3)
+        for a, b in zip(profiles.per_gear, reference.per_gear, strict=True):
+            np.testing.assert_allclose(a.vertical_pa, b.vertical_pa, rtol=1e-5, atol=1e-3)
+    assert grown[0] is not start and grown[1] is grown[0]
+    assert grown[0].fine.lattice.half_nx == math.ceil(1.2 * (start.fine.lattice.half_nx + 4))
+    assert model._kernels[1] is front                        # the front axle's kept theirs
+
+
+def test_a_patch_on_other_cells_is_refused():
+    patches = MONITOR_MODELS["keller"].loads_and_patches(Readings())[1]
+    finer = keller_contact(patches[0].load_n, TRACTOR.gears[0].tire, 1.8e5, 1.8e5, cells=0.01)
+    with pytest.raises(ValueError, match="rear_left.* 0.01 m.*another contact_cell"):
+        MONITOR_MODELS["keller"].profiles([finer, *patches[1:]])
 
 
 def test_paper_contact_model_runs_on_the_tractor():

@@ -192,72 +192,56 @@ def test_folded_kernel_equals_the_unfolded_one():
         np.testing.assert_allclose(a[0], b[0], rtol=1e-12)
 
 
-def test_mirrored_kernel_equals_the_full_one_for_an_asymmetric_patch():
-    # a lateral grid symmetric about the patch keeps y >= 0 only; -y from the mirror image
-    lattice = CellLattice(0.02, 6, 5)
-    loads = np.random.default_rng(7).random(lattice.shape) * 50.0
-    patch = raw_patch(lattice, loads)
-    mirrored = InfluenceKernel(lattice, DEPTHS, LATERAL, 3.0, dtype=np.float64)
-    full = InfluenceKernel(lattice, DEPTHS, [*LATERAL, 0.37], 3.0, dtype=np.float64)
-    assert mirrored._even.shape[0] == 2 * DEPTHS.size * 3          # y = 0, 0.1, 0.2
-    assert full._even.shape[0] == 2 * DEPTHS.size * 6
-    for a, b in zip(mirrored.stresses(patch), full.stresses(patch), strict=True):
-        np.testing.assert_allclose(a[0], b[0][:, :-1], rtol=1e-12, atol=1e-9)
-    assert not np.allclose(mirrored.stresses(patch)[0][0][:, 0],
-                           mirrored.stresses(patch)[0][0][:, -1]), "the patch is asymmetric"
+def direct_stresses(patch, planes, depths, lateral, v):
+    """Seed 000 eq. 21 summed cell by cell: (2, planes, depths, lateral), Pa."""
+    loads = patch.cell_load_n.ravel()
+    x, y = patch.cell_x_m.ravel(), patch.cell_y_m.ravel()
+    out = np.zeros((2, len(planes), len(depths), len(lateral)))
+    for i, plane in enumerate(planes):
+        for j, z in enumerate(depths):
+            for k, point in enumerate(lateral):
+                r2 = (x - plane) ** 2 + (y - point) ** 2 + z**2
+                radial = v * loads / (2 * math.pi * r2) * (z * z / r2) ** (v / 2 - 1)
+                out[:, i, j, k] = (radial * z * z / r2).sum(), (radial / 3).sum()
+    return out
 
 
-def test_kernel_keeps_the_columns_of_a_few_recent_sub_lattices():
-    from soilcomp_ros.physics.stress import FOLD_CACHE
-
-    kernel = InfluenceKernel(CellLattice(0.02, 12, 12), [0.2], LATERAL, 3.0, dtype=np.float64)
-    for k in range(1, FOLD_CACHE + 4):       # long and narrow to short and wide: none holds another
-        sub = CellLattice(0.02, k, FOLD_CACHE + 4 - k)
-        stress = kernel.stresses(raw_patch(sub, np.ones(sub.shape)))[0]
-        reference = patch_profile(raw_patch(sub, np.ones(sub.shape)), [0.2], LATERAL, 3.0, "r")
-        np.testing.assert_allclose(stress[0], reference.vertical_pa, rtol=1e-12)
-    assert len(kernel._folds) == FOLD_CACHE
-    assert all(fold.even_kernel.shape[1] < kernel._even.shape[1]
-               for fold in kernel._folds.values()), "a sub-lattice uses only its columns"
-
-
-@pytest.mark.parametrize("x_planes", [(0.0,), (0.0, 1.5)])
-def test_sub_lattices_one_holds_share_its_columns(x_planes):
-    # the two wheels of an axle: patches a cell longer or shorter read one copy of the columns
-    kernel = InfluenceKernel(CellLattice(0.02, 12, 8), [0.2, 0.5], LATERAL, 3.0,
-                             x_planes_m=x_planes, dtype=np.float64)
-    rng = np.random.default_rng(3)
-
-    def check(sub):
-        patch = raw_patch(sub, rng.random(sub.shape))
-        reference = InfluenceKernel(sub, [0.2, 0.5], LATERAL, 3.0, x_planes_m=x_planes,
-                                    dtype=np.float64)
-        np.testing.assert_allclose(kernel.stacked(patch), reference.stacked(patch), rtol=1e-12)
-        return kernel._folds[(sub.cell_m, sub.half_nx, sub.half_ny)]
-
-    small, large = CellLattice(0.02, 6, 4), CellLattice(0.02, 7, 4)
-    first_small = check(small)
-    first_large = check(large)                # holds the small one's columns: replaces it
-    assert len(kernel._folds) == 1
-    assert check(small).even_kernel is first_large.even_kernel is not first_small.even_kernel
-    assert check(large) is first_large
-    if len(x_planes) > 1:
-        assert check(small).odd_kernel is first_large.odd_kernel
-    # a copy much larger than what a sub-lattice uses is not shared: it would cost every
-    # sample (72 columns for the 54 of a lattice two cells shorter)
-    assert check(CellLattice(0.02, 5, 4)).even_kernel is not first_large.even_kernel
-
-
-def test_a_fold_without_odd_columns_hosts_no_odd_part():
-    # a sub-lattice of the centre row only has no odd part: its empty copy holds nothing
-    kernel = InfluenceKernel(CellLattice(0.02, 4, 3), [0.2], LATERAL, 3.0, x_planes_m=(0.5,),
+def test_planes_at_plus_and_minus_x_share_rows_for_an_asymmetric_patch():
+    # a track's planes at -+x: the even part of one row serves both, the odd part with
+    # opposite signs; the plane through the centre has no odd part
+    planes = (-1.3, -0.7, 0.0, 0.7, 1.3)
+    lattice = CellLattice(0.04, 8, 3)
+    patch = raw_patch(lattice, np.random.default_rng(7).random(lattice.shape) * 50.0)
+    depths = np.array([0.05, 0.3, 0.8])
+    kernel = InfluenceKernel(lattice, depths, LATERAL, 3.0, x_planes_m=planes,
                              dtype=np.float64)
-    rng = np.random.default_rng(5)
-    for sub in (CellLattice(0.02, 0, 2), CellLattice(0.02, 2, 2)):
+    assert kernel._even.shape[1] == 2 * 3 * depths.size * LATERAL.size   # planes 0, 0.7, 1.3
+    assert kernel._odd.shape[1] == 2 * 2 * depths.size * LATERAL.size    # 0.7, 1.3
+    np.testing.assert_allclose(kernel.stacked(patch),
+                               direct_stresses(patch, planes, depths, LATERAL, 3.0),
+                               rtol=1e-12)
+    vertical = kernel.stresses(patch)[0]
+    assert not np.allclose(vertical[0], vertical[-1]), "the patch is asymmetric"
+
+
+@pytest.mark.parametrize("planes", [(0.0,), (0.5,), (0.0, 1.5), (-0.4, 0.4, 2.0)])
+def test_patches_on_any_smaller_or_finer_lattice_fold_onto_the_kernel(planes):
+    # embedded (same cells), summed into blocks (finer cells), a centre row alone: each cell
+    # goes to the kernel cell its centre falls in, even and odd parts alike
+    kernel = InfluenceKernel(CellLattice(0.04, 6, 4), [0.2, 0.5], LATERAL, 3.0,
+                             x_planes_m=planes, dtype=np.float64)
+    rng = np.random.default_rng(3)
+    for sub in (CellLattice(0.04, 6, 4), CellLattice(0.04, 2, 3), CellLattice(0.04, 0, 2),
+                CellLattice(0.02, 9, 5), CellLattice(0.01, 1, 0)):
         patch = raw_patch(sub, rng.random(sub.shape))
-        reference = InfluenceKernel(sub, [0.2], LATERAL, 3.0, x_planes_m=(0.5,),
-                                    dtype=np.float64)
-        np.testing.assert_allclose(kernel.stacked(patch), reference.stacked(patch), rtol=1e-12)
+        rows = np.rint(sub.x_m / 0.04).astype(int)
+        columns = np.rint(sub.y_m / 0.04).astype(int)
+        blocks = np.zeros(kernel.lattice.shape)
+        np.add.at(blocks, (rows[:, None] + 6, columns[None, :] + 4), patch.cell_load_n)
+        reference = raw_patch(kernel.lattice, blocks)
+        np.testing.assert_allclose(kernel.stacked(patch),
+                                   direct_stresses(reference, planes, [0.2, 0.5], LATERAL, 3.0),
+                                   rtol=1e-12)
 
 
 def test_smaller_patch_embeds_in_a_larger_lattice():
@@ -280,14 +264,13 @@ def test_offset_plane_sees_the_patch_from_the_side():
     np.testing.assert_allclose(vertical[1], vertical[2], rtol=1e-5)
 
 
-def test_off_centre_plane_of_a_patch_symmetric_in_x_needs_no_odd_part():
-    # the odd part of K multiplies L_i - L_-i, exactly zero here: skipped, and still exact
+def test_off_centre_plane_of_a_patch_symmetric_in_x_is_the_direct_sum():
+    # the odd part of K multiplies L_i - L_-i, exactly zero here
     patch = keller_contact(30e3, REAR, 160e3, 180e3, lateral_shift_m=0.02)
     assert np.array_equal(patch.cell_load_n, patch.cell_load_n[::-1])
     depths, lateral = np.array([0.1, 0.4]), np.array([-0.3, 0.0, 0.25])
     kernel = InfluenceKernel(patch.lattice, depths, lateral, 2.0, x_planes_m=(1.3,),
                              dtype=np.float64)
-    kernel._odd[:] = np.nan                  # a product with the odd part would show
     vertical, _ = kernel.stresses(patch)
     dx = patch.cell_x_m.ravel() - 1.3
     dy = patch.cell_y_m.ravel()[None, :] - lateral[:, None]
