@@ -12,6 +12,8 @@ monitor:              # the estimation chain: sensor topics in, loads / stress /
     executable: comparator_node
     parameters: [params/monitor.yaml]
 bridges:              # live hardware: started with `soilcomp monitor --bridges` / bridges:=true
+  # managed (lifecycle) nodes: both starters configure, then activate them; their parameter
+  # files are written from the table (python -m soilcomp_ros.pipeline.params <name>)
   - name: vbox_bridge
     executable: vbox_bridge
     parameters: [params/vbox_bridge.yaml]

@@ -1,31 +1,70 @@
-"""ros2 launch soilcomp_ros monitor.launch.py [bridges:=true] [use_sim_time:=true].
+"""ros2 launch soilcomp_ros monitor.launch.py [bridges:=true] [use_sim_time:=true] [namespace:=NS].
 
 Starts the nodes described in config/graph.yaml (the same description `soilcomp monitor` reads).
+The bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
+activate once it reached inactive from configuring; one that fails to configure is logged.
 """
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import (
+    DeclareLaunchArgument,
+    EmitEvent,
+    LogInfo,
+    OpaqueFunction,
+    RegisterEventHandler,
+)
+from launch.events import matches_action
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from launch_ros.actions import LifecycleNode, Node
+from launch_ros.event_handlers import OnStateTransition
+from launch_ros.events.lifecycle import ChangeState
+from lifecycle_msgs.msg import Transition
 
 from soilcomp_ros.graph import PACKAGE, load_graph
 
 
+def _change_state(node, transition):
+    return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(node),
+                                       transition_id=transition))
+
+
+def _bridge(spec, namespace, parameters):
+    """Return a bridge as a LifecycleNode, configured at start and activated once inactive."""
+    node = LifecycleNode(package=PACKAGE, executable=spec.executable, name=spec.name,
+                         namespace=namespace, parameters=parameters, output="screen")
+    activate = RegisterEventHandler(OnStateTransition(
+        target_lifecycle_node=node, start_state="configuring", goal_state="inactive",
+        entities=[_change_state(node, Transition.TRANSITION_ACTIVATE)]))
+    report = RegisterEventHandler(OnStateTransition(
+        target_lifecycle_node=node, start_state="configuring", goal_state="unconfigured",
+        entities=[LogInfo(msg=f"bridge {spec.name} did not configure (see its log)")]))
+    return [activate, report, node, _change_state(node, Transition.TRANSITION_CONFIGURE)]
+
+
 def _nodes(context):
-    groups = ["monitor"]
-    if LaunchConfiguration("bridges").perform(context).lower() == "true":
-        groups.append("bridges")
     use_sim_time = LaunchConfiguration("use_sim_time").perform(context).lower() == "true"
-    return [Node(package=PACKAGE, executable=spec.executable, name=spec.name,
-                 parameters=[*spec.parameters, {"use_sim_time": use_sim_time}], output="screen")
-            for spec in load_graph(groups)]
+    namespace = LaunchConfiguration("namespace").perform(context)
+    actions = []
+    for spec in load_graph(["monitor"]):
+        actions.append(Node(package=PACKAGE, executable=spec.executable, name=spec.name,
+                            namespace=namespace,
+                            parameters=[*spec.parameters, {"use_sim_time": use_sim_time}],
+                            output="screen"))
+    if LaunchConfiguration("bridges").perform(context).lower() == "true":
+        for spec in load_graph(["bridges"]):
+            actions += _bridge(spec, namespace, [*spec.parameters, {"use_sim_time": use_sim_time}])
+    return actions
 
 
 def generate_launch_description():
     """Return the launch description of the soilcomp_ros graph."""
     return LaunchDescription([
         DeclareLaunchArgument("bridges", default_value="false",
-                              description="also start the sensor bridges (live hardware)"),
+                              description="also start the sensor bridges (live hardware) and "
+                                          "bring them up: configure, then activate"),
         DeclareLaunchArgument("use_sim_time", default_value="false",
                               description="follow /clock (bag replay)"),
+        DeclareLaunchArgument("namespace", default_value="",
+                              description="namespace of the nodes and their relative topics, "
+                                          "e.g. /tractor1"),
         OpaqueFunction(function=_nodes),
     ])

@@ -12,7 +12,12 @@ PASSED_ON = {"record": ("soilcomp_ros.bag.recorder", "record topics to an MCAP r
 
 
 def _monitor(args) -> int:
-    """Start the graph of config/graph.yaml and wait until interrupted or a node exits."""
+    """Start the graph of config/graph.yaml and wait until interrupted or a node exits.
+
+    The bridges (``--bridges``) are managed nodes: once started they are configured and
+    activated through their lifecycle services; one that does not come up is reported and the
+    graph runs on without it.
+    """
     from soilcomp_ros.graph import (
         check_namespace,
         interrupt_on_signals,
@@ -22,13 +27,15 @@ def _monitor(args) -> int:
     )
 
     interrupt_on_signals()
+    namespace = check_namespace(args.namespace)
     groups = ["monitor", "bridges"] if args.bridges else ["monitor"]
     specs = load_graph(groups)
-    processes = start_nodes(specs, use_sim_time=args.use_sim_time,
-                            namespace=check_namespace(args.namespace))
+    processes = start_nodes(specs, use_sim_time=args.use_sim_time, namespace=namespace)
     print(f"soilcomp monitor: started {', '.join(s.name for s in specs)} "
           f"(Ctrl-C stops)", file=sys.stderr)
     try:
+        if args.bridges:
+            _bring_up_bridges(namespace)
         while all(p.poll() is None for p in processes):
             time.sleep(0.2)
     except KeyboardInterrupt:
@@ -39,6 +46,20 @@ def _monitor(args) -> int:
     for name, code in failed:
         print(f"soilcomp monitor: node {name} exited with {code}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _bring_up_bridges(namespace: str) -> None:
+    """Configure and activate the bridges; report each that does not come up."""
+    from soilcomp_ros.graph import load_graph
+    from soilcomp_ros.nodes.lifecycle import bring_up
+
+    names = [spec.name for spec in load_graph(["bridges"])]
+    failed = bring_up(names, namespace)
+    for name, reason in failed.items():
+        print(f"soilcomp monitor: bridge {name} is not up: {reason}", file=sys.stderr)
+    up = [name for name in names if name not in failed]
+    if up:
+        print(f"soilcomp monitor: active: {', '.join(up)}", file=sys.stderr)
 
 
 def _replay(args) -> int:
@@ -80,7 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "monitor.launch.py` starts)",
         description="Start the nodes of config/graph.yaml, each as its own process.")
     monitor.add_argument("--bridges", action="store_true",
-                         help="also start the sensor bridges (live hardware)")
+                         help="also start the sensor bridges (live hardware) and bring them "
+                              "up: configure, then activate (lifecycle services)")
     monitor.add_argument("--use-sim-time", action="store_true",
                          help="nodes follow /clock (for bag replay)")
     monitor.add_argument("--namespace", default="/",

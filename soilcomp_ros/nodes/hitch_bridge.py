@@ -1,20 +1,26 @@
-"""hitch_bridge: lower-link load pins over CAN -> /vehicle/hitch_force.
+"""hitch_bridge: lower-link load pins over CAN -> vehicle/hitch_force in the hitch frame.
 
-Input: the project load-pin frames 0x4E0 (left) and 0x4E1 (right) of ``soilcomp_sensors.dbc``
+A managed node (see ``bridge``: configure opens the bus, activate publishes). Input: the
+project load-pin frames 0x4E0 (left) and 0x4E1 (right) of ``soilcomp_sensors.dbc``
 (:mod:`soilcomp_ros.protocols.load_pins`), paired into draft force (+ when the implement pulls
-rearward) and vertical force (+ when the implement pushes the hitch down).
+rearward) and vertical force (+ when the implement pushes the hitch down); a pin reading
+beyond ``rated_force`` is refused by the decoder (values check).
+
+Frame: ``frame_id`` (default ``hitch``), origin at the lower-link hitch point of the vehicle
+description (config/vehicles: hitch x, height), axes parallel to base_link (REP 103: x forward,
+y left, z up); the vehicle description places it.
 
 Output (reliable, system default QoS; stamp = node clock at reception, see ``bridge``):
-``/vehicle/hitch_force`` geometry_msgs/WrenchStamped in ``frame_id`` (the base frame, REP 103
-x forward, y left, z up): the force the implement exerts ON THE TRACTOR at the hitch point,
+``vehicle/hitch_force`` geometry_msgs/WrenchStamped in ``frame_id``: the force the implement
+exerts ON THE TRACTOR at the hitch point,
 
 * force.x = -draft (negative while the implement pulls rearward), N;
 * force.z = -vertical (negative while the implement pushes the hitch down), N;
-* force.y = 0 and torque = 0: the pins measure no side force, and the wrench is given at the
-  hitch point of the vehicle description (config/vehicles: hitch x, height), not moved to the
-  frame origin; consumers apply it there.
+* force.y = 0 and torque = 0: the pins measure no side force, and the force acts at the
+  frame's origin.
 
-A pin frame flagged overload is not published (its value is clipped) and reported (sensor).
+Refused and reported on check ``hitch_force``: a pair of which a pin flags overload (its value
+is clipped), a draft or vertical force beyond ``max_hitch_force``.
 """
 
 from functools import partial
@@ -22,72 +28,73 @@ from functools import partial
 from geometry_msgs.msg import WrenchStamped
 
 from soilcomp_ros.nodes.bridge import (
-    BRIDGE_PARAMS,
-    CAN_PARAMS,
     SensorBridge,
+    Stream,
     can_hardware_id,
     open_can_bus,
-    symmetric_limits,
+    required,
 )
-from soilcomp_ros.nodes.common import DIAGNOSTICS, GRAPH_QOS_DEPTH, WARN, Topic, node_main
-from soilcomp_ros.pipeline.params import Param
+from soilcomp_ros.nodes.common import DIAGNOSTICS, GRAPH_QOS_DEPTH, Topic, node_main
+from soilcomp_ros.pipeline.guards import Limits
+from soilcomp_ros.pipeline.params import NODE_PARAMS
 from soilcomp_ros.protocols.can_reader import CanReader
 from soilcomp_ros.protocols.load_pins import LoadPinDecoder
 
-PARAMS = CAN_PARAMS + (
-    Param("frame_id", "base_link", "frame of /vehicle/hitch_force (the vehicle base frame)"),
-    Param("max_skew_s", 0.05, "largest age difference of the left and right pin readings "
-          "that are combined", "s", (0.001, 1.0)),
-    Param("max_force_n", 200000.0, "largest plausible draft or vertical hitch force", "N",
-          (1000.0, 2.0e6)),
-)
 TOPICS = (
-    Topic("out", "vehicle/hitch_force", WrenchStamped, "force of the implement on the tractor, "
-          "N: force.x = -draft, force.z = -downward force"),
+    Topic("out", "vehicle/hitch_force", WrenchStamped, "force of the implement on the tractor "
+          "at the hitch point, N: force.x = -draft, force.z = -downward force"),
     DIAGNOSTICS,
 )
-
-
-def _limits(config: dict) -> dict:
-    return symmetric_limits(config["max_force_n"], "draft_force_n", "vertical_force_n")
 
 
 class HitchBridge(SensorBridge):
     """Publish the hitch force from a left/right pair of load pins."""
 
-    PARAMS = BRIDGE_PARAMS + PARAMS
+    PARAMS = NODE_PARAMS["hitch_bridge"]
     TOPICS = TOPICS
 
     def __init__(self, **kwargs) -> None:
-        super().__init__("hitch_bridge", PARAMS, _limits, **kwargs)
-        self._pub = self.create_publisher(WrenchStamped, "vehicle/hitch_force",
-                                          GRAPH_QOS_DEPTH)
+        super().__init__("hitch_bridge", **kwargs)
+        self._pub = self.create_lifecycle_publisher(WrenchStamped, "vehicle/hitch_force",
+                                                    GRAPH_QOS_DEPTH)
+
+    def streams(self) -> tuple:
+        """hitch_force."""
+        return (Stream("hitch_force", self.config["hitch_rate"], "hitch_timeout"),)
+
+    def limits(self) -> dict:
+        """Plausible draft and vertical force."""
+        force = self.config["max_hitch_force"]
+        return {"draft_force_n": Limits(-force, force), "vertical_force_n": Limits(-force, force)}
 
     def hardware_id(self) -> str:
         """Name the bus, e.g. ``can:socketcan:can0``."""
         return can_hardware_id(self.config)
 
+    def configure(self) -> None:
+        """Refuse an empty CAN channel."""
+        required(self.config, "can_channel", "the CAN channel of the load pins")
+
     def open_reader(self, sink):
         """Open the CAN bus with the load-pin decoder."""
-        decoder = LoadPinDecoder(max_skew_s=self.config["max_skew_s"])
+        decoder = LoadPinDecoder(max_skew_s=self.config["max_skew"],
+                                 rated_force_n=self.config["rated_force"])
         return CanReader(partial(open_can_bus, self.config), [decoder], sink)
 
     def publish_sample(self, record, stamp) -> None:
         """Publish one HitchForceSample as the force on the tractor."""
         if record.overload:
-            self.problem("sensor", WARN, "load pin overload: force clipped, not published "
-                         f"(left Fx={record.left.force_x_n:g} N, right "
-                         f"Fx={record.right.force_x_n:g} N)")
+            self.refuse("hitch_force", "load pin overload: force clipped (left Fx="
+                        f"{record.left.force_x_n:g} N, right Fx={record.right.force_x_n:g} N)")
             return
-        values = {"draft_force_n": record.draft_force_n,
-                  "vertical_force_n": record.vertical_force_n}
-        if not self.accept(values):
+        if self.refused("hitch_force", {"draft_force_n": record.draft_force_n,
+                                        "vertical_force_n": record.vertical_force_n}):
             return
         msg = WrenchStamped()
         msg.header.stamp, msg.header.frame_id = stamp, self.config["frame_id"]
         msg.wrench.force.x = -record.draft_force_n
         msg.wrench.force.z = -record.vertical_force_n
-        self._pub.publish(msg)
+        self.publish("hitch_force", self._pub, msg)
 
 
 def main(argv=None) -> int:

@@ -107,42 +107,75 @@ MODEL_PARAMS = (
           "ground frame (REP 105), origin on the ground below the centre of gravity"),
 )
 
+# --- quantities that the sensor bridges and the estimation nodes share: one Param each -----
+# The bridge that publishes a stream and the node that reads it judge it with the same
+# parameter (name, default, unit, range), so that a default changes in one place.
+IMU_TIMEOUT = Param("imu_timeout", 0.5, "IMU older than this is stale", "s", (0.01, 60.0),
+                    dynamic=True)
+SPEED_TIMEOUT = Param("speed_timeout", 1.0, "ground speed older than this is stale (taken as 0)",
+                      "s", (0.01, 60.0), dynamic=True)
+HITCH_TIMEOUT = Param("hitch_timeout", 1.0, "hitch force older than this is stale (taken as 0)",
+                      "s", (0.01, 60.0), dynamic=True)
+TIRE_PRESSURE_TIMEOUT = Param(
+    "tire_pressure_timeout", 5.0, "tire pressure older than this is stale (nominal inflation used)",
+    "s", (0.1, 600.0), dynamic=True)
+IMU_RATE = Param("imu_rate", 100.0, "expected IMU rate (0: not checked)", "Hz", (0.0, 10000.0))
+SPEED_RATE = Param("speed_rate", 10.0, "expected ground-speed rate (0: not checked)", "Hz",
+                   (0.0, 10000.0))
+HITCH_RATE = Param("hitch_rate", 10.0, "expected hitch-force rate (0: not checked)", "Hz",
+                   (0.0, 10000.0))
+TIRE_PRESSURE_RATE = Param("tire_pressure_rate", 1.0,
+                           "expected tire-pressure rate per tire (0: not checked)", "Hz",
+                           (0.0, 1000.0))
+RATE_TOLERANCE = Param("rate_tolerance", 0.2,
+                       "relative deviation of an input's rate from its expected rate that is "
+                       "still OK", "", (0.0, 0.99))
+MAX_ACCELERATION = Param("max_acceleration", 20.0, "largest plausible |acceleration| per axis",
+                         "m/s^2", (1.0, 200.0))
+MAX_SPEED = Param("max_speed", 20.0, "largest plausible ground speed", "m/s", (0.1, 100.0))
+MAX_HITCH_FORCE = Param("max_hitch_force", 300e3, "largest plausible |hitch force| per axis", "N",
+                        (1e3, 1e7))
+AMBIENT_PRESSURE = Param(
+    "ambient_pressure", 101325.0,
+    "atmospheric pressure: inflation (gauge) pressure = FluidPressure (absolute) minus "
+    "this; the TPMS bridge adds the same value", "Pa", (50e3, 110e3))
+"""The one ambient-pressure convention: vehicle/tire_pressure carries ABSOLUTE pressure
+(sensor_msgs/FluidPressure); the TPMS bridge publishes gauge + ambient_pressure and the dynamics
+node takes absolute - ambient_pressure, both with this parameter, so a changed value must be
+given to both nodes (as one file section or one ``-p``)."""
+MIN_TIRE_PRESSURE = Param("min_tire_pressure", 20e3, "smallest plausible inflation pressure",
+                          "Pa", (0.0, 1e6))
+MAX_TIRE_PRESSURE = Param("max_tire_pressure", 1e6, "largest plausible inflation pressure", "Pa",
+                          (1e4, 1e7))
+GAUGE_LAYOUT = Param("gauge_layout", "fields/seed000_gauges.yaml",
+                     "field set-up of the buried gauges (relative to config/); empty: no gauges")
+GAUGE_RATE = Param("gauge_rate", 25.0, "expected scan rate of the gauge collector (0: not "
+                   "checked)", "Hz", (0.0, 1000.0))
+GAUGE_TIMEOUT = Param("gauge_timeout", 2.0, "a gauge with no reading for this long is STALE", "s",
+                      (0.05, 600.0), dynamic=True)
+
 DYNAMICS_PARAMS = (
     Param("publish_rate", 10.0,
           "largest rate of loads and patches, in sample time (0: every IMU sample); "
           "each output is computed from the IMU sample that is due", "Hz", (0.0, 1000.0)),
-    Param("imu_timeout", 0.5, "IMU older than this is stale", "s", (0.01, 60.0), dynamic=True),
-    Param("speed_timeout", 1.0, "ground speed older than this is stale (taken as 0)", "s",
-          (0.01, 60.0), dynamic=True),
-    Param("hitch_timeout", 1.0, "hitch force older than this is stale (taken as 0)", "s",
-          (0.01, 60.0), dynamic=True),
-    Param("tire_pressure_timeout", 5.0,
-          "tire pressure older than this is stale (nominal inflation used)", "s",
-          (0.1, 600.0), dynamic=True),
+    IMU_TIMEOUT,
+    SPEED_TIMEOUT,
+    HITCH_TIMEOUT,
+    TIRE_PRESSURE_TIMEOUT,
     Param("backwards_tolerance", 0.0,
           "a sample stamped earlier than the last of its input by more than this is rejected",
           "s", (0.0, 10.0)),
-    Param("imu_rate", 100.0, "expected IMU rate (0: not checked)", "Hz", (0.0, 10000.0)),
-    Param("speed_rate", 10.0, "expected ground-speed rate (0: not checked)", "Hz",
-          (0.0, 10000.0)),
-    Param("hitch_rate", 10.0, "expected hitch-force rate (0: not checked)", "Hz",
-          (0.0, 10000.0)),
-    Param("tire_pressure_rate", 1.0, "expected tire-pressure rate per tire (0: not checked)",
-          "Hz", (0.0, 1000.0)),
-    Param("rate_tolerance", 0.2,
-          "relative deviation of an input's rate from its expected rate that is still OK", "",
-          (0.0, 0.99)),
-    Param("max_acceleration", 20.0, "largest plausible |acceleration| per axis", "m/s^2",
-          (1.0, 200.0)),
-    Param("max_speed", 20.0, "largest plausible ground speed", "m/s", (0.1, 100.0)),
-    Param("max_hitch_force", 300e3, "largest plausible |hitch force| per axis", "N",
-          (1e3, 1e7)),
-    Param("ambient_pressure", 101325.0,
-          "atmospheric pressure: inflation (gauge) pressure = FluidPressure (absolute) minus "
-          "this; the TPMS bridge adds the same value", "Pa", (50e3, 110e3)),
-    Param("min_tire_pressure", 20e3, "smallest plausible inflation pressure", "Pa",
-          (0.0, 1e6)),
-    Param("max_tire_pressure", 1e6, "largest plausible inflation pressure", "Pa", (1e4, 1e7)),
+    IMU_RATE,
+    SPEED_RATE,
+    HITCH_RATE,
+    TIRE_PRESSURE_RATE,
+    RATE_TOLERANCE,
+    MAX_ACCELERATION,
+    MAX_SPEED,
+    MAX_HITCH_FORCE,
+    AMBIENT_PRESSURE,
+    MIN_TIRE_PRESSURE,
+    MAX_TIRE_PRESSURE,
 )
 
 COMPARATOR_PARAMS = (
@@ -152,21 +185,126 @@ COMPARATOR_PARAMS = (
           "judge compaction risk at this depth and below: the subsoil under the plough layer, "
           "which tillage loosens every season (0: the whole profile)", "m", (0.0, 1.0),
           dynamic=True),
-    Param("gauge_layout", "fields/seed000_gauges.yaml",
-          "field set-up of the buried gauges (relative to config/); empty: no gauges"),
+    GAUGE_LAYOUT,
     Param("agreement_window", 2.0,
           "compare gauges only while a running gear is this close along the track", "m",
           (0.1, 100.0)),
-    Param("gauge_rate", 25.0, "expected scan rate of the gauge collector (0: not checked)",
-          "Hz", (0.0, 1000.0)),
-    Param("gauge_timeout", 2.0, "a gauge with no reading for this long is STALE", "s",
-          (0.05, 600.0), dynamic=True),
+    GAUGE_RATE,
+    GAUGE_TIMEOUT,
 )
+
+# --- the sensor bridges (managed nodes: soilcomp_ros/nodes/*_bridge.py) ---------------------
+# A bridge judges each stream it publishes with the same rate and timeout parameters as the
+# node that reads it (above). No default names a network address: a bridge whose device
+# address is empty refuses to configure.
+QUEUE_SIZE = Param("queue_size", 1000, "records buffered between the reader thread and the "
+                   "executor; the oldest is dropped when full", "", (1, 100000))
+CAN_PARAMS = (
+    Param("can_interface", "socketcan",
+          "python-can interface (socketcan, pcan, kvaser, virtual, ...)"),
+    Param("can_channel", "can0", "python-can channel of the bus (a local CAN device)"),
+    Param("can_bitrate", 0, "bus bit rate for interfaces that set it; 0 keeps the interface's "
+          "configuration", "bit/s", (0, 1000000)),
+)
+SERIAL_PORT = Param("serial_port", "/dev/ttyUSB0", "serial device (or pyserial URL) of the "
+                    "sensor; for VBOX source 'nmea' and gauge transport 'rtu'")
+SERIAL_BAUD = Param("serial_baud", 115200, "serial bit rate", "bit/s", (1200, 4000000))
+
+VBOX_BRIDGE_PARAMS = CAN_PARAMS + (
+    Param("source", "can", "input: the box's CAN output or NMEA 0183 over serial_port",
+          choices=("can", "nmea")),
+    SERIAL_PORT,
+    SERIAL_BAUD,
+    Param("frame_id", "imu_link",
+          "frame of vehicle/imu: the box's IMU, whose mounting the vehicle description gives"),
+    Param("gnss_frame_id", "gnss_link",
+          "frame of vehicle/fix, vehicle/heading and vehicle/ground_speed: the GNSS antenna"),
+    IMU_RATE,
+    IMU_TIMEOUT,
+    SPEED_RATE,
+    SPEED_TIMEOUT,
+    Param("fix_rate", 10.0, "expected GNSS fix rate (0: not checked)", "Hz", (0.0, 1000.0)),
+    Param("fix_timeout", 1.0, "no accepted GNSS fix for this long is STALE", "s",
+          (0.01, 60.0), dynamic=True),
+    RATE_TOLERANCE,
+    MAX_SPEED,
+    MAX_ACCELERATION,
+    Param("max_angular_rate", 10.0, "largest plausible |angular rate| per axis", "rad/s",
+          (0.1, 50.0)),
+    Param("max_hdop", 5.0, "a fix with a larger horizontal dilution of precision is refused",
+          "", (0.5, 99.99)),
+    Param("uere", 4.0,
+          "user equivalent range error (1 sigma) of the receiver: horizontal sigma = HDOP x "
+          "uere, vertical 2 x HDOP x uere (4 m: standalone GPS; about 0.02 m: RTK fixed)",
+          "m", (0.001, 100.0)),
+    Param("heading_min_speed", 0.5, "slowest speed whose course over ground is taken as the "
+          "heading; below it the last heading is held", "m/s", (0.05, 10.0)),
+    QUEUE_SIZE,
+)
+
+TPMS_BRIDGE_PARAMS = CAN_PARAMS + (
+    Param("tire_names", ["front_left", "front_right", "rear_left", "rear_right"],
+          "frame of each TPMS tire index 0, 1, 2, ...: the running-gear name of the vehicle "
+          "description; '' leaves an index unused"),
+    AMBIENT_PRESSURE,
+    MIN_TIRE_PRESSURE,
+    MAX_TIRE_PRESSURE,
+    TIRE_PRESSURE_RATE,
+    TIRE_PRESSURE_TIMEOUT,
+    RATE_TOLERANCE,
+    QUEUE_SIZE,
+)
+
+HITCH_BRIDGE_PARAMS = CAN_PARAMS + (
+    Param("frame_id", "hitch", "frame of vehicle/hitch_force: the hitch point (origin at the "
+          "lower-link hitch of the vehicle description, axes as base_link)"),
+    Param("max_skew", 0.05, "largest age difference of the left and right pin readings that "
+          "are combined", "s", (0.001, 1.0)),
+    Param("rated_force", 200e3, "rated force of each load pin along x and z; a reading beyond "
+          "it is refused", "N", (1e3, 1e7)),
+    MAX_HITCH_FORCE,
+    HITCH_RATE,
+    HITCH_TIMEOUT,
+    RATE_TOLERANCE,
+    QUEUE_SIZE,
+)
+
+GAUGE_BRIDGE_PARAMS = (
+    GAUGE_LAYOUT,
+    Param("frame_id", "", "frame of soil/earth_pressure; empty: the field set-up's name"),
+    Param("transport", "tcp", "Modbus transport: TCP, or RTU over RS485 (serial_port)",
+          choices=("tcp", "rtu")),
+    Param("host", "", "collector (or RS485 gateway) address for transport 'tcp'; must be set"),
+    Param("port", 502, "Modbus TCP port", "", (1, 65535)),
+    SERIAL_PORT,
+    SERIAL_BAUD,
+    Param("device_id", 1, "Modbus device (slave) id of the collector", "", (1, 247)),
+    Param("period", 0.04, "poll period (seed 000 sampled every 40 ms)", "s", (0.005, 60.0)),
+    Param("modbus_timeout", 0.5, "Modbus response timeout", "s", (0.01, 10.0)),
+    Param("max_counter_step", 25, "largest advance of the collector's scan counter between two "
+          "scans read that passes (25: 1 s of 40 ms scans)", "", (1, 32767)),
+    Param("min_frequency", 300.0, "lowest valid wire frequency", "Hz", (0.0, 10000.0)),
+    Param("max_frequency", 7000.0, "highest valid wire frequency", "Hz", (1.0, 20000.0)),
+    Param("min_stress", -100e3, "lowest plausible gauge stress (drift below zero)", "Pa",
+          (-1e7, 0.0)),
+    Param("max_stress", 2e6, "highest plausible gauge stress", "Pa", (1e3, 1e8)),
+    GAUGE_RATE,
+    GAUGE_TIMEOUT,
+    RATE_TOLERANCE,
+    QUEUE_SIZE,
+)
+
+BRIDGES = ("vbox_bridge", "tpms_bridge", "hitch_bridge", "gauge_bridge")
+"""The bridges' node names (and executables, and config/params/<name>.yaml)."""
 
 NODE_PARAMS = {
     "dynamics": MODEL_PARAMS + DYNAMICS_PARAMS,
     "stress": MODEL_PARAMS,
     "comparator": MODEL_PARAMS + COMPARATOR_PARAMS,
+    "vbox_bridge": VBOX_BRIDGE_PARAMS,
+    "tpms_bridge": TPMS_BRIDGE_PARAMS,
+    "hitch_bridge": HITCH_BRIDGE_PARAMS,
+    "gauge_bridge": GAUGE_BRIDGE_PARAMS,
 }
 """Every node's parameters by node name."""
 
@@ -265,9 +403,34 @@ def input_limits(values: dict) -> InputLimits:
         rate_tolerance=values["rate_tolerance"])
 
 
-def main() -> None:
-    """Print config/params/monitor.yaml as the table gives it."""
-    print(monitor_yaml(), end="")
+def bridge_yaml(bridge: str) -> str:
+    """Return the text of config/params/<bridge>.yaml."""
+    header = textwrap.fill(
+        f"Parameters of {bridge} (`{bridge} --help` tells what it reads and publishes): their "
+        "defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m "
+        f"soilcomp_ros.pipeline.params {bridge}`). Copy the file to set the device and the "
+        "frames of a machine.", 96, break_on_hyphens=False)
+    return yaml_text((bridge,), header)
+
+
+def packaged_yaml() -> dict[str, str]:
+    """Return the text of every config/params/*.yaml file by file name."""
+    files = {"monitor.yaml": monitor_yaml()}
+    files.update({f"{bridge}.yaml": bridge_yaml(bridge) for bridge in BRIDGES})
+    return files
+
+
+def main(argv=None) -> None:
+    """Print config/params/monitor.yaml, or config/params/<bridge>.yaml, as the table gives it."""
+    import sys
+
+    args = sys.argv[1:] if argv is None else argv
+    name = args[0] if args else "monitor"
+    files = packaged_yaml()
+    if f"{name}.yaml" not in files:
+        raise SystemExit(f"params: no parameter file {name!r} (one of: monitor, "
+                         f"{', '.join(BRIDGES)})")
+    print(files[f"{name}.yaml"], end="")
 
 
 if __name__ == "__main__":

@@ -11,12 +11,14 @@ import can
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from soilcomp_ros.protocols.dbc import encode_frame, load_dbc
 
 SENSORS_DB = load_dbc("soilcomp_sensors")
+SUCCESS = TransitionCallbackReturn.SUCCESS
 
 
 class Probe:
@@ -31,12 +33,19 @@ class Probe:
                                       lambda m: self.statuses.extend(m.status), 100)
         self.bridges = []
 
-    def start(self, bridge_class, **params):
-        """Build a bridge with parameter overrides and add it to the executor."""
+    def build(self, bridge_class, **params):
+        """Build an unconfigured bridge with parameter overrides and add it to the executor."""
         overrides = [Parameter(k, value=v) for k, v in params.items()]
         bridge = bridge_class(parameter_overrides=overrides)
         self.bridges.append(bridge)
         self.executor.add_node(bridge)
+        return bridge
+
+    def start(self, bridge_class, **params):
+        """Build a bridge, configure and activate it (its trigger methods)."""
+        bridge = self.build(bridge_class, **params)
+        assert bridge.trigger_configure() == SUCCESS
+        assert bridge.trigger_activate() == SUCCESS
         return bridge
 
     def listen(self, msg_type, topic):
@@ -60,14 +69,15 @@ class Probe:
         self.spin_until(lambda: False, seconds)
 
     def checks(self, bridge, check):
-        """All statuses received for ``<bridge>: <check>``: list of (level int, message)."""
+        """All statuses received for ``<bridge>: <check>``: list of (level, message, values)."""
         name = f"{bridge.get_name()}: {check}"
-        return [(int.from_bytes(s.level, "little"), s.message) for s in self.statuses
-                if s.name == name]
+        return [(int.from_bytes(s.level, "little"), s.message,
+                 {kv.key: kv.value for kv in s.values}, s.hardware_id)
+                for s in self.statuses if s.name == name]
 
     def has_check(self, bridge, check, level, contains=""):
         """Return whether a status of ``check`` at ``level`` containing ``contains`` arrived."""
-        return any(lv == level and contains in msg for lv, msg in self.checks(bridge, check))
+        return any(c[0] == level and contains in c[1] for c in self.checks(bridge, check))
 
     def feed_until(self, feed, condition, period_s=0.05, timeout_s=5.0):
         """Call ``feed()`` every ``period_s`` while spinning, until ``condition()`` holds."""
@@ -84,12 +94,22 @@ class Probe:
         assert self.spin_until(seen, timeout_s), (
             f"no {check} status at level {level} containing {contains!r}; got "
             f"{self.checks(bridge, check)}")
+        return next(c for c in reversed(self.checks(bridge, check))
+                    if c[0] == level and contains in c[1])
+
+    def wait_value(self, bridge, check, key, value, timeout_s=5.0):
+        """Wait for a status of ``check`` whose value ``key`` is ``value`` (a string)."""
+        def seen():
+            return any(c[2].get(key) == value for c in self.checks(bridge, check))
+        assert self.spin_until(seen, timeout_s), (
+            f"no {check} status with {key}={value!r}; got {self.checks(bridge, check)}")
 
     def close(self):
         """Destroy the bridges (stopping their readers) and the probe."""
         for bridge in self.bridges:
             self.executor.remove_node(bridge)
             bridge.destroy_node()
+        self.bridges.clear()
         self.executor.shutdown()
         self.node.destroy_node()
 
@@ -119,3 +139,31 @@ def send(bus, frame_id, data):
 def sensors_frame(message_name, **signals):
     """(frame id, payload) of a soilcomp_sensors.dbc message with its XOR checksum."""
     return encode_frame(SENSORS_DB, message_name, signals)
+
+
+def assert_no_transmit(channel, run):
+    """Run ``run(sender)`` beside a listening bus: every frame on the bus is the sender's.
+
+    A bridge that transmitted anything (a request, an acknowledgement) would put a frame on
+    the channel that the listener receives and the sender did not send.
+    """
+    sender = can.Bus(interface="virtual", channel=channel)
+    listener = can.Bus(interface="virtual", channel=channel)
+    sent = []
+    original = sender.send
+
+    def send_and_note(message, timeout=None):
+        sent.append((message.arbitration_id, bytes(message.data)))
+        original(message, timeout)
+
+    sender.send = send_and_note
+    try:
+        run(sender)
+        seen = []
+        while (message := listener.recv(timeout=0.2)) is not None:
+            seen.append((message.arbitration_id, bytes(message.data)))
+    finally:
+        sender.shutdown()
+        listener.shutdown()
+    assert sent, "the test sent no frame"
+    assert seen == sent, "a frame on the bus that the test did not send"

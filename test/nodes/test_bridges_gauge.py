@@ -1,4 +1,4 @@
-"""gauge_bridge against a pymodbus TCP server on 127.0.0.1; the field set-up loader."""
+"""gauge_bridge against a pymodbus server on 127.0.0.1 (TCP) and on a pty (RTU)."""
 
 import math
 from pathlib import Path
@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from soilcomp_ros.msg import EarthPressure
-from soilcomp_ros.nodes.common import ERROR, OK, WARN
+from soilcomp_ros.msg import EarthPressureScan
+from soilcomp_ros.nodes.common import ERROR, OK, STALE, WARN
 from soilcomp_ros.nodes.gauge_bridge import GaugeBridge
 from soilcomp_ros.physics.config import ConfigError
 from soilcomp_ros.physics.gauge import load_gauge_layout
@@ -15,13 +15,27 @@ from soilcomp_ros.protocols.vtn416 import ChannelStatus, GaugeChannelReading, Vt
 
 from ..protocols.conftest import ModbusLoopbackServer
 from . import bridge_harness as harness
+from .bridge_harness import SUCCESS
 
 probe = harness.probe  # fixture
+FAILURE = harness.TransitionCallbackReturn.FAILURE
 LAYOUT = Path(__file__).resolve().parents[2] / "config" / "fields" / "seed000_gauges.yaml"
 FILE = yaml.safe_load(LAYOUT.read_text())
-GAUGES = FILE["gauges"]
+GAUGES = sorted(FILE["gauges"], key=lambda g: g["channel"])
 MAP = Vtn416RegisterMap(len(GAUGES))
 T = 12.5  # degC, a cool spring soil
+
+
+class RecordingServer(ModbusLoopbackServer):
+    """The loopback collector, noting the Modbus function code of every request."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.functions = []
+
+    async def _action(self, func_code, *args):
+        self.functions.append(func_code)
+        await super()._action(func_code, *args)
 
 
 def frequency(gauge):
@@ -36,27 +50,31 @@ def expected_stress_pa(gauge, f_hz, t_degc):
     return p_mpa * 1e6
 
 
-def scan(counter, faults=None):
-    faults = faults or {}
-    readings = [GaugeChannelReading(g["channel"], frequency(g), T, faults.get(g["channel"],
-                ChannelStatus.OK)) for g in sorted(GAUGES, key=lambda g: g["channel"])]
+def scan(counter, faults=None, frequencies=None):
+    faults, frequencies = faults or {}, frequencies or {}
+    readings = [GaugeChannelReading(g["channel"], frequencies.get(g["channel"], frequency(g)), T,
+                                    faults.get(g["channel"], ChannelStatus.OK)) for g in GAUGES]
     return MAP.encode(readings, counter)
 
 
 @pytest.fixture
 def server():
-    s = ModbusLoopbackServer(MAP.register_count, device_id=3).start()
+    s = RecordingServer(MAP.register_count, device_id=3).start()
     yield s
     s.stop()
+
+
+def tcp_params(server, **extra):
+    return {"gauge_layout": str(LAYOUT), "transport": "tcp", "host": "127.0.0.1",
+            "port": server.port, "device_id": 3, "period": 0.04, "modbus_timeout": 0.2,
+            "gauge_timeout": 0.4, "gauge_rate": 0.0, **extra}
 
 
 @pytest.fixture
 def bridge(probe, server):
     server.bank[:] = scan(1)
-    node = probe.start(GaugeBridge, layout_file=str(LAYOUT), transport="tcp",
-                       host="127.0.0.1", port=server.port, device_id=3, period_s=0.04,
-                       modbus_timeout_s=0.2, timeout_s=0.4)
-    return node, probe.listen(EarthPressure, "/soil/earth_pressure")
+    node = probe.start(GaugeBridge, **tcp_params(server))
+    return node, probe.listen(EarthPressureScan, "soil/earth_pressure")
 
 
 def test_layout_file_holds_the_seed000_setup():
@@ -92,74 +110,122 @@ def test_layout_errors_name_file_and_key(tmp_path, edit, key, reason):
     assert str(err.value).startswith(f"{path}: {key}:")
 
 
-def test_every_gauge_arrives_with_eq22_stress_depth_and_offset(probe, bridge):
+def test_one_scan_message_with_eq22_stress_depths_offsets_in_the_layout_frame(probe, bridge):
     node, received = bridge
-    assert probe.spin_until(lambda: len(received) >= 9)
+    assert probe.spin_until(lambda: received)
     probe.spin_for(0.2)
-    assert len(received) == 9, "one message per gauge per scan (the counter did not move)"
-    by_id = {m.gauge_id: m for m in received}
-    for gauge in GAUGES:
-        msg = by_id[gauge["id"]]
-        line_offset = yaml.safe_load(LAYOUT.read_text())["lines"][gauge["line"]]
-        assert msg.header.frame_id == gauge["id"]
-        assert msg.depth == pytest.approx(float(gauge["depth"].split()[0]) / 100.0)
-        assert msg.lateral_offset == pytest.approx(float(line_offset.split()[0]))
-        assert msg.frequency == pytest.approx(frequency(gauge))
-        assert msg.temperature == pytest.approx(T)
-        assert msg.stress == pytest.approx(expected_stress_pa(gauge, frequency(gauge), T),
-                                           rel=1e-9)
+    assert len(received) == 1, "one message per scan (the counter did not move)"
+    msg = received[0]
+    assert msg.header.frame_id == load_gauge_layout(LAYOUT).name
+    assert list(msg.gauge_ids) == [g["id"] for g in GAUGES]
+    for i, gauge in enumerate(GAUGES):
+        assert msg.depths[i] == pytest.approx(float(gauge["depth"].split()[0]) / 100.0)
+        assert msg.lateral_offsets[i] == pytest.approx(
+            float(FILE["lines"][gauge["line"]].split()[0]))
+        assert msg.frequency[i] == pytest.approx(frequency(gauge))
+        assert msg.temperature[i] == pytest.approx(T)
+        assert msg.stress[i] == pytest.approx(expected_stress_pa(gauge, frequency(gauge), T),
+                                              rel=1e-9)
     # by hand, gauge 1: K (f^2 - f0^2) = 2.84e-7 x 250 x (2 x 1812.4 + 250) = 0.2751108 MPa,
     # Kt (T - T0) = -1.2e-4 x (12.5 - 20) = +0.0009 MPa: 276.0108 kPa, a tire stress at 10 cm
-    assert by_id["gauge_10cm_inner"].stress == pytest.approx(276_010.8, rel=1e-9)
+    assert msg.stress[0] == pytest.approx(276_010.8, rel=1e-9)
 
 
-def test_channel_faults_publish_nothing_for_that_gauge(probe, bridge, server):
+def test_channel_faults_and_implausible_stress_leave_the_gauge_out(probe, bridge, server):
     node, received = bridge
-    assert probe.spin_until(lambda: len(received) >= 9)
+    assert probe.spin_until(lambda: received)
     received.clear()
-    server.bank[:] = scan(2, {5: ChannelStatus.OPEN_WIRE, 7: ChannelStatus.THERMISTOR_FAULT})
-    probe.wait_check(node, "sensor", WARN, "gauge_20cm_mid (channel 5): OPEN_WIRE")
-    assert probe.spin_until(lambda: len(received) >= 8)
-    probe.spin_for(0.2)
-    ids = {m.gauge_id for m in received}
-    assert len(received) == 8 and "gauge_20cm_mid" not in ids
-    no_thermistor = next(m for m in received if m.gauge_id == "gauge_30cm_inner")
-    assert math.isnan(no_thermistor.temperature)  # published uncorrected (T = T0), flagged
+    server.bank[:] = scan(2, {5: ChannelStatus.OPEN_WIRE, 7: ChannelStatus.THERMISTOR_FAULT},
+                          {1: 6500.0})  # 6.5 kHz on gauge 1: about 11 MPa
+    assert probe.spin_until(lambda: received)
+    msg = received[0]
+    ids = list(msg.gauge_ids)
+    assert len(ids) == 7 and "gauge_20cm_mid" not in ids and GAUGES[0]["id"] not in ids
     g7 = next(g for g in GAUGES if g["channel"] == 7)
-    assert no_thermistor.stress == pytest.approx(
-        expected_stress_pa(g7, frequency(g7), g7["t0_degc"]))
-    probe.wait_check(node, "sensor", WARN, "not temperature-corrected")
-    assert all(math.isfinite(m.stress) for m in received)
+    i7 = ids.index(g7["id"])
+    assert math.isnan(msg.temperature[i7])  # published uncorrected (T = T0), flagged
+    assert msg.stress[i7] == pytest.approx(expected_stress_pa(g7, frequency(g7), g7["t0_degc"]))
+    message = probe.wait_check(node, "gauges", WARN, "OPEN_WIRE")[1]
+    assert "gauge_20cm_mid (channel 5): OPEN_WIRE, left out" in message
+    assert f"{GAUGES[0]['id']} (channel 1): gauge_bridge: stress_pa" in message
+    assert f"{g7['id']} (channel 7): no temperature, stress not temperature-corrected" in message
+    assert all(math.isfinite(s) for s in msg.stress)
+    server.bank[:] = scan(3)
+    probe.wait_check(node, "gauges", OK, "every configured gauge reads")
 
 
-def test_implausible_stress_is_dropped(probe, bridge, server):
+def test_a_jumping_scan_counter_is_a_sequence_warning(probe, bridge, server):
     node, received = bridge
-    assert probe.spin_until(lambda: len(received) >= 9)
-    received.clear()
-    g1 = next(g for g in GAUGES if g["channel"] == 1)
-    readings = [GaugeChannelReading(c, 6500.0 if c == 1 else frequency(g), T, ChannelStatus.OK)
-                for c, g in sorted((g["channel"], g) for g in GAUGES)]
-    server.bank[:] = MAP.encode(readings, 3)  # 6.5 kHz on gauge 1: about 11 MPa
-    probe.wait_check(node, "values", WARN, "stress_pa")
-    assert probe.spin_until(lambda: len(received) >= 8)
-    probe.spin_for(0.2)
-    assert g1["id"] not in {m.gauge_id for m in received} and len(received) == 8
+    assert probe.spin_until(lambda: received)
+    server.bank[:] = scan(500)  # 499 scans ahead: more than max_counter_step
+    probe.wait_check(node, "sequence", WARN, "scan counter jumped from 1 to 500")
+    count = len(received)
+    server.bank[:] = scan(501)  # continues the new count: the collector restarted
+    assert probe.spin_until(lambda: len(received) > count)
+    probe.wait_check(node, "sequence", OK)
 
 
-def test_lost_collector_is_a_transport_error_then_silent(probe, bridge, server):
+def test_lost_collector_is_a_transport_error_then_stale(probe, bridge, server):
     node, received = bridge
-    assert probe.spin_until(lambda: len(received) >= 9)
+    assert probe.spin_until(lambda: received)
     probe.wait_check(node, "transport", OK)
     server.stop()
     probe.wait_check(node, "transport", ERROR, "transport:")
-    probe.wait_check(node, "device", WARN, "last valid sample is")
+    probe.wait_check(node, "earth_pressure", STALE, "last valid sample is")
 
 
-def test_unknown_transport_and_bad_layout_stop_the_node(ros, tmp_path):
+def test_only_input_registers_are_read(probe, server):
+    server.bank[:] = scan(1)
+    node = probe.start(GaugeBridge, **tcp_params(server))
+    received = probe.listen(EarthPressureScan, "soil/earth_pressure")
+    for counter in range(2, 6):
+        server.bank[:] = scan(counter)
+        assert probe.spin_until(lambda c=counter: len(received) >= c)
+    assert node.trigger_deactivate() == SUCCESS and node.trigger_cleanup() == SUCCESS
+    assert len(server.functions) >= 5 and set(server.functions) == {4}  # read input registers
+
+
+def test_modbus_rtu_over_a_serial_line(probe):
+    server = RecordingServer(MAP.register_count, device_id=2, transport="rtu").start()
+    try:
+        server.bank[:] = scan(7)
+        node = probe.start(GaugeBridge, gauge_layout=str(LAYOUT), transport="rtu",
+                           serial_port=server.serial_port, serial_baud=115200, device_id=2,
+                           frame_id="field_1")
+        received = probe.listen(EarthPressureScan, "soil/earth_pressure")
+        assert probe.spin_until(lambda: received, 10.0)
+        assert received[0].header.frame_id == "field_1" and len(received[0].gauge_ids) == 9
+        assert node.hardware_id() == f"modbus-rtu:{server.serial_port}#2"
+    finally:
+        for node in probe.bridges:
+            node.trigger_shutdown()
+        server.stop()
+    assert set(server.functions) == {4}
+
+
+def test_no_host_refuses_to_configure_with_one_message(probe, capfd):
+    node = probe.build(GaugeBridge)  # the packaged defaults: no collector address
+    assert node.get_parameter("host").value == ""
+    assert node.trigger_configure() == FAILURE
+    errors = [line for line in capfd.readouterr().err.splitlines() if "[ERROR]" in line]
+    assert len(errors) == 1 and "parameter host is empty: set the address of the gauge " \
+        "collector" in errors[0]
+
+
+def test_unreachable_collector_and_bad_layout_fail_configure(probe, capfd, tmp_path):
+    closed = ModbusLoopbackServer(MAP.register_count)  # a free port, nobody listening
+    node = probe.build(GaugeBridge, gauge_layout=str(LAYOUT), host="127.0.0.1",
+                       port=closed.port, modbus_timeout=0.2)
+    assert node.trigger_configure() == FAILURE
+    assert f"cannot open modbus-tcp:127.0.0.1:{closed.port}#1: ConnectionError" in \
+        capfd.readouterr().err
+    node = probe.build(GaugeBridge, gauge_layout=str(tmp_path / "none.yaml"), host="127.0.0.1")
+    assert node.trigger_configure() == FAILURE
+    err = capfd.readouterr().err
+    assert "configure refused:" in err and "none.yaml" in err
+
+
+def test_unknown_transport_stops_the_node(ros):
     from rclpy.parameter import Parameter
-    with pytest.raises(ValueError, match="transport must be one of"):
-        GaugeBridge(parameter_overrides=[Parameter("transport", value="udp"),
-                                         Parameter("layout_file", value=str(LAYOUT))])
-    with pytest.raises(ConfigError, match="cannot read"):
-        GaugeBridge(parameter_overrides=[Parameter("layout_file",
-                                                   value=str(tmp_path / "none.yaml"))])
+    with pytest.raises(ValueError, match="transport: 'udp' is not one of tcp, rtu"):
+        GaugeBridge(parameter_overrides=[Parameter("transport", value="udp")])

@@ -6,33 +6,48 @@ import struct
 from functools import reduce
 
 import pytest
-from geometry_msgs.msg import TwistStamped
-from sensor_msgs.msg import Imu
+from geometry_msgs.msg import QuaternionStamped, TwistStamped
+from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
 from soilcomp_ros.msg import WheelSlip
-from soilcomp_ros.nodes.common import ERROR, OK, WARN
-from soilcomp_ros.nodes.vbox_bridge import VboxBridge
+from soilcomp_ros.nodes.common import OK, STALE, WARN
+from soilcomp_ros.nodes.vbox_bridge import VboxBridge, enu_yaw
 
 from . import bridge_harness as harness
-from .bridge_harness import send
+from .bridge_harness import SUCCESS, assert_no_transmit, send
 
 probe, can_bus = harness.probe, harness.can_bus  # fixtures
+FAILURE = harness.TransitionCallbackReturn.FAILURE
 
 G = 9.80665
 KNOT = 1852 / 3600
-# Hand-built VBOX GNSS payloads (Motorola): 12.34 kn, heading 90 deg; -0.25 m/s vertical.
-GNSS_301 = bytes.fromhex("09 52260A 12979763")  # 9 satellites
+# Hand-built VBOX GNSS payloads (Motorola): 9 satellites; 12.34 kn, heading 90 deg (east);
+# 123.45 m above the ellipsoid, -0.25 m/s vertical.
+GNSS_301 = bytes.fromhex("09 52260A 12979763")
 GNSS_302 = bytes.fromhex("00B54F06 04D2 2328")
 GNSS_303 = bytes.fromhex("003039 FFE7 00 08 00")
 GNSS_304 = bytes.fromhex("00000000 000C FFFB")
+LATITUDE = int.from_bytes(GNSS_301[4:8], "big", signed=True) / 1e5 / 60.0
+LONGITUDE = -int.from_bytes(GNSS_302[0:4], "big", signed=True) / 1e5 / 60.0  # sent west +
 
 
 def floats(*values):
     return b"".join(struct.pack(">f", v) for v in values)
 
 
-def gnss_cycle(bus, speed_302=GNSS_302):
-    for frame_id, data in ((0x301, GNSS_301), (0x302, speed_302), (0x303, GNSS_303),
+def speed_302(knots, heading_deg):
+    """0x302 with the hand-built longitude, ``knots`` and ``heading_deg``."""
+    return GNSS_302[:4] + round(knots * 100).to_bytes(2, "big") + \
+        round(heading_deg * 100).to_bytes(2, "big")
+
+
+def position_301(latitude_deg):
+    """0x301 with 9 satellites at ``latitude_deg``."""
+    return GNSS_301[:4] + round(latitude_deg * 60 * 1e5).to_bytes(4, "big", signed=True)
+
+
+def gnss_cycle(bus, speed=GNSS_302, position=GNSS_301):
+    for frame_id, data in ((0x301, position), (0x302, speed), (0x303, GNSS_303),
                            (0x304, GNSS_304)):
         send(bus, frame_id, data)
 
@@ -46,29 +61,32 @@ def imu_cycle(bus, accel_z_g=1.0):
     send(bus, 0x603, floats(accel_z_g) + bytes(4))
 
 
+def stamp_ns(msg):
+    return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+
+
 @pytest.fixture
 def can_bridge(probe, can_bus):
     bus, channel = can_bus
     bridge = probe.start(VboxBridge, source="can", can_interface="virtual",
-                         can_channel=channel, timeout_s=0.4, frame_id="base_link",
-                         imu_frame_id="vbox_imu")
-    speeds = probe.listen(TwistStamped, "/vehicle/ground_speed")
-    imus = probe.listen(Imu, "/vehicle/imu")
-    return bridge, bus, speeds, imus
+                         can_channel=channel, imu_timeout=0.4, speed_timeout=0.4,
+                         fix_timeout=0.4, fix_rate=0.0, speed_rate=0.0, imu_rate=0.0)
+    topics = {name: probe.listen(msg_type, f"vehicle/{name}") for name, msg_type in (
+        ("ground_speed", TwistStamped), ("imu", Imu), ("fix", NavSatFix),
+        ("heading", QuaternionStamped))}
+    return bridge, bus, topics
 
 
-def test_can_speed_and_imu_arrive_in_si_and_rep103(probe, can_bridge):
-    bridge, bus, speeds, imus = can_bridge
+def test_can_speed_and_imu_arrive_in_si_rep103_and_their_frames(probe, can_bridge):
+    bridge, bus, topics = can_bridge
     before = bridge.get_clock().now().nanoseconds
     gnss_cycle(bus)
     imu_cycle(bus)
-    assert probe.spin_until(lambda: speeds and imus)
-    twist, imu = speeds[0], imus[0]
+    assert probe.spin_until(lambda: topics["ground_speed"] and topics["imu"])
+    twist, imu = topics["ground_speed"][0], topics["imu"][0]
     after = bridge.get_clock().now().nanoseconds
-    assert twist.header.frame_id == "base_link" and imu.header.frame_id == "vbox_imu"
-    for msg in (twist, imu):  # node clock at reception
-        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-        assert before <= stamp <= after
+    assert twist.header.frame_id == "gnss_link" and imu.header.frame_id == "imu_link"
+    assert before <= stamp_ns(twist) <= after and before <= stamp_ns(imu) <= after
     assert twist.twist.linear.x == pytest.approx(12.34 * KNOT)  # 6.348 m/s
     assert twist.twist.linear.z == pytest.approx(-0.25)
     assert (twist.twist.linear.y, twist.twist.angular.z) == (0.0, 0.0)
@@ -82,22 +100,73 @@ def test_can_speed_and_imu_arrive_in_si_and_rep103(probe, can_bridge):
     assert imu.angular_velocity_covariance[0] == 0.0
 
 
+def test_can_fix_and_heading(probe, can_bridge):
+    bridge, bus, topics = can_bridge
+    gnss_cycle(bus)
+    assert probe.spin_until(lambda: topics["fix"] and topics["heading"])
+    fix, heading = topics["fix"][0], topics["heading"][0]
+    assert fix.header.frame_id == heading.header.frame_id == "gnss_link"
+    assert (fix.latitude, fix.longitude) == pytest.approx((LATITUDE, LONGITUDE))
+    assert (fix.latitude, fix.longitude) == pytest.approx((51.9874, -1.9804), abs=1e-4)
+    assert fix.altitude == pytest.approx(123.45)
+    assert fix.status.status == NavSatStatus.STATUS_FIX  # the VBOX reports no quality
+    assert fix.status.service == NavSatStatus.SERVICE_GPS
+    assert fix.position_covariance_type == NavSatFix.COVARIANCE_TYPE_UNKNOWN  # and no HDOP
+    q = heading.quaternion
+    assert (q.x, q.y, q.z, q.w) == pytest.approx((0.0, 0.0, 0.0, 1.0))  # east: ENU yaw 0
+    assert heading.header == topics["ground_speed"][0].header
+    # at standstill the box's course (here 200 deg) is noise: the heading is held
+    gnss_cycle(bus, speed_302(0.0, 200.0))
+    assert probe.spin_until(lambda: len(topics["heading"]) == 2)
+    assert topics["heading"][1].quaternion.w == pytest.approx(1.0)
+    gnss_cycle(bus, speed_302(5.0, 0.0))  # driving north: ENU yaw pi/2
+    assert probe.spin_until(lambda: len(topics["heading"]) == 3)
+    q = topics["heading"][2].quaternion
+    assert 2 * math.atan2(q.z, q.w) == pytest.approx(math.pi / 2)
+
+
+def test_enu_yaw_of_courses():
+    assert [enu_yaw(math.radians(c)) for c in (0.0, 90.0, 180.0, 270.0)] == pytest.approx(
+        [math.pi / 2, 0.0, -math.pi / 2, math.pi])
+
+
+def test_a_jumping_fix_is_refused_until_a_second_one_confirms_it(probe, can_bridge):
+    bridge, bus, topics = can_bridge
+    gnss_cycle(bus)
+    assert probe.spin_until(lambda: topics["fix"])
+    gnss_cycle(bus, position=position_301(LATITUDE + 0.1))  # 11 km further within a frame
+    entry = probe.wait_check(bridge, "fix", WARN, "jump:")
+    assert "max_speed_mps=20" in entry[1] and entry[2]["rejected"] == "1"
+    gnss_cycle(bus)  # back beside the last accepted fix: published
+    assert probe.spin_until(lambda: len(topics["fix"]) == 2)
+    gnss_cycle(bus, position=position_301(LATITUDE + 0.1))
+    gnss_cycle(bus, position=position_301(LATITUDE + 0.1 + 1e-6))  # two agree: moved
+    assert probe.spin_until(lambda: len(topics["fix"]) == 3)
+    assert topics["fix"][2].latitude == pytest.approx(LATITUDE + 0.1 + 1e-6)
+    probe.wait_value(bridge, "fix", "rejected", "2")
+
+
 def test_bad_frames_give_diagnostics_and_no_message(probe, can_bridge):
-    bridge, bus, speeds, imus = can_bridge
+    bridge, bus, topics = can_bridge
     send(bus, 0x302, GNSS_302[:5])  # truncated
     send(bus, 0x304, GNSS_304)  # closes a cycle without speed: nothing to publish
     probe.wait_check(bridge, "decode", WARN, "truncated")
     imu_cycle(bus, accel_z_g=math.nan)  # NaN closes the IMU cycle: whole sample dropped
     probe.wait_check(bridge, "values", WARN, "AccelZ")
-    fast = bytearray(GNSS_302)
-    fast[4:6] = (10000).to_bytes(2, "big")  # 100 kn = 51 m/s > max_speed_mps 30
-    gnss_cycle(bus, bytes(fast))
-    probe.wait_check(bridge, "values", WARN, "speed_mps")
+    imu_cycle(bus, accel_z_g=4.0)  # 39 m/s2 > max_acceleration 20 + g
+    probe.wait_check(bridge, "imu", WARN, "accel_z_mps2 = 39.2")
+    gnss_cycle(bus, speed_302(50.0, 90.0))  # 50 kn = 25.7 m/s > max_speed 20
+    probe.wait_check(bridge, "ground_speed", WARN, "speed_mps")
     probe.spin_for(0.1)
-    assert speeds == [] and imus == []
-    gnss_cycle(bus)  # the bridge keeps running
-    assert probe.spin_until(lambda: speeds)
-    assert speeds[0].twist.linear.x == pytest.approx(12.34 * KNOT)
+    assert topics["ground_speed"] == [] and topics["imu"] == []
+    probe.feed_until(lambda: gnss_cycle(bus),  # the bridge keeps running, the status recovers
+                     lambda: probe.has_check(bridge, "ground_speed", OK, "receiving"))
+    level, message, values, hardware = probe.checks(bridge, "ground_speed")[-1]
+    assert (values["rejected"], hardware) == ("1", bridge.hardware_id())
+    assert "speed_mps = 25.7" in values["last_rejection"]
+    assert topics["ground_speed"][0].twist.linear.x == pytest.approx(12.34 * KNOT)
+    probe.wait_check(bridge, "decode", OK)
+    assert probe.checks(bridge, "decode")[-1][2]["last_rejection"].startswith("truncated")
 
 
 def slip_frame(ratio):
@@ -106,8 +175,9 @@ def slip_frame(ratio):
 
 
 def test_slip_is_published_with_the_speed_of_its_cycle(probe, can_bridge):
-    bridge, bus, speeds, _ = can_bridge
-    slips = probe.listen(WheelSlip, "/vehicle/wheel_slip")
+    bridge, bus, topics = can_bridge
+    speeds = topics["ground_speed"]
+    slips = probe.listen(WheelSlip, "vehicle/wheel_slip")
     gnss_cycle(bus)  # a cycle without the slip frame: speed only
     assert probe.spin_until(lambda: speeds)
     send(bus, 0x3A0, slip_frame(0.125))
@@ -123,27 +193,94 @@ def test_slip_is_published_with_the_speed_of_its_cycle(probe, can_bridge):
     assert len(slips) == 1
 
 
-def test_silent_device_goes_warn_and_recovers(probe, can_bridge):
-    bridge, bus, speeds, _ = can_bridge
-    probe.feed_until(lambda: gnss_cycle(bus), lambda: probe.has_check(bridge, "device", OK))
+def test_streams_go_stale_when_silent_and_recover(probe, can_bridge):
+    bridge, bus, _ = can_bridge
+    probe.feed_until(lambda: gnss_cycle(bus),
+                     lambda: probe.has_check(bridge, "ground_speed", OK, "receiving"))
     probe.statuses.clear()
-    probe.wait_check(bridge, "device", WARN, "silent", timeout_s=3.0)
-    assert "(timeout 0.4 s)" in probe.checks(bridge, "device")[-1][1]
+    entry = probe.wait_check(bridge, "ground_speed", STALE, "old", timeout_s=3.0)
+    assert "(timeout 0.4 s)" in entry[1]
+    assert probe.has_check(bridge, "fix", STALE) and probe.has_check(bridge, "imu", STALE)
     probe.statuses.clear()
-    probe.feed_until(lambda: gnss_cycle(bus), lambda: probe.has_check(bridge, "device", OK))
-    assert "receiving" in probe.checks(bridge, "device")[-1][1]
+    probe.feed_until(lambda: gnss_cycle(bus),
+                     lambda: probe.has_check(bridge, "ground_speed", OK, "receiving"))
 
 
-def test_missing_can_interface_is_a_transport_error_not_a_crash(probe):
-    bridge = probe.start(VboxBridge, source="can", can_interface="no_such_interface",
-                         timeout_s=0.2)
-    probe.wait_check(bridge, "transport", ERROR, "cannot open")
+def test_rate_is_judged_against_the_expected_rate(probe, can_bus):
+    bus, channel = can_bus
+    bridge = probe.start(VboxBridge, can_interface="virtual", can_channel=channel,
+                         speed_rate=50.0, fix_rate=0.0)
+    probe.feed_until(lambda: gnss_cycle(bus),
+                     lambda: probe.has_check(bridge, "ground_speed", WARN, "expected 50 Hz"),
+                     period_s=0.1, timeout_s=8.0)
+    values = probe.checks(bridge, "ground_speed")[-1][2]
+    assert 5.0 < float(values["rate_hz"]) < 12.0 and values["expected_rate_hz"] == "50"
+
+
+def test_lifecycle_publishes_only_while_active(probe, can_bus):
+    bus, channel = can_bus
+    bridge = probe.build(VboxBridge, can_interface="virtual", can_channel=channel)
+    speeds = probe.listen(TwistStamped, "vehicle/ground_speed")
+    probe.wait_check(bridge, "device", OK, "unconfigured: hardware closed")
+    assert bridge.trigger_configure() == SUCCESS
+    probe.feed_until(lambda: gnss_cycle(bus),  # read and checked while inactive ...
+                     lambda: probe.has_check(bridge, "device", OK, "inactive: reading, not"))
+    probe.feed_until(lambda: gnss_cycle(bus),
+                     lambda: probe.checks(bridge, "ground_speed")[-1][2]["received"] != "0")
+    assert speeds == []  # ... but not published
+    assert bridge.trigger_activate() == SUCCESS
+    probe.feed_until(lambda: gnss_cycle(bus), lambda: speeds)
+    assert bridge.trigger_deactivate() == SUCCESS
+    probe.spin_for(0.2)
+    count = len(speeds)
+    for _ in range(3):
+        gnss_cycle(bus)
+        probe.spin_for(0.05)
+    probe.spin_for(0.2)
+    assert len(speeds) == count
+    assert bridge.trigger_cleanup() == SUCCESS
+    probe.statuses.clear()
+    probe.wait_check(bridge, "device", OK, "unconfigured: hardware closed")
+    assert bridge.trigger_configure() == SUCCESS  # the bus opens again after a cleanup
+    assert bridge.trigger_activate() == SUCCESS
+    probe.feed_until(lambda: gnss_cycle(bus), lambda: len(speeds) > count)
+
+
+def test_missing_can_interface_fails_configure_with_a_log_line(probe, capfd):
+    bridge = probe.build(VboxBridge, source="can", can_interface="no_such_interface")
+    assert bridge.trigger_configure() == FAILURE
+    err = capfd.readouterr().err
+    assert "cannot open can:no_such_interface:can0:" in err
+    probe.wait_check(bridge, "device", OK, "unconfigured")
+
+
+def test_empty_device_refuses_to_configure(probe, capfd):
+    bridge = probe.build(VboxBridge, source="nmea", serial_port="")
+    assert bridge.trigger_configure() == FAILURE
+    assert "parameter serial_port is empty" in capfd.readouterr().err
 
 
 def test_unknown_source_is_rejected(ros):
     from rclpy.parameter import Parameter
-    with pytest.raises(ValueError, match="source must be one of"):
+    with pytest.raises(ValueError, match="source: 'usb' is not one of can, nmea"):
         VboxBridge(parameter_overrides=[Parameter("source", value="usb")])
+
+
+def test_the_bridge_transmits_nothing_on_the_bus(probe, can_bus):
+    _, channel = can_bus
+
+    def run(sender):
+        bridge = probe.build(VboxBridge, can_interface="virtual", can_channel=channel)
+        speeds = probe.listen(TwistStamped, "vehicle/ground_speed")
+        for transition in (bridge.trigger_configure, bridge.trigger_activate):
+            assert transition() == SUCCESS
+        probe.feed_until(lambda: (gnss_cycle(sender), imu_cycle(sender)), lambda: speeds)
+        send(sender, 0x7DF, bytes(8))  # a frame for nobody
+        probe.spin_for(0.2)
+        for transition in (bridge.trigger_deactivate, bridge.trigger_cleanup):
+            assert transition() == SUCCESS
+
+    assert_no_transmit(channel, run)
 
 
 def nmea(body, corrupt=False):
@@ -151,28 +288,65 @@ def nmea(body, corrupt=False):
     return f"${body}*{checksum:02X}\r\n".encode()
 
 
-def test_nmea_over_a_pty(probe):
+GGA = "GPGGA,123519.00,4807.038,N,01131.000,E,{quality},08,{hdop},545.4,M,46.9,M,,"
+RMC = "GPRMC,123519.00,A,4807.038,N,01131.000,E,5.40,084.4,230394,,,A"
+
+
+@pytest.fixture
+def nmea_bridge(probe):
     master, slave = os.openpty()
-    try:
-        bridge = probe.start(VboxBridge, source="nmea", serial_port=os.ttyname(slave),
-                             serial_baud=115200, timeout_s=0.4)
-        speeds = probe.listen(TwistStamped, "/vehicle/ground_speed")
-        imus = probe.listen(Imu, "/vehicle/imu")
-        os.write(master, nmea("GPRMC,123519.00,A,4807.038,N,01131.000,E,5.40,084.4,230394,,,A"))
-        os.write(master, nmea("PACC,0.10,-0.05,1.00,1.01"))
-        os.write(master, nmea("GPVTG,084.4,T,,M,5.40,N,10.0,K,A", corrupt=True))
-        assert probe.spin_until(lambda: speeds and imus)
-        assert speeds[0].twist.linear.x == pytest.approx(5.40 * KNOT)
-        a = imus[0].linear_acceleration
-        assert (a.x, a.y, a.z) == pytest.approx((0.10 * G, -0.05 * G, 1.00 * G))
-        assert imus[0].angular_velocity_covariance[0] == -1.0  # NMEA gives no rates
-        probe.wait_check(bridge, "decode", WARN, "checksum")
-        probe.spin_for(0.1)
-        assert len(speeds) == 1  # the VTG with the bad checksum published nothing
-    finally:
-        for bridge in probe.bridges:  # close the port before the pty goes away
-            probe.executor.remove_node(bridge)
-            bridge.destroy_node()
-        probe.bridges.clear()
-        os.close(master)
-        os.close(slave)
+    bridge = probe.start(VboxBridge, source="nmea", serial_port=os.ttyname(slave),
+                         serial_baud=115200, fix_rate=0.0, speed_rate=0.0, imu_rate=0.0)
+    topics = {name: probe.listen(msg_type, f"vehicle/{name}") for name, msg_type in (
+        ("ground_speed", TwistStamped), ("imu", Imu), ("fix", NavSatFix),
+        ("heading", QuaternionStamped))}
+    yield bridge, master, topics
+    for bridge in probe.bridges:  # close the port before the pty goes away
+        probe.executor.remove_node(bridge)
+        bridge.destroy_node()
+    probe.bridges.clear()
+    os.close(master)
+    os.close(slave)
+
+
+def test_nmea_fix_heading_speed_and_acceleration(probe, nmea_bridge):
+    bridge, master, topics = nmea_bridge
+    os.write(master, nmea(GGA.format(quality=4, hdop="1.2")))
+    os.write(master, nmea(RMC))  # the same epoch's fix again, without HDOP: not published
+    os.write(master, nmea("PACC,0.10,-0.05,1.00,1.01"))
+    os.write(master, nmea("GPVTG,084.4,T,,M,5.40,N,10.0,K,A", corrupt=True))
+    assert probe.spin_until(lambda: topics["fix"] and topics["heading"] and topics["imu"])
+    probe.wait_check(bridge, "decode", WARN, "checksum")
+    probe.spin_for(0.1)
+    assert len(topics["fix"]) == 1 and len(topics["ground_speed"]) == 1  # from the RMC
+    fix = topics["fix"][0]
+    assert (fix.latitude, fix.longitude) == pytest.approx((48 + 7.038 / 60, 11 + 31.0 / 60))
+    assert fix.altitude == pytest.approx(545.4 + 46.9)  # above the ellipsoid
+    assert fix.status.status == NavSatStatus.STATUS_GBAS_FIX  # RTK fixed
+    assert fix.position_covariance_type == NavSatFix.COVARIANCE_TYPE_APPROXIMATED
+    sigma = 1.2 * 4.0  # HDOP x uere
+    assert list(fix.position_covariance) == pytest.approx(
+        [sigma**2, 0, 0, 0, sigma**2, 0, 0, 0, (2 * sigma) ** 2])
+    assert topics["ground_speed"][0].twist.linear.x == pytest.approx(5.40 * KNOT)
+    q = topics["heading"][0].quaternion
+    assert 2 * math.atan2(q.z, q.w) == pytest.approx(math.radians(90.0 - 84.4))
+    a = topics["imu"][0].linear_acceleration
+    assert (a.x, a.y, a.z) == pytest.approx((0.10 * G, -0.05 * G, 1.00 * G))
+    assert topics["imu"][0].angular_velocity_covariance[0] == -1.0  # NMEA gives no rates
+
+
+def test_nmea_fixes_without_solution_or_with_poor_hdop_are_refused(probe, nmea_bridge):
+    bridge, master, topics = nmea_bridge
+    os.write(master, nmea(GGA.format(quality=0, hdop="1.2")))
+    probe.wait_check(bridge, "fix", WARN, "no_fix: GGA fix quality=0")
+    os.write(master, nmea(GGA.format(quality=6, hdop="1.2")))  # dead reckoning
+    probe.wait_check(bridge, "fix", WARN, "ESTIMATED is no satellite solution")
+    os.write(master, nmea(GGA.format(quality=1, hdop="7.5")))
+    probe.wait_check(bridge, "fix", WARN, "poor_fix: hdop=7.5 > max_hdop=5")
+    probe.spin_for(0.1)
+    assert topics["fix"] == []
+    probe.feed_until(lambda: os.write(master, nmea(GGA.format(quality=1, hdop="0.9"))),
+                     lambda: probe.has_check(bridge, "fix", OK, "receiving"))
+    assert topics["fix"][0].status.status == NavSatStatus.STATUS_FIX
+    values = probe.checks(bridge, "fix")[-1][2]
+    assert values["rejected"] == "3" and values["last_rejection"].startswith("poor_fix")

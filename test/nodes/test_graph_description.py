@@ -39,8 +39,9 @@ def test_launch_file_builds_its_nodes_from_the_graph_description():
     source = (ROOT / "launch" / "monitor.launch.py").read_text()
     tree = ast.parse(source)          # launch/launch_ros have no wheels: parse, do not run
     imports = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    assert imports == {"launch", "launch.actions", "launch.substitutions", "launch_ros.actions",
-                       "soilcomp_ros.graph"}
+    assert imports == {"launch", "launch.actions", "launch.events", "launch.substitutions",
+                       "launch_ros.actions", "launch_ros.event_handlers",
+                       "launch_ros.events.lifecycle", "lifecycle_msgs.msg", "soilcomp_ros.graph"}
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in functions
     assert "load_graph" in source
