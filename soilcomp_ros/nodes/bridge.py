@@ -14,6 +14,11 @@ cleanup        stops the reader and releases the hardware (so do shutdown, an er
                destroying the node)
 =============  ============================================================================
 
+A bridge starts unconfigured: ``soilcomp monitor --bridges`` and the launch file bring it up
+(:func:`soilcomp_ros.nodes.lifecycle.bring_up`, launch_ros lifecycle events); one started
+alone with ``ros2 run`` is brought up with ``ros2 lifecycle set <node> configure``, then
+``activate``.
+
 The reader (a :class:`~soilcomp_ros.protocols.reader.ThreadedReader`: device I/O never runs in
 a callback, and it reopens a transport that failed) puts every decoded record into a bounded
 queue; each put triggers a guard condition, whose callback drains the queue in the executor
@@ -201,6 +206,11 @@ class SensorBridge(LifecycleNode):
     def publish_sample(self, record, stamp) -> None:
         """Turn one decoded sample into messages; ``stamp`` is its reception time (Time msg)."""
         raise NotImplementedError
+
+    @property
+    def state(self) -> str:
+        """The lifecycle state: unconfigured, inactive, active or finalized."""
+        return self._state
 
     @property
     def reading(self) -> bool:

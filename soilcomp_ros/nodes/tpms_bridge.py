@@ -15,8 +15,9 @@ gauge inflation pressure + ``ambient_pressure`` (Pa), the parameter (one Param o
 :data:`soilcomp_ros.pipeline.params.AMBIENT_PRESSURE`) that the dynamics node subtracts again.
 variance = 0 (unknown).
 
-Refused and reported on check ``tire_pressure``: a tire index without a name, an inflation
-pressure outside [``min_tire_pressure``, ``max_tire_pressure``]. Check ``tires``: WARN naming
+Refused and reported on check ``tire_pressure`` (whose expected rate is
+``tire_pressure_rate`` per named tire): a tire index without a name, an inflation pressure
+outside [``min_tire_pressure``, ``max_tire_pressure``]. Check ``tires``: WARN naming
 each named tire without a valid reading for ``tire_pressure_timeout`` and each whose last
 reading flags low battery or rapid leak (such a reading is published).
 """

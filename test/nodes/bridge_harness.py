@@ -43,7 +43,11 @@ class Probe:
 
     def start(self, bridge_class, **params):
         """Build a bridge, configure and activate it (its trigger methods)."""
-        bridge = self.build(bridge_class, **params)
+        return self.activate(self.build(bridge_class, **params))
+
+    @staticmethod
+    def activate(bridge):
+        """Configure and activate ``bridge``; return it."""
         assert bridge.trigger_configure() == SUCCESS
         assert bridge.trigger_activate() == SUCCESS
         return bridge

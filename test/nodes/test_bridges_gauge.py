@@ -73,8 +73,9 @@ def tcp_params(server, **extra):
 @pytest.fixture
 def bridge(probe, server):
     server.bank[:] = scan(1)
-    node = probe.start(GaugeBridge, **tcp_params(server))
-    return node, probe.listen(EarthPressureScan, "soil/earth_pressure")
+    node = probe.build(GaugeBridge, **tcp_params(server))
+    received = probe.listen(EarthPressureScan, "soil/earth_pressure")  # before the first scan
+    return probe.activate(node), received
 
 
 def test_layout_file_holds_the_seed000_setup():
@@ -165,20 +166,31 @@ def test_a_jumping_scan_counter_is_a_sequence_warning(probe, bridge, server):
     probe.wait_check(node, "sequence", OK)
 
 
-def test_lost_collector_is_a_transport_error_then_stale(probe, bridge, server):
+def test_lost_collector_is_a_transport_error_then_stale_and_read_again(probe, bridge, server):
     node, received = bridge
     assert probe.spin_until(lambda: received)
     probe.wait_check(node, "transport", OK)
     server.stop()
     probe.wait_check(node, "transport", ERROR, "transport:")
     probe.wait_check(node, "earth_pressure", STALE, "last valid sample is")
+    back = RecordingServer(MAP.register_count, device_id=3, port=server.port).start()
+    try:
+        back.bank[:] = scan(1)  # restarted, counting anew: read again
+        count = len(received)
+        assert probe.spin_until(lambda: len(received) > count, 10.0)
+        probe.statuses.clear()
+        probe.wait_check(node, "transport", OK)
+    finally:
+        node.trigger_shutdown()
+        back.stop()
 
 
 def test_only_input_registers_are_read(probe, server):
     server.bank[:] = scan(1)
-    node = probe.start(GaugeBridge, **tcp_params(server))
-    received = probe.listen(EarthPressureScan, "soil/earth_pressure")
-    for counter in range(2, 6):
+    node = probe.build(GaugeBridge, **tcp_params(server))
+    received = probe.listen(EarthPressureScan, "soil/earth_pressure")  # before the first scan
+    probe.activate(node)
+    for counter in range(1, 6):
         server.bank[:] = scan(counter)
         assert probe.spin_until(lambda c=counter: len(received) >= c)
     assert node.trigger_deactivate() == SUCCESS and node.trigger_cleanup() == SUCCESS
@@ -189,10 +201,11 @@ def test_modbus_rtu_over_a_serial_line(probe):
     server = RecordingServer(MAP.register_count, device_id=2, transport="rtu").start()
     try:
         server.bank[:] = scan(7)
-        node = probe.start(GaugeBridge, gauge_layout=str(LAYOUT), transport="rtu",
+        node = probe.build(GaugeBridge, gauge_layout=str(LAYOUT), transport="rtu",
                            serial_port=server.serial_port, serial_baud=115200, device_id=2,
                            frame_id="field_1")
         received = probe.listen(EarthPressureScan, "soil/earth_pressure")
+        probe.activate(node)
         assert probe.spin_until(lambda: received, 10.0)
         assert received[0].header.frame_id == "field_1" and len(received[0].gauge_ids) == 9
         assert node.hardware_id() == f"modbus-rtu:{server.serial_port}#2"

@@ -59,15 +59,15 @@ def test_bring_up_configures_and_activates_through_the_services(spinning):
     gauge = spinning(GaugeBridge(cli_args=ns))  # no host: refuses to configure
     failed = bring_up(["hitch_bridge", "gauge_bridge"], namespace, timeout_s=20.0)
     assert "hitch_bridge" not in failed
-    assert hitch._state == "active"
+    assert hitch.state == "active"
     assert failed["gauge_bridge"] == "configure failed (the node's log says why)"
-    assert gauge._state == "unconfigured"
+    assert gauge.state == "unconfigured"
     assert bring_up(["no_such_bridge"], namespace, timeout_s=2.0) == {"no_such_bridge": (
         f"no {namespace}/no_such_bridge/get_state service within 2 s (did the node start?)")}
     assert bring_up(["hitch_bridge"], namespace, timeout_s=20.0) == {}  # active: left as it is
     assert hitch.trigger_deactivate() == harness_success()
     assert bring_up(["hitch_bridge"], namespace, timeout_s=20.0) == {}  # inactive: activated
-    assert hitch._state == "active"
+    assert hitch.state == "active"
 
 
 def test_soilcomp_monitor_reports_the_bridges_that_do_not_come_up(ros, tmp_path):
