@@ -3,11 +3,13 @@
 # front 420/90R30. Table 1 prints 762 mm as the front "tire outer diameter": that is the
 # 30-inch rim (30 x 25.4 mm); the outer diameter of a 420/90R30 is 0.762 + 2*0.42*0.9 = 1.518 m.
 # Everything else below is NOT in the paper: plausible values for a 205 hp row-crop tractor
-# (wheelbase, track widths, CoG, hitch and implement geometry), marked "assumed".
+# (wheelbase, track widths, CoG, hitch and implement geometry), marked "assumed", and the tires'
+# service descriptions 158A8 and 147A8 with their load tables (assumed, see tire_tables.yaml).
 #
 # Reference frame of this file: x forward from the rear axle, y left from the centreline,
 # heights above ground. The loader moves everything to the body frame (origin below the CoG).
 name: seed000_tractor
+tire_tables: tire_tables.yaml   # load-carrying capacity by inflation and speed (assumed)
 mass: "7770 kg"
 cog:
   x: "1.10 m"        # assumed: 61 % of the tractor's weight on the rear axle (wheelbase 2.85 m)
@@ -25,21 +27,21 @@ gears:
     type: wheel
     x: "0 m"
     y: "0.95 m"      # assumed rear track width 1.90 m
-    tire: "480/80R46"
+    tire: "480/80R46 158A8"
     inflation: "1.8 bar"
     recommended_inflation: "1.8 bar"   # assumed: paper gives none; the operator's setting
   - name: rear_right
     type: wheel
     x: "0 m"
     y: "-0.95 m"
-    tire: "480/80R46"
+    tire: "480/80R46 158A8"
     inflation: "1.8 bar"
     recommended_inflation: "1.8 bar"
   - name: front_left
     type: wheel
     x: "2.85 m"      # assumed wheelbase
     y: "0.95 m"      # assumed front track width 1.90 m
-    tire: "420/90R30"
+    tire: "420/90R30 147A8"
     inflation: "1.6 bar"               # assumed: the paper gives only the rear pressure
     recommended_inflation: "1.6 bar"
     pendulum_axle: true                # tractor front axles pivot: no roll moment
@@ -47,7 +49,7 @@ gears:
     type: wheel
     x: "2.85 m"
     y: "-0.95 m"
-    tire: "420/90R30"
+    tire: "420/90R30 147A8"
     inflation: "1.6 bar"
     recommended_inflation: "1.6 bar"
     pendulum_axle: true

@@ -4,6 +4,10 @@ Vehicle YAML: positions are given in any convenient reference frame (e.g. x forw
 rear axle, y left from the centreline) together with the centre of gravity in that frame; the
 loader moves them to the body frame of docs/design.md (origin below the centre of gravity).
 Every error names the file and the dotted key path, e.g. ``tractor.yaml: gears[0].inflation``.
+
+A vehicle file may name a tire-table file (``tire_tables``, relative to the vehicle file): the
+load-carrying capacity of tires by inflation pressure and speed (:func:`load_tire_tables`); a
+wheel whose tire (size and service description, as written) is in it gets its table.
 """
 
 from __future__ import annotations
@@ -143,7 +147,7 @@ _YAML_KEYS = {
     "width_m": "width", "roller_x_m": "rollers", "frame_height_m": "frame_height",
     "inflation_pa": "inflation", "recommended_inflation_pa": "recommended_inflation",
     "carried_fraction": "carried_fraction", "support": "support", "cog_height_m": "cog",
-    "pc_pa": "pc", "depths_m": "depths",
+    "pc_pa": "pc", "depths_m": "depths", "capacity_n": "load", "speed_mps": "speed",
 }
 """Dataclass field name -> YAML key, to name the key when a dataclass rejects a value."""
 
@@ -158,7 +162,12 @@ def _build(section: _Section, factory: Callable[..., Any], *args: Any) -> Any:
         raise section.error(_YAML_KEYS.get(field, field), message) from None
 
 
-def _wheel(gear: _Section, name: str, x: float, y: float) -> Wheel:
+def tire_key(designation: str) -> str:
+    """Return the key a tire table is found by: the designation upper-cased, blanks single."""
+    return " ".join(designation.upper().split())
+
+
+def _wheel(gear: _Section, name: str, x: float, y: float, tables: dict) -> Wheel:
     from soilcomp_ros.physics.tires import parse_tire_size
 
     tire = gear.convert("tire", parse_tire_size)
@@ -166,7 +175,8 @@ def _wheel(gear: _Section, name: str, x: float, y: float) -> Wheel:
     recommended = gear.quantity("recommended_inflation", "pressure", low=0.0,
                                 default=inflation)
     return _build(gear, Wheel, name, x, y, tire, inflation, recommended,
-                  gear.flag("pendulum_axle", default=False))
+                  gear.flag("pendulum_axle", default=False),
+                  tables.get(tire_key(tire.designation)))
 
 
 def _track(gear: _Section, name: str, x: float, y: float) -> Track:
@@ -182,15 +192,77 @@ def _track(gear: _Section, name: str, x: float, y: float) -> Track:
                   gear.quantity("frame_height", "length", low=0.0, default=0.5))
 
 
-def _gear(section: _Section, index: int, cog_x: float) -> Wheel | Track:
+def _gear(section: _Section, index: int, cog_x: float, tables: dict) -> Wheel | Track:
     gear = _Section(section.path, section.sequence("gears")[index], f"gears[{index}]")
     kind = gear.text("type", ("wheel", "track"))
     name = gear.text("name")
     x = gear.quantity("x", "length") - cog_x
     y = gear.quantity("y", "length")
-    result = (_wheel if kind == "wheel" else _track)(gear, name, x, y)
+    result = _wheel(gear, name, x, y, tables) if kind == "wheel" else _track(gear, name, x, y)
     gear.done()
     return result
+
+
+def _tire_tables(top: _Section) -> dict:
+    """Return the tables of the file ``tire_tables`` names (relative to the vehicle file)."""
+    if "tire_tables" not in top.data:
+        return {}
+    name = top.text("tire_tables")
+    path = os.path.join(os.path.dirname(os.fspath(top.path)), name)
+    return load_tire_tables(path)
+
+
+def load_tire_tables(path: str | os.PathLike) -> dict:
+    """Read a tire-table file: load-carrying capacity by inflation pressure and speed.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        YAML file with ``tires``, a list of entries with ``tire`` (size and service
+        description, e.g. ``"480/80R46 158A8"``), ``source`` (where the table comes from),
+        ``inflation`` (pressures of the rows), ``speed`` (speeds of the columns) and ``load``
+        (one row per pressure, one load per speed, masses such as ``"4250 kg"``: the load
+        per tire, carried as weight under standard gravity).
+
+    Returns
+    -------
+    dict of str to TireLoadTable
+        By :func:`tire_key` of the tire.
+
+    Raises
+    ------
+    ConfigError
+        Unknown key, missing field, wrong unit, a table whose loads do not rise with pressure
+        or rise with speed, or a tire listed twice; names file and key path.
+    """
+    from soilcomp_ros.physics.loads import G_MPS2
+    from soilcomp_ros.physics.tires import TireLoadTable, parse_tire_size
+
+    top = _read_yaml(path)
+    tables = {}
+    for index, entry in enumerate(top.sequence("tires")):
+        sec = _Section(path, entry, f"tires[{index}]")
+        designation = sec.convert("tire", lambda v: parse_tire_size(v).designation)
+        pressures = _quantity_list(sec, "inflation", "pressure")
+        speeds = _quantity_list(sec, "speed", "speed")
+        rows = sec.sequence("load")
+        capacity = []
+        for i, row in enumerate(rows):
+            if not isinstance(row, list):
+                raise sec.error(f"load[{i}]", f"expected a list of {len(speeds)} loads")
+            try:
+                capacity.append([parse_quantity(text, "mass") * G_MPS2 for text in row])
+            except ValueError as exc:
+                raise sec.error(f"load[{i}]", str(exc)) from None
+        source = sec.text("source")
+        sec.done()
+        table = _build(sec, TireLoadTable, designation, pressures, speeds, capacity, source)
+        key = tire_key(designation)
+        if key in tables:
+            raise sec.error("tire", f"{designation!r} is listed twice")
+        tables[key] = table
+    top.done()
+    return tables
 
 
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
@@ -200,7 +272,8 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
     ----------
     path : str or PathLike
         YAML file with ``name``, ``mass``, ``cog`` (x, height), ``gears`` and optional
-        ``hitch`` (x, height) and ``implement`` (mass, x, height, carried_fraction).
+        ``hitch`` (x, height), ``implement`` (mass, x, height, carried_fraction) and
+        ``tire_tables`` (a :func:`load_tire_tables` file, relative to this one).
 
     Returns
     -------
@@ -230,7 +303,8 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
                            sec.quantity("height", "length"),
                            sec.number("carried_fraction", low=0.0, high=1.0, default=1.0))
         sec.done()
-    gears = tuple(_gear(top, i, cog_x) for i in range(len(top.sequence("gears"))))
+    tables = _tire_tables(top)
+    gears = tuple(_gear(top, i, cog_x, tables) for i in range(len(top.sequence("gears"))))
     top.done()
     return _build(top, Vehicle, name, mass, cog_height, gears, hitch, implement)
 

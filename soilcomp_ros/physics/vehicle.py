@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from soilcomp_ros.physics.tires import TireSize
+    from soilcomp_ros.physics.tires import TireLoadTable, TireSize
 
 TRACK_SUPPORTS = ("flat", "elliptic")
 
@@ -50,6 +50,8 @@ class Wheel:
     pendulum_axle : bool
         True if the wheel sits on a pivoting (pendulum) axle that carries no roll moment,
         as the front axle of most tractors.
+    load_table : TireLoadTable or None
+        The tire's load-carrying capacity by inflation and speed; None when not known.
     """
 
     name: str
@@ -59,6 +61,7 @@ class Wheel:
     inflation_pa: float
     recommended_inflation_pa: float
     pendulum_axle: bool = False
+    load_table: TireLoadTable | None = None
 
     def __post_init__(self) -> None:
         _require(bool(self.name), "name", self.name, "a non-empty string")

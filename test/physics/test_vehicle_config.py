@@ -66,6 +66,9 @@ def test_crawlers_load():
 def _variant(tmp_path, source, edit):
     data = yaml.safe_load(source.read_text())
     edit(data)
+    if "tire_tables" in data:                  # a file named relative to the vehicle file
+        (tmp_path / data["tire_tables"]).write_text(
+            (source.parent / data["tire_tables"]).read_text())
     path = tmp_path / "variant.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
