@@ -233,6 +233,13 @@ class _Kernels:
     coarse: tuple[InfluenceKernel, ...]
 
 
+def _patch_signature(gear: Wheel | Track) -> tuple:
+    """Return what a gear's patch depends on besides its load, shifts and inflation."""
+    if isinstance(gear, Track):
+        return ("track", gear.length_m, gear.width_m, gear.support)
+    return ("wheel", gear.tire, gear.inflation_pa, gear.recommended_inflation_pa)
+
+
 def _blocks(lattice: CellLattice, block_m: float) -> CellLattice:
     """Return the lattice of ``block_m`` blocks that the cells of ``lattice`` fall in."""
     return CellLattice(block_m, int(np.rint(lattice.x_m[-1] / block_m)),
@@ -307,6 +314,14 @@ class CompactionModel:
             members.setdefault(grid.fine_key, []).append(index)
         self._kernels = [self._build(tuple(m), self._gears[m[0]].lattice)
                          for m in members.values()]
+        self._kernel_of = {i: k for k, kernels in enumerate(self._kernels)
+                           for i in kernels.members}
+        signatures = [(self._kernel_of[i], _patch_signature(g), round(float(n), 6))
+                      for i, (g, n) in enumerate(zip(vehicle.gears, self._static_n,
+                                                     strict=True))]
+        self.gear_classes = tuple(signatures.index(sig) for sig in signatures)
+        """Per gear, the first gear whose :meth:`gear_patch` and :meth:`gear_profile` give the
+        same results for the same arguments (the two wheels of an axle, the two tracks)."""
         self.concentration_factor = self._kernels[0].fine.concentration_factor
         self.line_columns = {s.gear.name: s.lines for s in self._gears}
         self._track_x = {g.name: np.linspace(-g.length_m / 2, g.length_m / 2,
@@ -351,6 +366,19 @@ class CompactionModel:
         return [self._patch(i, float(total_n[i]), float(lateral_shift_m[i]),
                             float(longitudinal_shift_m[i]), inflation_pa)
                 for i in range(len(self._gears))]
+
+    def gear_patch(self, index: int, load_n: float, lateral_shift_m: float = 0.0,
+                   longitudinal_shift_m: float = 0.0,
+                   inflation_pa: float | None = None) -> ContactPatch:
+        """Return the contact patch of gear ``index`` alone, as :meth:`patches` makes it.
+
+        ``inflation_pa`` (Pa) is a tire's inflation pressure, None its nominal; a track
+        takes none.
+        """
+        gear = self.vehicle.gears[index]
+        inflation = {} if inflation_pa is None else {gear.name: inflation_pa}
+        return self._patch(index, float(load_n), float(lateral_shift_m),
+                           float(longitudinal_shift_m), inflation)
 
     def _patch(self, index: int, load: float, shift: float, offset: float,
                inflation: Mapping[str, float]) -> ContactPatch:
@@ -412,7 +440,7 @@ class CompactionModel:
         per_gear = [None] * len(self._gears)
         for k, kernels in enumerate(self._kernels):
             own_patches = [patches[i] for i in kernels.members]
-            kernels = self._fitting(k, own_patches)
+            kernels = self._fitting(k, dict(zip(kernels.members, own_patches, strict=True)))
             for i, coarse, patch in zip(kernels.members, kernels.coarse, own_patches,
                                         strict=True):
                 grid = self._gears[i]
@@ -423,9 +451,7 @@ class CompactionModel:
                 else:
                     both[grid.own_index] = own
                 vehicle[..., grid.coarse_columns] += both
-                vertical, mean = own.max(axis=1)
-                per_gear[i] = StressProfile(grid.gear.name, self.depths_m, grid.lateral_m,
-                                            vertical, mean, self.concentration_factor)
+                per_gear[i] = self._own_profile(i, own)
         planes = [StressProfile(name, self.depths_m, self.vehicle_y_m, vehicle[0, i],
                                 vehicle[1, i], self.concentration_factor, float(x))
                   for i, (name, x) in enumerate(zip(self._plane_names, self.plane_x_m,
@@ -434,6 +460,24 @@ class CompactionModel:
         envelope = StressProfile("vehicle", self.depths_m, self.vehicle_y_m, vertical, mean,
                                  self.concentration_factor)
         return Profiles(per_gear, planes, envelope)
+
+    def gear_profile(self, index: int, patch: ContactPatch) -> StressProfile:
+        """Return the stress profile of gear ``index`` alone under ``patch`` (Pa).
+
+        The envelope over the gear's own planes on its own lateral grid: what
+        :meth:`profiles` gives as ``per_gear[index]`` for that patch, without the work of
+        the other gears and of the vehicle profile.
+        """
+        k = self._kernel_of[index]
+        kernels = self._fitting(k, {index: patch})
+        return self._own_profile(index, kernels.fine.stacked(patch))
+
+    def _own_profile(self, index: int, own: np.ndarray) -> StressProfile:
+        """Return a gear's profile from its fine stress on its own planes, (2, plane, depth, y)."""
+        grid = self._gears[index]
+        vertical, mean = own.max(axis=1)
+        return StressProfile(grid.gear.name, self.depths_m, grid.lateral_m, vertical, mean,
+                             self.concentration_factor)
 
     def _build(self, members: tuple[int, ...], lattice: CellLattice) -> _Kernels:
         """Build the fine kernel of gears ``members`` on ``lattice``, and their coarse ones."""
@@ -446,18 +490,20 @@ class CompactionModel:
                        for grid in (self._gears[i] for i in members))
         return _Kernels(members, fine, coarse)
 
-    def _fitting(self, k: int, patches: list[ContactPatch]) -> _Kernels:
-        """Return kernels ``k``, rebuilt larger first if one of the patches outgrows them."""
+    def _fitting(self, k: int, patches: dict[int, ContactPatch]) -> _Kernels:
+        """Return kernels ``k``, rebuilt larger first if a patch (by member) outgrows them."""
         kernels = self._kernels[k]
-        for i, patch in zip(kernels.members, patches, strict=True):
+        for i, patch in patches.items():
             self._gears[i].check(patch)
         own = kernels.fine.lattice
-        if all(own.contains(p.lattice) for p in patches):
+        if all(own.contains(p.lattice) for p in patches.values()):
             return kernels
         # extreme readings: grow with a margin so that a noisy sequence of ever so slightly
         # larger patches rebuilds the kernels once, not on every sample
-        half_nx = max(own.half_nx, *(math.ceil(GROWTH * p.lattice.half_nx) for p in patches))
-        half_ny = max(own.half_ny, *(math.ceil(GROWTH * p.lattice.half_ny) for p in patches))
+        half_nx = max(own.half_nx, *(math.ceil(GROWTH * p.lattice.half_nx)
+                                     for p in patches.values()))
+        half_ny = max(own.half_ny, *(math.ceil(GROWTH * p.lattice.half_ny)
+                                     for p in patches.values()))
         self._kernels[k] = self._build(kernels.members,
                                        CellLattice(own.cell_m, half_nx, half_ny))
         return self._kernels[k]

@@ -137,6 +137,53 @@ def pc_severiano_2013(clay_fraction, matric_suction_pa) -> np.ndarray:
 
 PEDOTRANSFER_MODELS = ("schjonning_lamande_2018", "severiano_2013")
 
+WILTING_POINT_SUCTION_PA = 1.5e6
+"""Matric suction at the permanent wilting point, pF 4.2 (Pa): field soil dries no further."""
+
+
+def suction_for_pc(pc_pa, clay_fraction, bulk_density_kg_m3=None,
+                   model: str = "schjonning_lamande_2018") -> np.ndarray:
+    """Matric suction at which a pedotransfer function gives Pc: the inverse of the model.
+
+    * ``"severiano_2013"``: Pc = a h^b, so h = (Pc / a)^(1 / b) (kPa, class of the clay).
+    * ``"schjonning_lamande_2018"``: sqrt(Pc) = -26.51 + 25.57 BD - 20.40 clay + 10.26 clay pF,
+      so pF = (sqrt(Pc) + 26.51 - 25.57 BD + 20.40 clay) / (10.26 clay) and h = 10^pF hPa.
+
+    Parameters
+    ----------
+    pc_pa : array_like
+        Precompression stress (Pa), > 0.
+    clay_fraction : array_like
+        Clay mass fraction (0-1); > 0 for "schjonning_lamande_2018", whose Pc does not
+        depend on suction without clay.
+    bulk_density_kg_m3 : array_like, optional
+        Dry bulk density (kg/m^3); needed by "schjonning_lamande_2018".
+    model : str
+        One of `PEDOTRANSFER_MODELS`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Matric suction (Pa), broadcast shape of the inputs.
+    """
+    pc = _as_finite("pc_pa", pc_pa)
+    clay = _as_finite("clay_fraction", clay_fraction)
+    _check_positive("pc_pa", pc)
+    _check_fraction("clay_fraction", clay)
+    if model == "severiano_2013":
+        upper, a, b = (np.array(column) for column in zip(*SEVERIANO_2013_CLASSES, strict=True))
+        index = np.searchsorted(upper, clay, side="left")
+        return (pc / 1000.0 / a[index]) ** (1.0 / b[index]) * 1000.0
+    if model != "schjonning_lamande_2018":
+        raise ValueError(f"model must be one of {PEDOTRANSFER_MODELS}, got {model!r}")
+    if bulk_density_kg_m3 is None:
+        raise ValueError("bulk_density_kg_m3 is required by schjonning_lamande_2018")
+    bd = _as_finite("bulk_density_kg_m3", bulk_density_kg_m3) / 1000.0
+    if np.any(clay <= 0.0):
+        raise ValueError("schjonning_lamande_2018: without clay Pc does not depend on suction")
+    pf = (np.sqrt(pc / 1000.0) + 26.51 - 25.57 * bd + 20.40 * clay) / (10.26 * clay)
+    return 10.0**pf * 100.0
+
 
 @dataclass(frozen=True)
 class StrengthProfile:
@@ -292,6 +339,56 @@ class Soil:
         return StrengthProfile.from_pedotransfer(
             (0.0,), self.clay_fraction, self.matric_suction_pa, self.bulk_density_kg_m3, model
         )
+
+    @property
+    def pedotransfer_model(self) -> str | None:
+        """Pedotransfer function that gives this soil's Pc from suction; None for a Pc table."""
+        if self.precompression is not None:
+            source = self.precompression.source
+            return source if source in PEDOTRANSFER_MODELS else None
+        if self.clay_fraction is None or self.matric_suction_pa is None:
+            return None
+        return "schjonning_lamande_2018"             # strength_profile's default
+
+    def strength_at_suction(self, matric_suction_pa, depths_m=None) -> StrengthProfile:
+        """Return the Pc profile at another matric suction (a wetter or drier soil).
+
+        Parameters
+        ----------
+        matric_suction_pa : array_like
+            Matric suction (Pa), one value or one per depth.
+        depths_m : array_like, optional
+            Depths of the profile (m); default those of the soil's own profile.
+
+        Raises
+        ------
+        ValueError
+            If the soil's Pc is not a pedotransfer function of suction (a table), or the
+            function refuses the suction.
+        """
+        model = self.pedotransfer_model
+        if model is None:
+            raise ValueError(f"the Pc of soil {self.name!r} is not a pedotransfer function of "
+                             "matric suction")
+        if depths_m is None:
+            depths_m = self.strength_profile().depths_m
+        return StrengthProfile.from_pedotransfer(depths_m, self.clay_fraction,
+                                                 matric_suction_pa, self.bulk_density_kg_m3,
+                                                 model)
+
+    def suction_for_pc(self, pc_pa) -> np.ndarray:
+        """Return the matric suction (Pa) at which this soil's Pc would be ``pc_pa`` (Pa).
+
+        Raises
+        ------
+        ValueError
+            If the soil's Pc is not a pedotransfer function of suction.
+        """
+        model = self.pedotransfer_model
+        if model is None:
+            raise ValueError(f"the Pc of soil {self.name!r} is not a pedotransfer function of "
+                             "matric suction")
+        return suction_for_pc(pc_pa, self.clay_fraction, self.bulk_density_kg_m3, model)
 
 
 #: Seed 000 Table 1: black-soil sandy loam of the field test (Jianshan Farm).
