@@ -1,7 +1,8 @@
-# Parameters of the estimation chain (dynamics, stress, comparator): their defaults, written from
-# the table in soilcomp_ros/pipeline/params.py (`python -m soilcomp_ros.pipeline.params`), so a node
-# started without this file runs the same. `/**` sets the model once for all three nodes, so that
-# they describe one machine on one soil. Copy the file to change values.
+# Parameters of the estimation chain (dynamics, stress, comparator) and the advisor: their
+# defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m
+# soilcomp_ros.pipeline.params`), so a node started without this file runs the same. `/**` sets
+# the model once for all nodes, so that they describe one machine on one soil, and how the
+# comparator and the advisor judge risk and read soil moisture. Copy the file to change values.
 '/**':
   ros__parameters:
     # vehicle description YAML (absolute, or relative to the package's config/)
@@ -26,6 +27,20 @@
     # frame of the published loads, patches, profiles and verdicts: the vehicle's ground
     #   frame (REP 105), origin on the ground below the centre of gravity
     frame_id: base_footprint
+    # risk classes of stress / precompression stress (one of: terranimo, horn_fleige)
+    risk_classes: terranimo
+    # judge compaction risk at this depth and below: the subsoil under the plough layer,
+    #   which tillage loosens every season (0: the whole profile) [m]
+    risk_min_depth: 0.3
+    # a soil-moisture reading older than this is stale: Pc is the soil description's again
+    #   [s]
+    moisture_timeout: 900.0
+    # smallest plausible matric suction of a soil-moisture reading; a wetter one is rejected
+    #   [Pa]
+    min_suction: 1000.0
+    # largest plausible matric suction (1.5 MPa: the wilting point, pF 4.2); a drier one is
+    #   rejected [Pa]
+    max_suction: 1500000.0
 '/**/dynamics':
   ros__parameters:
     # largest rate of loads and patches, in sample time (0: every IMU sample); each output
@@ -66,11 +81,6 @@
     max_tire_pressure: 1000000.0
 '/**/comparator':
   ros__parameters:
-    # risk classes of stress / precompression stress (one of: terranimo, horn_fleige)
-    risk_classes: terranimo
-    # judge compaction risk at this depth and below: the subsoil under the plough layer,
-    #   which tillage loosens every season (0: the whole profile) [m]
-    risk_min_depth: 0.3
     # field set-up of the buried gauges (relative to config/); empty: no gauges
     gauge_layout: fields/seed000_gauges.yaml
     # compare gauges only while a running gear is this close along the track [m]
@@ -79,3 +89,28 @@
     gauge_rate: 25.0
     # a gauge with no reading for this long is STALE [s]
     gauge_timeout: 2.0
+'/**/advisor':
+  ros__parameters:
+    # publish the advice at least this often while contact patches arrive, in sample time;
+    #   at once when its inputs change [s]
+    advice_period: 1.0
+    # a gear load that changed by more than this fraction since the last advice is a change
+    #   of the inputs
+    load_tolerance: 0.05
+    # an inflation pressure, or a tire table's lowest pressure for its load and speed, that
+    #   changed by more than this since the last advice is a change of the inputs [Pa]
+    inflation_tolerance: 5000.0
+    # step of the inflation pressures advised (0.1 bar) [Pa]
+    inflation_step: 10000.0
+    # where the vehicle's load change acts: the hitch (implement, drawbar load; the hitch
+    #   force sensor gives what it carries), or centre_of_gravity (ballast, tank fill:
+    #   spread like the vehicle's weight) (one of: hitch, centre_of_gravity)
+    load_site: hitch
+    # ground speed older than this is stale (taken as 0) [s]
+    speed_timeout: 1.0
+    # hitch force older than this is stale (taken as 0) [s]
+    hitch_timeout: 1.0
+    # largest plausible ground speed [m/s]
+    max_speed: 20.0
+    # largest plausible |hitch force| per axis [N]
+    max_hitch_force: 300000.0

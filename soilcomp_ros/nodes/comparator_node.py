@@ -9,20 +9,29 @@ contact patches, placed by integrating the ground speed from the start of the ru
 Frohlich (seed 000 eq. 14) at the gauge's depth and lateral offset
 (``GaugeComparator``). Each gauge has a /diagnostics status: STALE when it has sent nothing
 for ``gauge_timeout``, with the running correlation r and bias (seed 000 Tables 2-4).
+Where the soil's Pc is a pedotransfer function of matric suction, a fresh soil/moisture reading
+gives the Pc judged against (``soilcomp_ros.pipeline.moisture.MoistureStrength``).
 """
 from functools import partial
 
 from geometry_msgs.msg import TwistStamped
 
 from soilcomp_ros.graph import resolve_config
-from soilcomp_ros.msg import CompactionRisk, ContactPatches, EarthPressureScan, StressProfiles
+from soilcomp_ros.msg import (
+    CompactionRisk,
+    ContactPatches,
+    EarthPressureScan,
+    SoilMoisture,
+    StressProfiles,
+)
 from soilcomp_ros.nodes import convert
 from soilcomp_ros.nodes.common import DIAGNOSTICS, Topic, node_main
 from soilcomp_ros.nodes.model_node import ModelNode
 from soilcomp_ros.physics.gauge import load_gauge_layout
-from soilcomp_ros.pipeline.chain import GaugeComparator, RiskJudge
+from soilcomp_ros.pipeline.chain import GaugeComparator, RiskJudge, stamp_seconds
 from soilcomp_ros.pipeline.health import OK, STALE, WARN, OutputHealth, Status
-from soilcomp_ros.pipeline.params import NODE_PARAMS
+from soilcomp_ros.pipeline.moisture import MoistureStrength
+from soilcomp_ros.pipeline.params import NODE_PARAMS, moisture_limits
 
 
 class ComparatorNode(ModelNode):
@@ -35,6 +44,8 @@ class ComparatorNode(ModelNode):
               Topic("in", "vehicle/ground_speed", TwistStamped, "m/s", "gauge_layout"),
               Topic("in", "soil/earth_pressure", EarthPressureScan, "gauge scans",
                     "gauge_layout"),
+              Topic("in", "soil/moisture", SoilMoisture, "matric suction or water content per "
+                    "depth: the Pc judged against, where the soil's is a function of suction"),
               Topic("out", "soilcomp/risk", CompactionRisk,
                     "verdict per gear and overall, one per sample"),
               Topic("out", "soilcomp/gauge_prediction", EarthPressureScan,
@@ -54,6 +65,10 @@ class ComparatorNode(ModelNode):
         self.outputs = OutputHealth("verdicts")
         self.last_verdict = ""
         self.diagnostics.add("risk", self._risk_status)
+        self.moisture = MoistureStrength(self.model.soil, moisture_limits(p))
+        self.create_subscription(SoilMoisture, "soil/moisture", self.moisture.reading,
+                                 self.sensor_qos)
+        self.diagnostics.add("soil_moisture", lambda: self.moisture.status(self.sample_time()))
         self.gauges = None
         if not p["gauge_layout"]:
             return
@@ -74,11 +89,12 @@ class ComparatorNode(ModelNode):
         self.diagnostics.add("earth_pressure", lambda: self.gauges.unknown.status(None, None))
 
     def on_profiles(self, msg: StressProfiles) -> None:
-        """Judge the profiles and publish the CompactionRisk."""
+        """Judge the profiles (against the Pc of the moisture now) and publish the risk."""
+        self.judge.use_strength(self.moisture.strength(stamp_seconds(msg.header)))
         verdict = self.judge(convert.stress_from_msg(msg))
         self.publisher.publish(convert.risk_msg(msg.header, verdict,
                                                 self.model.vehicle.gear_names,
-                                                self.model.strength, self.judge.classes.name))
+                                                self.judge.strength, self.judge.classes.name))
         self.outputs.add(verdict.degraded_reason, verdict.not_assessed_reason)
         if verdict.overall is not None:
             self.last_verdict = verdict.overall.reason
@@ -125,13 +141,15 @@ class ComparatorNode(ModelNode):
         return Status(OK, f"{values['compared']} gauges compared", values)
 
     def reset(self) -> None:
-        """Start the gauge comparison afresh (the clock was reset)."""
+        """Start the gauge comparison and the moisture readings afresh (the clock was reset)."""
+        self.moisture.reset()
         if self.gauges is not None:
             self.gauges.reset()
 
     def reconfigure(self, values: dict) -> None:
-        """Take new risk classes and risk_min_depth (ValueError refuses them)."""
+        """Take new risk classes, risk_min_depth and moisture_timeout (ValueError refuses)."""
         self.judge.configure(values["risk_classes"], values["risk_min_depth"])
+        self.moisture.set_timeout(values["moisture_timeout"])
 
 
 def main(argv=None) -> int:

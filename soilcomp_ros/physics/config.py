@@ -148,6 +148,7 @@ _YAML_KEYS = {
     "inflation_pa": "inflation", "recommended_inflation_pa": "recommended_inflation",
     "carried_fraction": "carried_fraction", "support": "support", "cog_height_m": "cog",
     "pc_pa": "pc", "depths_m": "depths", "capacity_n": "load", "speed_mps": "speed",
+    "air_entry_pa": "air_entry",
 }
 """Dataclass field name -> YAML key, to name the key when a dataclass rejects a value."""
 
@@ -355,6 +356,21 @@ def _precompression(top: _Section, fields: dict[str, Any]):
     return _build(sec, StrengthProfile, depths, pc)
 
 
+def _water_retention(top: _Section):
+    """Return the van Genuchten water retention curve of the soil file, None without one."""
+    from soilcomp_ros.physics.soil import WaterRetention
+
+    sec = top.section("water_retention", optional=True)
+    if sec is None:
+        return None
+    retention = _build(sec, WaterRetention,
+                       sec.number("residual_water_content", low=0.0, high=1.0),
+                       sec.number("saturated_water_content", low=0.0, high=1.0),
+                       sec.quantity("air_entry", "pressure", low=0.0), sec.number("n"))
+    sec.done()
+    return retention
+
+
 def load_soil(path: str | os.PathLike):
     """Read a soil description into ``soil.Soil``.
 
@@ -363,8 +379,10 @@ def load_soil(path: str | os.PathLike):
     path : str or PathLike
         YAML file with ``name``, ``kc``, ``kphi``, ``n``, ``cohesion``, ``friction_angle`` and
         optional ``shear_modulus_k``, ``concentration_factor``, ``bulk_density``,
-        ``clay_fraction``, ``matric_suction``, ``shear_limit`` and ``precompression`` (either
-        ``depths`` + ``pc`` lists or ``depths`` + ``pedotransfer`` model name).
+        ``clay_fraction``, ``matric_suction``, ``shear_limit``, ``precompression`` (either
+        ``depths`` + ``pc`` lists or ``depths`` + ``pedotransfer`` model name) and
+        ``water_retention`` (van Genuchten: ``residual_water_content``,
+        ``saturated_water_content``, ``air_entry`` = 1 / alpha as a pressure, ``n``).
 
     Returns
     -------
@@ -389,6 +407,7 @@ def load_soil(path: str | os.PathLike):
         if value is not None:
             fields[field] = value
     fields["precompression"] = _precompression(top, fields)
+    fields["water_retention"] = _water_retention(top)
     top.done()
     return _build(top, _soil_factory(Soil), fields)
 

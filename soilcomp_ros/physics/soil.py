@@ -18,6 +18,7 @@ clay_fraction             -- (0-1)        clay mass fraction (pedotransfer input
 matric_suction_pa         Pa              matric suction (pedotransfer input)
 precompression            StrengthProfile precompression stress Pc per depth
 shear_limit_m             m               tangential displacement at tau_max (seed 004, x_lim)
+water_retention           WaterRetention  water content against matric suction (van Genuchten)
 ========================  ==============  ==========================================================
 
 `StrengthProfile` holds ``depths_m`` (m, strictly increasing, >= 0) and ``pc_pa`` (Pa, > 0) as
@@ -273,6 +274,67 @@ class StrengthProfile:
         return np.interp(depth, self.depths_m, self.pc_pa)
 
 
+@dataclass(frozen=True)
+class WaterRetention:
+    """Water retention curve of van Genuchten (1980): volumetric water content against suction.
+
+    ``theta(h) = theta_r + (theta_s - theta_r) / (1 + (h / h_a)^n)^m`` with ``m = 1 - 1/n`` and
+    ``h_a = 1 / alpha`` written as a suction (Pa); inverted,
+    ``h = h_a (Se^(-1/m) - 1)^(1/n)`` with ``Se = (theta - theta_r) / (theta_s - theta_r)``.
+    Carsel and Parrish (1988) give class averages, e.g. sandy loam theta_r 0.065,
+    theta_s 0.41, alpha 7.5 1/m (h_a 1.31 kPa), n 1.89.
+
+    Parameters
+    ----------
+    residual_water_content, saturated_water_content : float
+        theta_r and theta_s (m^3/m^3), 0 <= theta_r < theta_s <= 1.
+    air_entry_pa : float
+        h_a = 1 / alpha as a suction (Pa), > 0.
+    n : float
+        Shape exponent, > 1.
+    """
+
+    residual_water_content: float
+    saturated_water_content: float
+    air_entry_pa: float
+    n: float
+
+    def __post_init__(self) -> None:
+        theta_r, theta_s = self.residual_water_content, self.saturated_water_content
+        if not (math.isfinite(theta_r) and math.isfinite(theta_s)
+                and 0.0 <= theta_r < theta_s <= 1.0):
+            raise ValueError(f"residual_water_content and saturated_water_content must be "
+                             f"0 <= theta_r < theta_s <= 1, got {theta_r!r}, {theta_s!r}")
+        _check_range("air_entry_pa", self.air_entry_pa, 0.0, math.inf)
+        _check_range("n", self.n, 1.0, math.inf)
+
+    def suction_pa(self, water_content) -> np.ndarray:
+        """Return the matric suction (Pa) at volumetric water content(s) (m^3/m^3).
+
+        Raises
+        ------
+        ValueError
+            For a water content at or below theta_r (no finite suction) or above theta_s.
+        """
+        theta = _as_finite("water_content", water_content)
+        theta_r, theta_s = self.residual_water_content, self.saturated_water_content
+        if np.any((theta <= theta_r) | (theta > theta_s)):
+            raise ValueError(f"water_content must be in ({theta_r}, {theta_s}] (van Genuchten: "
+                             f"residual to saturated), got {water_content!r}")
+        m = 1.0 - 1.0 / self.n
+        saturation = (theta - theta_r) / (theta_s - theta_r)
+        return self.air_entry_pa * (saturation ** (-1.0 / m) - 1.0) ** (1.0 / self.n)
+
+    def water_content(self, suction_pa) -> np.ndarray:
+        """Return the volumetric water content (m^3/m^3) at matric suction(s) (Pa, >= 0)."""
+        h = _as_finite("suction_pa", suction_pa)
+        if np.any(h < 0.0):
+            raise ValueError(f"suction_pa must be >= 0, got {suction_pa!r}")
+        m = 1.0 - 1.0 / self.n
+        theta_r, theta_s = self.residual_water_content, self.saturated_water_content
+        return theta_r + (theta_s - theta_r) / (1.0 + (h / self.air_entry_pa) ** self.n) ** m
+
+
 def _check_range(name: str, value: float | None, low: float, high: float, closed: str = "()"):
     """Raise unless ``value`` is None or finite and within the interval; closed is "()", "[)"..."""
     if value is None:
@@ -300,6 +362,7 @@ class Soil:
     matric_suction_pa: float | None = None
     precompression: StrengthProfile | None = None
     shear_limit_m: float | None = None
+    water_retention: WaterRetention | None = None
 
     def __post_init__(self) -> None:
         if not math.isfinite(self.kc):

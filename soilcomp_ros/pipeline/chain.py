@@ -185,6 +185,8 @@ class RiskJudge:
                              "to compare with")
         self.model = model
         self.names = (*model.vehicle.gear_names, "vehicle")
+        self.strength = model.strength
+        """The Pc profile judged against: the soil description's, or a live one (moisture)."""
         self.configure(classes, min_depth_m)
 
     def configure(self, classes, min_depth_m: float) -> None:
@@ -200,9 +202,15 @@ class RiskJudge:
         if not (math.isfinite(min_depth_m) and rows.any()):
             raise ValueError(f"risk_min_depth {min_depth_m!r} m is below the deepest profile "
                              f"depth ({depths.max():g} m)")
-        self._classify = Classifier(depths[rows], self.model.strength, classes)
+        self._classify = Classifier(depths[rows], self.strength, classes)
         self._rows = rows
         self.classes = self._classify.classes
+
+    def use_strength(self, strength) -> None:
+        """Judge against another Pc profile from now on (a soil-moisture reading's)."""
+        if strength is not self.strength:
+            self.strength = strength
+            self._classify = Classifier(self._classify.depths_m, strength, self.classes)
 
     def __call__(self, stress: StressEstimate) -> Verdict:
         """Return the verdict on ``stress`` (not assessed when it was not, or on error)."""

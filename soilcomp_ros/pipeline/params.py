@@ -17,6 +17,7 @@ from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.physics.config import load_soil, load_vehicle
 from soilcomp_ros.physics.model import CONTACT_MODELS, CompactionModel, depth_grid
 from soilcomp_ros.physics.risk import RISK_CLASSES
+from soilcomp_ros.pipeline.moisture import MoistureLimits
 from soilcomp_ros.pipeline.readings import InputLimits
 
 
@@ -178,19 +179,58 @@ DYNAMICS_PARAMS = (
     MAX_TIRE_PRESSURE,
 )
 
-COMPARATOR_PARAMS = (
+# --- how risk is judged, and the soil strength it is judged against: the same in the
+# comparator (the verdict) and the advisor (what would bring the soil out of risk) -----------
+RISK_PARAMS = (
     Param("risk_classes", "terranimo", "risk classes of stress / precompression stress",
           choices=tuple(RISK_CLASSES), dynamic=True),
     Param("risk_min_depth", 0.3,
           "judge compaction risk at this depth and below: the subsoil under the plough layer, "
           "which tillage loosens every season (0: the whole profile)", "m", (0.0, 1.0),
           dynamic=True),
+)
+MOISTURE_PARAMS = (
+    Param("moisture_timeout", 900.0,
+          "a soil-moisture reading older than this is stale: Pc is the soil description's "
+          "again", "s", (1.0, 86400.0), dynamic=True),
+    Param("min_suction", 1e3,
+          "smallest plausible matric suction of a soil-moisture reading; a wetter one is "
+          "rejected", "Pa", (0.0, 1e6)),
+    Param("max_suction", 1.5e6,
+          "largest plausible matric suction (1.5 MPa: the wilting point, pF 4.2); a drier one "
+          "is rejected", "Pa", (1e3, 1e8)),
+)
+
+COMPARATOR_PARAMS = RISK_PARAMS + (
     GAUGE_LAYOUT,
     Param("agreement_window", 2.0,
           "compare gauges only while a running gear is this close along the track", "m",
           (0.1, 100.0)),
     GAUGE_RATE,
     GAUGE_TIMEOUT,
+) + MOISTURE_PARAMS
+
+ADVISOR_PARAMS = RISK_PARAMS + MOISTURE_PARAMS + (
+    Param("advice_period", 1.0,
+          "publish the advice at least this often while contact patches arrive, in sample time; "
+          "at once when its inputs change", "s", (0.05, 3600.0)),
+    Param("load_tolerance", 0.05,
+          "a gear load that changed by more than this fraction since the last advice is a "
+          "change of the inputs", "", (0.001, 1.0)),
+    Param("inflation_tolerance", 5e3,
+          "an inflation pressure, or a tire table's lowest pressure for its load and speed, "
+          "that changed by more than this since the last advice is a change of the inputs",
+          "Pa", (100.0, 1e5)),
+    Param("inflation_step", 10e3, "step of the inflation pressures advised (0.1 bar)", "Pa",
+          (1e3, 1e5)),
+    Param("load_site", "hitch",
+          "where the vehicle's load change acts: the hitch (implement, drawbar load; the "
+          "hitch force sensor gives what it carries), or centre_of_gravity (ballast, tank "
+          "fill: spread like the vehicle's weight)", choices=("hitch", "centre_of_gravity")),
+    SPEED_TIMEOUT,
+    HITCH_TIMEOUT,
+    MAX_SPEED,
+    MAX_HITCH_FORCE,
 )
 
 # --- the sensor bridges (managed nodes: soilcomp_ros/nodes/*_bridge.py) ---------------------
@@ -301,6 +341,7 @@ NODE_PARAMS = {
     "dynamics": MODEL_PARAMS + DYNAMICS_PARAMS,
     "stress": MODEL_PARAMS,
     "comparator": MODEL_PARAMS + COMPARATOR_PARAMS,
+    "advisor": MODEL_PARAMS + ADVISOR_PARAMS,
     "vbox_bridge": VBOX_BRIDGE_PARAMS,
     "tpms_bridge": TPMS_BRIDGE_PARAMS,
     "hitch_bridge": HITCH_BRIDGE_PARAMS,
@@ -360,15 +401,18 @@ def yaml_text(nodes, header: str, shared: tuple = ()) -> str:
 
 
 MONITOR_HEADER = """\
-Parameters of the estimation chain (dynamics, stress, comparator): their defaults, written from
-the table in soilcomp_ros/pipeline/params.py (`python -m soilcomp_ros.pipeline.params`), so a node
-started without this file runs the same. `/**` sets the model once for all three nodes, so that
-they describe one machine on one soil. Copy the file to change values."""
+Parameters of the estimation chain (dynamics, stress, comparator) and the advisor: their
+defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m
+soilcomp_ros.pipeline.params`), so a node started without this file runs the same. `/**` sets
+the model once for all nodes, so that they describe one machine on one soil, and how the
+comparator and the advisor judge risk and read soil moisture. Copy the file to change values."""
+MONITOR_NODES = ("dynamics", "stress", "comparator", "advisor")
+"""The nodes of config/graph.yaml's monitor group, whose parameters monitor.yaml holds."""
 
 
 def monitor_yaml() -> str:
     """Return the text of config/params/monitor.yaml."""
-    return yaml_text(("dynamics", "stress", "comparator"), MONITOR_HEADER, MODEL_PARAMS)
+    return yaml_text(MONITOR_NODES, MONITOR_HEADER, MODEL_PARAMS + RISK_PARAMS + MOISTURE_PARAMS)
 
 
 def build_model(values: dict) -> CompactionModel:
@@ -392,6 +436,13 @@ def build_model(values: dict) -> CompactionModel:
                            cone_index_pa=values["cone_index"] or None,
                            wheel_cell_m=values["contact_cell"],
                            depths_m=depth_grid(values["depth_step"]), **risk)
+
+
+def moisture_limits(values: dict) -> MoistureLimits:
+    """Return the MoistureLimits the MOISTURE_PARAMS ``values`` describe (Pa, s)."""
+    return MoistureLimits(min_suction_pa=values["min_suction"],
+                          max_suction_pa=values["max_suction"],
+                          timeout_s=values["moisture_timeout"])
 
 
 def input_limits(values: dict) -> InputLimits:

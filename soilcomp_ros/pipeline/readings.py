@@ -205,17 +205,27 @@ class ReadingsAssembler:
 
     def _value_at(self, name, stamp_s, nominal, fallback, reasons):
         """Return the input's value valid at ``stamp_s``, or ``nominal`` with a reason."""
+        value, reason = self.value_at(name, stamp_s)
+        if reason:
+            reasons.append(f"{reason}: {fallback}")
+            return nominal
+        return value
+
+    def value_at(self, name: str, stamp_s: float) -> tuple:
+        """Return (value, "") of input ``name`` valid at ``stamp_s`` (s), or (None, why not).
+
+        The value of the latest valid sample at or before the stamp, within its timeout:
+        ground speed (m/s), hitch force (rearward pull, downward push, N), a tire's inflation.
+        """
         stream = self.inputs[name]
         entry = stream.history.at(stamp_s)
         if entry is None:
-            reasons.append(f"{name}: no valid sample before this one: {fallback}")
-            return nominal
+            return None, f"{name}: no valid sample before this one"
         age = stamp_s - entry[0]
         if age > stream.guard.timeout_s:
-            reasons.append(f"{name}: last valid sample is {age:.2f} s old "
-                           f"(timeout {stream.guard.timeout_s:g} s): {fallback}")
-            return nominal
-        return entry[1]
+            return None, (f"{name}: last valid sample is {age:.2f} s old "
+                          f"(timeout {stream.guard.timeout_s:g} s)")
+        return entry[1], ""
 
     def set_timeouts(self, limits: InputLimits) -> None:
         """Take the timeouts of ``limits`` (s), keeping every sample."""

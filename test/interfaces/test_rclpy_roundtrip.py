@@ -24,8 +24,9 @@ def node(ros):
 
 def test_package_defines_the_interfaces_of_the_design():
     assert MESSAGE_NAMES == [
-        "CompactionRisk", "ContactPatch", "ContactPatches", "EarthPressureScan", "RiskAssessment",
-        "RunningGearLoad", "StressProfile", "StressProfiles", "VehicleLoads", "WheelSlip",
+        "Advice", "CompactionRisk", "ContactPatch", "ContactPatches", "EarthPressureScan",
+        "GearAdvice", "RiskAssessment", "RunningGearLoad", "SoilMoisture", "StressProfile",
+        "StressProfiles", "VehicleLoads", "WheelSlip",
     ]
 
 
