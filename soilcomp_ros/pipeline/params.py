@@ -445,6 +445,14 @@ def moisture_limits(values: dict) -> MoistureLimits:
                           timeout_s=values["moisture_timeout"])
 
 
+def advisor_limits(values: dict) -> InputLimits:
+    """Return the InputLimits of the advisor's ground speed and hitch force (s, m/s, N)."""
+    return InputLimits(speed_timeout_s=values["speed_timeout"],
+                       hitch_timeout_s=values["hitch_timeout"],
+                       max_speed_mps=values["max_speed"],
+                       max_hitch_force_n=values["max_hitch_force"])
+
+
 def input_limits(values: dict) -> InputLimits:
     """Return the InputLimits the DYNAMICS_PARAMS ``values`` describe (s, m/s2, m/s, N, Pa)."""
     return InputLimits(

@@ -26,9 +26,11 @@ from sensor_msgs.msg import FluidPressure, Imu
 
 from soilcomp_ros.graph import load_graph, node_command
 from soilcomp_ros.msg import (
+    Advice,
     CompactionRisk,
     ContactPatches,
     EarthPressureScan,
+    SoilMoisture,
     StressProfiles,
     VehicleLoads,
 )
@@ -46,10 +48,11 @@ NS = 1_000_000_000
 INPUTS = {"/vehicle/imu": Imu, "/vehicle/ground_speed": TwistStamped,
           "/vehicle/hitch_force": WrenchStamped, "/vehicle/tire_pressure": FluidPressure,
           "/soil/earth_pressure": EarthPressureScan, "/soilcomp/contact_patches": ContactPatches,
-          "/soilcomp/stress_profiles": StressProfiles, "/clock": Clock}
+          "/soilcomp/stress_profiles": StressProfiles, "/soil/moisture": SoilMoisture,
+          "/clock": Clock}
 OUTPUTS = {"/soilcomp/loads": VehicleLoads, "/soilcomp/contact_patches": ContactPatches,
            "/soilcomp/stress_profiles": StressProfiles, "/soilcomp/risk": CompactionRisk,
-           "/soilcomp/gauge_prediction": EarthPressureScan}
+           "/soilcomp/gauge_prediction": EarthPressureScan, "/soilcomp/advice": Advice}
 
 
 def monitor_params(node_name: str) -> dict:
@@ -241,6 +244,15 @@ class Harness:
                                 temperature=nan)
         msg.header.stamp, msg.header.frame_id = stamp(ns), "gauges"
         self.pubs["/soil/earth_pressure"].publish(msg)
+
+    def moisture(self, ns, depths, suction, water=None):
+        """Publish a soil-moisture reading (m, Pa, m^3/m^3; NaN where not measured) at ``ns``."""
+        water = [math.nan] * len(depths) if water is None else water
+        msg = SoilMoisture(depths=[float(d) for d in depths],
+                           matric_suction=[float(h) for h in suction],
+                           water_content=[float(w) for w in water])
+        msg.header.stamp, msg.header.frame_id = stamp(ns), "probe"
+        self.pubs["/soil/moisture"].publish(msg)
 
     def clock(self, ns):
         """Publish /clock at ``ns``."""
