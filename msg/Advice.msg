@@ -34,6 +34,10 @@ float64 load_change_no_risk
 float64 load_change_risk
 string load_change_note
 
+# The best level a load change at the site reaches (NO_RISK, else RISK; NOT_ASSESSED: none):
+# the level of the gears' plan_load and plan_inflation.
+uint8 plan_level
+
 # Pc at limiting_depth now and the least Pc at which the machine as it runs would be at NO_RISK
 # (Pa), where Pc comes from ("configured" or the pedotransfer function); where that is a function
 # of matric suction, the suction now and the one at which it would be at NO_RISK (Pa, NaN: not

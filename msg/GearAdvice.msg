@@ -51,7 +51,7 @@ float64 advised_ratio
 float64 max_load_no_risk
 float64 max_load_risk
 
-# Its load (N) and inflation (Pa) under the vehicle's load change to no risk
-# (Advice.load_change_no_risk; the current ones when there is none).
+# Its load (N) and inflation (Pa) under the vehicle's load change to Advice.plan_level (the
+# load change of that level; the current load and advised inflation when there is none).
 float64 plan_load
 float64 plan_inflation

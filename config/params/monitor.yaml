@@ -97,7 +97,8 @@
     # a gear load that changed by more than this fraction since the last advice is a change
     #   of the inputs
     load_tolerance: 0.05
-    # an inflation pressure, or a tire table's lowest pressure for its load and speed, that
+    # accuracy of a measured inflation pressure: one this close to its tire table's range is
+    #   within it; an inflation, or a table's lowest pressure for its load and speed, that
     #   changed by more than this since the last advice is a change of the inputs [Pa]
     inflation_tolerance: 5000.0
     # step of the inflation pressures advised (0.1 bar) [Pa]

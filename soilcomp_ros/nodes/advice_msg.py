@@ -63,7 +63,7 @@ def advice_msg(head: Header, sample: AdviceSample, classes_name: str) -> Advice:
                  not_assessed_reason=sample.not_assessed_reason)
     advice = sample.advice
     if advice is None:
-        msg.level = msg.advised_level = RiskAssessment.NOT_ASSESSED
+        msg.level = msg.advised_level = msg.plan_level = RiskAssessment.NOT_ASSESSED
         for name in ("worst_ratio", "limiting_depth", "speed", "advised_ratio", "site_load",
                      "load_change_no_risk", "load_change_risk", "pc", "required_pc",
                      "suction", "required_suction"):
@@ -79,6 +79,7 @@ def advice_msg(head: Header, sample: AdviceSample, classes_name: str) -> Advice:
     msg.load_change_no_risk = advice.load_change_n[RiskLevel.NO_RISK]
     msg.load_change_risk = advice.load_change_n[RiskLevel.RISK]
     msg.load_change_note = advice.load_change_note
+    msg.plan_level = _level(advice.plan_level)
     msg.pc, msg.required_pc, msg.pc_source = advice.pc_pa, advice.required_pc_pa, \
         advice.pc_source
     msg.suction, msg.required_suction = advice.suction_pa, advice.required_suction_pa

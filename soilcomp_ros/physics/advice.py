@@ -55,6 +55,8 @@ INFLATION_STEP_PA = 10e3
 """Default step of the inflation pressures searched (0.1 bar, as a tire's pressure is set)."""
 TOLERANCE = 0.02
 """Default relative distance below a class bound at which a load limit is accepted."""
+PRESSURE_TOLERANCE_PA = 5e3
+"""Default accuracy of a measured inflation pressure (Pa): closer to the table is within it."""
 STRENGTH_MARGIN = 1e-3
 """Relative margin that puts a required Pc or suction strictly inside the NO RISK band."""
 LOAD_SITES = ("hitch", "centre_of_gravity")
@@ -145,9 +147,9 @@ class GearAdvice:
     note : str
         Why, where the reason needs it (the tire's overload, a missing table...).
     plan_load_n, plan_inflation_pa : float
-        Its load and inflation under the vehicle's load change to NO RISK
-        (``Advice.load_change_n``), N and Pa (NaN for a track's inflation); with no change
-        when there is none.
+        Its load and inflation under the vehicle's load change to ``Advice.plan_level``
+        (``Advice.load_change_n`` of that level), N and Pa (NaN for a track's inflation);
+        with no change when there is none.
     """
 
     name: str
@@ -200,6 +202,9 @@ class Advice:
         none is.
     load_change_note : str
         Why there is none for NO_RISK.
+    plan_level : RiskLevel or None
+        The best level a load change at the site reaches (NO_RISK, else RISK), the one of the
+        gears' plan loads and inflation; None when none does.
     pc_pa, required_pc_pa : float
         Pc at ``limiting_depth_m`` and the least Pc at which every assessed depth would be at
         NO RISK as the machine runs, at that depth (Pa).
@@ -227,6 +232,7 @@ class Advice:
     site_load_n: float | None
     load_change_n: dict[RiskLevel, float]
     load_change_note: str
+    plan_level: RiskLevel | None
     pc_pa: float
     required_pc_pa: float
     pc_source: str
@@ -345,11 +351,15 @@ class Advisor:
         Where the vehicle's load change acts; "hitch" needs a vehicle with one.
     tolerance : float
         A load limit lies within this fraction below its class bound (in sigma_z / Pc).
+    pressure_tolerance_pa : float
+        A measured inflation this close to its table's range counts as within it (Pa): the
+        accuracy of a tire pressure sensor.
     """
 
     def __init__(self, model, classes: RiskClasses | str = TERRANIMO, min_depth_m: float = 0.0,
                  inflation_step_pa: float = INFLATION_STEP_PA, load_site: str = "hitch",
-                 tolerance: float = TOLERANCE) -> None:
+                 tolerance: float = TOLERANCE,
+                 pressure_tolerance_pa: float = PRESSURE_TOLERANCE_PA) -> None:
         if isinstance(classes, str):
             if classes not in RISK_CLASSES:
                 raise ValueError(f"classes must be one of {sorted(RISK_CLASSES)}, "
@@ -372,7 +382,10 @@ class Advisor:
         if load_site == "hitch" and vehicle.hitch is None:
             load_site = "centre_of_gravity"
         self.model, self.classes, self.load_site = model, classes, load_site
+        if not (math.isfinite(pressure_tolerance_pa) and pressure_tolerance_pa >= 0.0):
+            raise ValueError(f"pressure_tolerance_pa must be >= 0, got {pressure_tolerance_pa!r}")
         self.inflation_step_pa, self.tolerance = inflation_step_pa, tolerance
+        self.pressure_tolerance_pa = pressure_tolerance_pa
         self.depths_m = model.depths_m[rows]
         self._rows = rows
         self.ceiling = {level: level_ceiling(classes, level)
@@ -481,13 +494,13 @@ class Advisor:
         own = [self._worst(p.vertical_pa, pc) for p in profiles.per_gear]
         advice = [self._gear_advice(i, loads, lateral, along, inflation, speed, own[i], pc)
                   for i in range(n)]
-        advised, changes, note, planned = self._load_plan(advice, point, loads, lateral, along,
-                                                          speed, pc)
+        advised, changes, note, plan_level, planned = self._load_plan(
+            advice, point, loads, lateral, along, speed, pc)
         moisture = self._moisture(profiles.vehicle.vertical_pa, strength, pc)
         return Advice(self._level(overall.ratio), overall.ratio, overall.depth_m,
                       tuple(planned), speed, speed_note, self._level(advised.ratio),
                       advised.ratio, self.load_site, point.site_load_n, changes, note,
-                      *moisture, classes=self.classes)
+                      plan_level, *moisture, classes=self.classes)
 
     def _speed(self, speed_mps: float | None) -> tuple[float, str]:
         """Return the speed tire tables are read at, and why when it is not the measured one."""
@@ -534,7 +547,9 @@ class Advisor:
         if not allowed.admissible:
             return GearAdvice(**common, allowed=allowed, **no_inflation,
                               reason=AdviceReason.TIRE_OVERLOADED, note=allowed.reason)
-        within = allowed.contains(pressure)
+        slack = self.pressure_tolerance_pa
+        below, above = pressure < allowed.low_pa - slack, pressure > allowed.high_pa + slack
+        within = not (below or above)
         if within and level == RiskLevel.NO_RISK:
             return GearAdvice(**common, allowed=allowed, advised_inflation_pa=pressure,
                               advised_level=level, advised_ratio=now.ratio,
@@ -543,9 +558,8 @@ class Advisor:
             lambda p: self._gear_worst(i, load, lateral[i], along[i], p, pc).ratio,
             allowed, pressure if within else None, now.ratio)
         best_level = self._level(best_ratio)
-        above = pressure > allowed.high_pa + 1.0
         note = f"above its table's {allowed.high_pa / 1e5:.1f} bar" if above else ""
-        if pressure < allowed.low_pa - 1.0:
+        if below:
             reason = AdviceReason.RAISE_INFLATION
             note = (f"below its table's {allowed.low_pa / 1e5:.2f} bar for "
                     f"{load / 1e3:.1f} kN at {speed * 3.6:.0f} km/h")
@@ -678,11 +692,13 @@ class Advisor:
         elif advised.ratio > 0.0:
             changes, note = self._load_changes(log_ratio_at, advised.ratio, loads, lateral,
                                                total, point.site_load_n)
-        change = changes[RiskLevel.NO_RISK]
-        final = plan(change if math.isfinite(change) else 0.0)
+        # the plan: the change to the best level a load change reaches
+        plan_level = next((level for level, change in changes.items()
+                           if math.isfinite(change)), None)
+        final = plan(changes[plan_level] if plan_level is not None else 0.0)
         planned = [_with_plan(a, float(final[0][i]), final[3].get(a.name, a.inflation_pa))
                    for i, a in enumerate(advice)]
-        return advised, changes, note, planned
+        return advised, changes, note, plan_level, planned
 
     def _load_changes(self, log_ratio_at, ratio: float, loads, lateral, total: float,
                       site_load_n: float | None) -> tuple[dict[RiskLevel, float], str]:

@@ -152,22 +152,36 @@ def _load_sentence(subject_each: str, gear: GearAdvice, advice: Advice) -> str:
     return f"{opening}: {take}{', or ' + timing if timing else ''}."
 
 
+def _plan_pressures(advice: Advice) -> str:
+    """Return ', the rear left tire at 1.0 bar' for the tires the load plan sets anew."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for g in advice.gears:
+        if not g.is_track and abs(g.plan_inflation_pa - g.inflation_pa) > 1e3:
+            groups.setdefault((g.name.split("_")[0], bar(g.plan_inflation_pa)), []).append(
+                g.name)
+    changed = [f"the {first} tires at {pressure}" if len(names) > 1 else
+               f"the {_label(names[0])} tire at {pressure}"
+               for (first, pressure), names in groups.items()]
+    return f", {' and '.join(changed)}" if changed else ""
+
+
 def _vehicle_load(advice: Advice) -> str:
     site = advice.load_site.replace("_", " ")
     no_risk = advice.load_change_n[RiskLevel.NO_RISK]
     risk = advice.load_change_n[RiskLevel.RISK]
     carried = advice.site_load_n
     now = f" ({kn(carried)} on it now)" if carried is not None and math.isfinite(carried) else ""
+    tires = _plan_pressures(advice)
     if math.isfinite(no_risk):
         if no_risk >= 0.0:
             return (f"The {site} could carry {kn(no_risk)} more{now} and the machine stay at "
-                    "no risk.")
-        return f"Take {kn(-no_risk)} off the {site}{now} for no risk."
+                    f"no risk{tires}.")
+        return f"Take {kn(-no_risk)} off the {site}{now} for no risk{tires}."
     note = advice.load_change_note
     text = note[:1].upper() + note[1:]
     if advice.level == RiskLevel.HIGH_RISK and math.isfinite(risk) and risk < 0.0:
         text += f"{'; t' if text else 'T'}aking {kn(-risk)} off the {site} brings the machine " \
-                "to risk"
+                f"to risk{tires}"
     return f"{text}." if text else ""
 
 

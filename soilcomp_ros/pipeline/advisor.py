@@ -92,7 +92,8 @@ class AdviceStage:
     load_tolerance : float
         Relative change of a gear load that is a change of the inputs.
     inflation_tolerance_pa : float
-        Change of an inflation or of a table's lowest pressure that is a change (Pa).
+        Change of an inflation or of a table's lowest pressure that is a change (Pa); and the
+        accuracy of a measured inflation (``Advisor.pressure_tolerance_pa``).
     inflation_step_pa, load_site
         As ``Advisor``.
     """
@@ -105,11 +106,11 @@ class AdviceStage:
             raise ValueError(f"period_s must be > 0, got {period_s!r}")
         self.model = model
         self.inflation_step_pa, self.load_site = inflation_step_pa, load_site
+        self.inflation_tolerance_pa = inflation_tolerance_pa
         self.configure(classes, min_depth_m)
         self.inputs = ReadingsAssembler(model.vehicle, limits or InputLimits())
         self.moisture = MoistureStrength(model.soil, moisture or MoistureLimits())
         self.period_s, self.load_tolerance = period_s, load_tolerance
-        self.inflation_tolerance_pa = inflation_tolerance_pa
         self._tires = [(i, g) for i, g in enumerate(model.vehicle.gears)
                        if isinstance(g, Wheel)]
         self._last: _Inputs | None = None
@@ -118,7 +119,8 @@ class AdviceStage:
     def configure(self, classes, min_depth_m: float) -> None:
         """Take new risk classes and depth judged (ValueError refuses them); advise anew."""
         self.advisor = Advisor(self.model, classes, min_depth_m, self.inflation_step_pa,
-                               self.load_site)
+                               self.load_site,
+                               pressure_tolerance_pa=self.inflation_tolerance_pa)
         self._last = None
 
     @property

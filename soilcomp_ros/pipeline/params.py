@@ -218,9 +218,10 @@ ADVISOR_PARAMS = RISK_PARAMS + MOISTURE_PARAMS + (
           "a gear load that changed by more than this fraction since the last advice is a "
           "change of the inputs", "", (0.001, 1.0)),
     Param("inflation_tolerance", 5e3,
-          "an inflation pressure, or a tire table's lowest pressure for its load and speed, "
-          "that changed by more than this since the last advice is a change of the inputs",
-          "Pa", (100.0, 1e5)),
+          "accuracy of a measured inflation pressure: one this close to its tire table's "
+          "range is within it; an inflation, or a table's lowest pressure for its load and "
+          "speed, that changed by more than this since the last advice is a change of the "
+          "inputs", "Pa", (100.0, 1e5)),
     Param("inflation_step", 10e3, "step of the inflation pressures advised (0.1 bar)", "Pa",
           (1e3, 1e5)),
     Param("load_site", "hitch",

@@ -233,8 +233,17 @@ def test_vehicle_load_change_at_the_hitch_gives_the_promised_level(tractor, advi
         overall = verdict(tractor, loads.total_n, loads.lateral_shift_m,
                           loads.longitudinal_shift_m, plan)[0]
         assert overall.level <= level, (level, change, overall.reason)
-    # the plan of the no-risk change is in the advice: here none reaches it
-    assert all(g.plan_load_n == g.load_n for g in advice.gears)
+    # the plan is the change to the best level a load change reaches
+    plan_level = min(level for level, change in advice.load_change_n.items()
+                     if math.isfinite(change))
+    assert advice.plan_level == plan_level
+    changed = dataclasses.replace(readings, drawbar_vertical_n=readings.drawbar_vertical_n
+                                  + advice.load_change_n[plan_level])
+    loads = tractor.loads(changed)
+    np.testing.assert_allclose([g.plan_load_n for g in advice.gears], loads.total_n, rtol=1e-9)
+    overall = verdict(tractor, loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
+                      {g.name: g.plan_inflation_pa for g in advice.gears})[0]
+    assert overall.level <= plan_level
 
 
 def test_the_load_change_plan_is_the_gears_loads_and_pressures(tractor, advisor):
@@ -387,3 +396,16 @@ def test_bad_operating_points_raise(advisor):
         advisor.advise(OperatingPoint([1e3] * 3, [0.0] * 3, [0.0] * 3))
     with pytest.raises(ValueError, match="finite"):
         advisor.advise(OperatingPoint([math.nan] * 4, [0.0] * 4, [0.0] * 4))
+
+
+def test_a_measured_pressure_within_the_sensor_accuracy_of_its_table_is_within_it(tractor):
+    # the lightly loaded front tires at 0.8 bar less 2 kPa of sensor noise: no action; 10 kPa
+    # below the table: raise
+    p = point(tractor, OVERLOAD)
+    for below, reason in ((2e3, AdviceReason.NO_ACTION), (10e3, AdviceReason.RAISE_INFLATION)):
+        inflation = {**OVERLOAD.inflation_pa, "front_left": 0.8e5 - below}
+        advice = Advisor(tractor, TERRANIMO, MIN_DEPTH_M).advise(at(p, inflation_pa=inflation))
+        assert advice.gear("front_left").reason == reason
+    assert Advisor(tractor, TERRANIMO, MIN_DEPTH_M, pressure_tolerance_pa=0.0).advise(
+        at(p, inflation_pa={**OVERLOAD.inflation_pa, "front_left": 0.8e5 - 2e3})).gear(
+        "front_left").reason == AdviceReason.RAISE_INFLATION

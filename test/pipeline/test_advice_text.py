@@ -48,8 +48,9 @@ def test_overload_overloaded_and_under_inflated_tires_and_the_hitch():
     assert any(s.startswith("Rear right tire at 0.8 bar: subsoil at risk at 0.30 m; below its "
                             "table's 1.12 bar for 50.7 kN at 3 km/h. Raise to 1.12 bar")
                for s in said)
-    assert said[-1].startswith("Taking all 36 kN off the hitch does not reach no risk; taking "
-                               "27 kN off the hitch brings the machine to risk")
+    assert said[-1] == ("Taking all 36 kN off the hitch does not reach no risk; taking 27 kN "
+                        "off the hitch brings the machine to risk, the rear left tire at 1.0 "
+                        "bar and the rear right tire at 1.12 bar.")
     assert not any("Front" in s for s in said)                  # at no risk: nothing to say
 
 
@@ -78,7 +79,7 @@ def test_timing_names_the_suction_where_pc_follows_it():
     assert len(cannot) == 1 and "off each rear wheel, or wait until suction reaches " in \
         cannot[0] and cannot[0].endswith(" kPa.")
     assert said[-1].startswith("Take ") and said[-1].endswith(
-        "off the hitch (5.2 kN on it now) for no risk.")
+        "off the hitch (5.2 kN on it now) for no risk, the rear tires at 0.8 bar.")
 
 
 def test_a_crawler_at_no_risk_is_told_its_reserve():
