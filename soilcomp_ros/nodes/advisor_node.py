@@ -42,12 +42,14 @@ class AdvisorNode(ModelNode):
                                  p["load_tolerance"], p["inflation_tolerance"],
                                  p["inflation_step"], p["load_site"])
         self.publisher = self.create_publisher(Advice, "soilcomp/advice", self.graph_qos)
-        self.create_subscription(ContactPatches, "soilcomp/contact_patches", self.on_patches,
-                                 self.graph_sub_qos)
         for msg_type, topic, take in ((TwistStamped, "vehicle/ground_speed", self.stage.speed),
                                       (WrenchStamped, "vehicle/hitch_force", self.stage.hitch),
                                       (SoilMoisture, "soil/moisture", self.stage.soil_moisture)):
             self.create_subscription(msg_type, topic, take, self.sensor_qos)
+        # the patches last: of the messages waiting at once, the executor takes the sensors'
+        # first, so that a sample's speed and hitch force are there when it is advised on
+        self.create_subscription(ContactPatches, "soilcomp/contact_patches", self.on_patches,
+                                 self.graph_sub_qos)
         for name, timeout in (("ground_speed", "speed_timeout"), ("hitch_force", "hitch_timeout")):
             health = self.stage.health[name]
             self.diagnostics.add(name, lambda h=health, t=timeout:

@@ -6,8 +6,9 @@ ground speed (the tire tables' speed), the hitch force (the load its site carrie
 soil moisture (the Pc advised on, ``pipeline.moisture``) of the samples it is given, and
 advises (``physics.advice.Advisor``) on a sample when ``period_s`` of sample time has passed
 since the last advice, or at once when its inputs changed: a gear's load by more than
-``load_tolerance``, an inflation pressure or a tire table's lowest pressure for its load and
-speed by more than ``inflation_tolerance_pa``, a gear lifting off or landing, the Pc profile.
+``load_tolerance`` of its load (or of the mean gear load, if that is more), an inflation
+pressure or a tire table's lowest pressure for its load and speed by more than
+``inflation_tolerance_pa``, a gear lifting off or landing, the Pc profile.
 A sample not assessed gives an advice not assessed, with the reason, on the same terms.
 """
 from __future__ import annotations
@@ -90,7 +91,8 @@ class AdviceStage:
     period_s : float
         Sample time between two advices at most (s).
     load_tolerance : float
-        Relative change of a gear load that is a change of the inputs.
+        Relative change of a gear load (of the mean gear load, for a light gear) that is a
+        change of the inputs.
     inflation_tolerance_pa : float
         Change of an inflation or of a table's lowest pressure that is a change (Pa); and the
         accuracy of a measured inflation (``Advisor.pressure_tolerance_pa``).
@@ -213,7 +215,9 @@ class AdviceStage:
             return False
         if np.any((old.loads > 0.0) != (new.loads > 0.0)):
             return True                                       # a gear lifted off or landed
-        scale = np.maximum(np.abs(old.loads), 1.0)
+        # relative to the gear's load, or to the mean gear load for a light gear (a front
+        # wheel unloaded by the draught swings by many per cent of its own load)
+        scale = np.maximum(np.abs(old.loads), max(float(np.mean(np.abs(old.loads))), 1.0))
         if np.any(np.abs(new.loads - old.loads) > self.load_tolerance * scale):
             return True
         tolerance = self.inflation_tolerance_pa

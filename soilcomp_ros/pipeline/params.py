@@ -215,8 +215,9 @@ ADVISOR_PARAMS = RISK_PARAMS + MOISTURE_PARAMS + (
           "publish the advice at least this often while contact patches arrive, in sample time; "
           "at once when its inputs change", "s", (0.05, 3600.0)),
     Param("load_tolerance", 0.05,
-          "a gear load that changed by more than this fraction since the last advice is a "
-          "change of the inputs", "", (0.001, 1.0)),
+          "a gear load that changed by more than this fraction of itself (or of the mean gear "
+          "load, if that is more) since the last advice is a change of the inputs", "",
+          (0.001, 1.0)),
     Param("inflation_tolerance", 5e3,
           "accuracy of a measured inflation pressure: one this close to its tire table's "
           "range is within it; an inflation, or a table's lowest pressure for its load and "
