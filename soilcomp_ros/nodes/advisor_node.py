@@ -18,7 +18,7 @@ from soilcomp_ros.nodes.common import DIAGNOSTICS, Topic, node_main
 from soilcomp_ros.nodes.model_node import ModelNode
 from soilcomp_ros.pipeline.advisor import AdviceStage
 from soilcomp_ros.pipeline.health import OK, OutputHealth, Status
-from soilcomp_ros.pipeline.params import NODE_PARAMS, advisor_limits, moisture_limits
+from soilcomp_ros.pipeline.params import NODE_PARAMS, advisor_limits
 
 
 class AdvisorNode(ModelNode):
@@ -36,11 +36,7 @@ class AdvisorNode(ModelNode):
 
     def __init__(self):
         super().__init__("advisor")
-        p = self.params
-        self.stage = AdviceStage(self.model, p["risk_classes"], p["risk_min_depth"],
-                                 advisor_limits(p), moisture_limits(p), p["advice_period"],
-                                 p["load_tolerance"], p["inflation_tolerance"],
-                                 p["inflation_step"], p["load_site"])
+        self.stage = AdviceStage.from_params(self.model, self.params)
         self.publisher = self.create_publisher(Advice, "soilcomp/advice", self.graph_qos)
         for msg_type, topic, take in ((TwistStamped, "vehicle/ground_speed", self.stage.speed),
                                       (WrenchStamped, "vehicle/hitch_force", self.stage.hitch),

@@ -118,6 +118,20 @@ class AdviceStage:
         self._last: _Inputs | None = None
         self._next_s = -math.inf
 
+    @classmethod
+    def from_params(cls, model, values: dict) -> AdviceStage:
+        """Return the stage the advisor node runs with parameters ``values`` (by name).
+
+        ``values`` holds the advisor's parameters (``pipeline.params.NODE_PARAMS["advisor"]``:
+        its defaults overlaid with a parameter file's, e.g. the offline analysis's).
+        """
+        from soilcomp_ros.pipeline.params import advisor_limits, moisture_limits
+
+        return cls(model, values["risk_classes"], values["risk_min_depth"],
+                   advisor_limits(values), moisture_limits(values), values["advice_period"],
+                   values["load_tolerance"], values["inflation_tolerance"],
+                   values["inflation_step"], values["load_site"])
+
     def configure(self, classes, min_depth_m: float) -> None:
         """Take new risk classes and depth judged (ValueError refuses them); advise anew."""
         self.advisor = Advisor(self.model, classes, min_depth_m, self.inflation_step_pa,

@@ -21,7 +21,7 @@ from soilcomp_ros.graph import bags_dir
 from soilcomp_ros.physics.advice import AdviceReason
 from soilcomp_ros.physics.risk import RiskLevel
 from soilcomp_ros.pipeline.advisor import AdviceStage, worst_sample
-from soilcomp_ros.pipeline.params import advisor_limits, defaults, moisture_limits
+from soilcomp_ros.pipeline.params import defaults
 
 BAG = bags_dir() / "seed000_overload"
 
@@ -33,13 +33,8 @@ def replay(inflation_pa=None, hitch_change_n=0.0):
     ``hitch_change_n`` (N) more down than recorded.
     """
     params, _ = offline_params(find_scenario(BAG))
-    values = {**defaults("advisor"), **params}
     chain = chain_of(params)
-    stage = AdviceStage(chain.loads.model, values["risk_classes"], values["risk_min_depth"],
-                        advisor_limits(values), moisture_limits(values),
-                        values["advice_period"], values["load_tolerance"],
-                        values["inflation_tolerance"], values["inflation_step"],
-                        values["load_site"])
+    stage = AdviceStage.from_params(chain.loads.model, {**defaults("advisor"), **params})
     ambient = params["ambient_pressure"]
     verdicts, samples = {}, []
     store = build_typestore()
