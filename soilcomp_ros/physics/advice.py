@@ -259,11 +259,10 @@ def level_ceiling(classes: RiskClasses, level: RiskLevel) -> float:
 
 @dataclass(frozen=True)
 class _Worst:
-    """The worst cell of a stress profile against Pc."""
+    """The worst cell of a stress profile against Pc: its sigma_z / Pc and depth (m)."""
 
     ratio: float
     depth_m: float
-    stress_pa: float
 
 
 class _Search:
@@ -306,8 +305,8 @@ class _Search:
                 (x0, p0), (x1, p1) = feasible, infeasible
                 if x1 - x0 <= self.x_tolerance:
                     return feasible
-                x = x0 + (self.aim - p0) * (x1 - x0) / (p1 - p0) if math.isfinite(p0) \
-                    else 0.5 * (x0 + x1)
+                x = x0 + (self.aim - p0) * (x1 - x0) / (p1 - p0) \
+                    if math.isfinite(p0) and math.isfinite(p1) else 0.5 * (x0 + x1)
                 x = min(max(x, x0 + 0.05 * (x1 - x0)), x1 - 0.05 * (x1 - x0))
             elif feasible:                                  # all below: go up
                 x = min(x, self.high) if math.isfinite(x) and x > feasible[0] else self.high
@@ -419,8 +418,7 @@ class Advisor:
     def _worst(self, vertical_pa: np.ndarray, pc_pa: np.ndarray) -> _Worst:
         ratios = vertical_pa[self._rows] / pc_pa[:, None]
         row, column = np.unravel_index(int(ratios.argmax()), ratios.shape)
-        return _Worst(float(ratios[row, column]), float(self.depths_m[row]),
-                      float(vertical_pa[self._rows][row, column]))
+        return _Worst(float(ratios[row, column]), float(self.depths_m[row]))
 
     def _key(self, index: int, load_n: float, lateral_m: float, along_m: float,
              inflation_pa: float | None) -> tuple:
@@ -441,7 +439,7 @@ class Advisor:
                     inflation_pa: float | None, pc_pa: np.ndarray) -> _Worst:
         """Return the gear's own verdict at a load and inflation, once per key and advice."""
         if not load_n > 0.0:
-            return _Worst(0.0, math.nan, 0.0)
+            return _Worst(0.0, math.nan)
         key = self._key(index, load_n, lateral_m, along_m, inflation_pa)
         if key not in self._worsts:
             patch = self._patch(index, load_n, lateral_m, along_m, inflation_pa)

@@ -243,11 +243,10 @@ def node_model():
     """Return the physics core built directly, with the model settings of monitor.yaml."""
     params = yaml.safe_load((config_dir() / "params/monitor.yaml").read_text())
     p = params["/**"]["ros__parameters"]
-    comparator = params["/**/comparator"]["ros__parameters"]
     return CompactionModel(load_vehicle(resolve_config(p["vehicle_config"])),
                            load_soil(resolve_config(p["soil_config"])),
                            wheel_cell_m=p["contact_cell"],
-                           risk_min_depth_m=comparator["risk_min_depth"],
+                           risk_min_depth_m=p["risk_min_depth"],
                            depths_m=depth_grid(p["depth_step"]))
 
 
