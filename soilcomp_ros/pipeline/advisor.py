@@ -164,6 +164,16 @@ class AdviceStage:
         return self.sample(estimate.stamp_s, point_from_estimate(estimate),
                            estimate.degraded_reason, estimate.not_assessed_reason)
 
+    def advise(self, estimate) -> AdviceSample:
+        """Return the advice on an Estimate now, due or not (the period is left as it is).
+
+        For the advice of one chosen sample, e.g. a run's worst: call it when a verdict's
+        overall sigma_z / Pc beats the run's so far, with the speed, hitch force and soil
+        moisture of that moment still at hand.
+        """
+        return self._advise(estimate.stamp_s, point_from_estimate(estimate),
+                            estimate.degraded_reason, estimate.not_assessed_reason, True)
+
     def sample(self, stamp_s: float, point: OperatingPoint | None, degraded_reason: str = "",
                not_assessed_reason: str = "") -> AdviceSample | None:
         """Take one sample's operating point (None: not assessed); return the advice when due.
@@ -171,11 +181,16 @@ class AdviceStage:
         The stage fills in the speed and the hitch's load valid at the sample's stamp (None,
         and a degraded reason, when stale) and the Pc of the soil moisture then.
         """
+        return self._advise(stamp_s, point, degraded_reason, not_assessed_reason, False)
+
+    def _advise(self, stamp_s: float, point: OperatingPoint | None, degraded_reason: str,
+                not_assessed_reason: str, now: bool) -> AdviceSample | None:
+        """Advise on a sample when it is due, or ``now``."""
         reasons = [degraded_reason] if degraded_reason else []
         strength = self.moisture.strength(stamp_s)
         if point is None:
             inputs = _Inputs(np.zeros(0), np.zeros(0), np.zeros(0), strength, False)
-            if not self._due(stamp_s, inputs):
+            if not (now or self._due(stamp_s, inputs)):
                 return None
             reason = not_assessed_reason or "no operating point"
             return AdviceSample(stamp_s, None, (f"No advice: {reason}.",), degraded_reason,
@@ -192,7 +207,7 @@ class AdviceStage:
         point = OperatingPoint(point.load_n, point.lateral_shift_m, point.longitudinal_shift_m,
                                point.inflation_pa, speed if point.speed_mps is None
                                else point.speed_mps, point.patches, site_load)
-        if not self._due(stamp_s, self._inputs(point, strength)):
+        if not (now or self._due(stamp_s, self._inputs(point, strength))):
             return None
         try:
             advice = self.advisor.advise(point, strength)

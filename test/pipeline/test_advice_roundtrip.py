@@ -27,7 +27,7 @@ BAG = bags_dir() / "seed000_overload"
 
 
 def replay(inflation_pa=None, hitch_change_n=0.0):
-    """Return (verdicts by stamp, advice samples) of the bag through chain and advisor.
+    """Return (verdicts, loads by stamp, advice samples, the worst moment's) of the run.
 
     The tires read ``inflation_pa`` (Pa, per tire; None: as recorded) and the hitch
     ``hitch_change_n`` (N) more down than recorded.
@@ -36,7 +36,7 @@ def replay(inflation_pa=None, hitch_change_n=0.0):
     chain = chain_of(params)
     stage = AdviceStage.from_params(chain.loads.model, {**defaults("advisor"), **params})
     ambient = params["ambient_pressure"]
-    verdicts, samples = {}, []
+    verdicts, loads, samples, worst = {}, {}, [], None
     store = build_typestore()
     with closing(open_bag(BAG)) as reader:
         found = connections(reader, BAG, INPUT_TOPICS, required=("vehicle/imu",))
@@ -52,10 +52,17 @@ def replay(inflation_pa=None, hitch_change_n=0.0):
                 out = chain.imu(msg)
                 if out.verdict is not None:
                     verdicts[round(out.verdict.stamp_s, 6)] = out.verdict
+                if out.estimate is not None and out.estimate.loads is not None:
+                    loads[round(out.estimate.stamp_s, 6)] = out.estimate.loads.total_n
                 if out.estimate is not None:
                     advised = stage.estimate(out.estimate)
                     if advised is not None:
                         samples.append(advised)
+                # the run's worst moment: advised on when it comes
+                overall = out.verdict.overall if out.verdict is not None else None
+                if overall is not None and (worst is None or
+                                            overall.worst_ratio > worst.advice.worst_ratio):
+                    worst = stage.advise(out.estimate)
                 continue
             {"vehicle/ground_speed": chain.speed, "vehicle/hitch_force": chain.hitch,
              "vehicle/tire_pressure": chain.tire_pressure,
@@ -64,13 +71,16 @@ def replay(inflation_pa=None, hitch_change_n=0.0):
                 stage.speed(msg)
             elif topic == "vehicle/hitch_force":
                 stage.hitch(msg)
-    return verdicts, samples
+    return verdicts, loads, samples, worst
 
 
 @pytest.fixture(scope="module")
 def overload():
-    verdicts, samples = replay()
-    worst = worst_sample(samples)
+    verdicts, _, samples, worst = replay()
+    # the worst moment's advice is that of the highest verdict; the 1 Hz ones are below it
+    assert worst.advice.worst_ratio == pytest.approx(max(
+        v.overall.worst_ratio for v in verdicts.values() if v.overall is not None))
+    assert worst_sample(samples).advice.worst_ratio <= worst.advice.worst_ratio
     return verdicts, worst
 
 
@@ -94,7 +104,7 @@ def test_the_advised_inflation_replays_to_the_advised_level(overload):
     advice = worst.advice
     inflation = {g.name: g.advised_inflation_pa if g.has_inflation_advice else g.inflation_pa
                  for g in advice.gears}
-    verdicts, _ = replay(inflation_pa=inflation)
+    verdicts, _, _, _ = replay(inflation_pa=inflation)
     replayed = verdicts[round(worst.stamp_s, 6)]
     assert replayed.overall.level == advice.advised_level
     assert replayed.overall.worst_ratio == pytest.approx(advice.advised_ratio, rel=1e-6)
@@ -105,11 +115,10 @@ def test_the_advised_inflation_and_load_replay_to_the_promised_level(overload):
     advice = worst.advice
     change = advice.load_change_n[advice.plan_level]
     inflation = {g.name: g.plan_inflation_pa for g in advice.gears}
-    verdicts, samples = replay(inflation_pa=inflation, hitch_change_n=change)
+    verdicts, loads, _, _ = replay(inflation_pa=inflation, hitch_change_n=change)
     replayed = verdicts[round(worst.stamp_s, 6)]
     assert replayed.overall.level <= advice.plan_level == RiskLevel.RISK
     assert replayed.overall.level < advice.level                   # out of high risk
     # the loads are the planned ones (the split is linear in the hitch force)
-    replanned = [s for s in samples if abs(s.stamp_s - worst.stamp_s) < 1e-6]
-    assert not replanned or [g.load_n for g in replanned[0].advice.gears] == pytest.approx(
+    assert list(loads[round(worst.stamp_s, 6)]) == pytest.approx(
         [g.plan_load_n for g in advice.gears], rel=1e-6)

@@ -134,3 +134,14 @@ def test_worst_sample_and_point_from_estimate(model):
     assert point_from_estimate(Estimate(0.0, not_assessed_reason="x")) is None
     point = point_from_estimate(estimate(model, 0.0, WORKING), 1.0, 2e3)
     assert point.speed_mps == 1.0 and point.site_load_n == 2e3 and len(point.patches) == 4
+
+
+def test_advise_now_gives_the_advice_of_a_chosen_sample_and_keeps_the_period(model):
+    stage = fed(model, period_s=1.0)
+    assert stage.estimate(estimate(model, 0.1, WORKING)) is not None
+    chosen = stage.advise(estimate(model, 0.2, WORKING))          # not due, advised anyway
+    assert chosen.advice is not None and chosen.stamp_s == pytest.approx(0.2)
+    assert stage.estimate(estimate(model, 0.3, WORKING)) is None  # the period is unchanged
+    assert stage.estimate(estimate(model, 1.1, WORKING)) is not None
+    missing = stage.advise(Estimate(1.2, not_assessed_reason="x"))
+    assert missing.advice is None and missing.not_assessed_reason == "x"
