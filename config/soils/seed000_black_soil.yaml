@@ -13,6 +13,11 @@ cohesion: "2.5 kPa"
 friction_angle: "28.2 deg"
 shear_modulus_k: "0.041 m"
 concentration_factor: 2      # Table 1 (v = 2; Sohne's classes would put a moist soil at 5)
+# The soil memory of the field map (physics/soil_memory.py): ASSUMED as well, the paper gives
+# neither. Dry bulk density of the undisturbed soil, and the compression index lambda of its
+# virgin compression line (specific volume per unit ln stress; sandy loams about 0.1-0.15).
+bulk_density: "1300 kg/m3"
+compression_index: 0.12
 precompression:
   depths: ["0 m", "0.25 m", "0.35 m", "1.0 m"]
   pc: ["60 kPa", "60 kPa", "120 kPa", "100 kPa"]

@@ -248,6 +248,7 @@ _SOIL_FIELDS = (
     ("clay_fraction", "clay_fraction", None),
     ("matric_suction_pa", "matric_suction", "pressure"),
     ("shear_limit_m", "shear_limit", "length"),
+    ("compression_index", "compression_index", None),
 )
 _REQUIRED_SOIL_FIELDS = ("kc", "kphi", "n", "cohesion_pa", "friction_angle_rad")
 
@@ -289,8 +290,9 @@ def load_soil(path: str | os.PathLike):
     path : str or PathLike
         YAML file with ``name``, ``kc``, ``kphi``, ``n``, ``cohesion``, ``friction_angle`` and
         optional ``shear_modulus_k``, ``concentration_factor``, ``bulk_density``,
-        ``clay_fraction``, ``matric_suction``, ``shear_limit`` and ``precompression`` (either
-        ``depths`` + ``pc`` lists or ``depths`` + ``pedotransfer`` model name).
+        ``clay_fraction``, ``matric_suction``, ``shear_limit``, ``compression_index`` and
+        ``precompression`` (either ``depths`` + ``pc`` lists or ``depths`` + ``pedotransfer``
+        model name).
 
     Returns
     -------

@@ -16,6 +16,7 @@ concentration_factor      --              Frohlich concentration factor v (seed 
 bulk_density_kg_m3        kg/m^3          dry bulk density (pedotransfer input, seed 001 eq. 29)
 clay_fraction             -- (0-1)        clay mass fraction (pedotransfer input)
 matric_suction_pa         Pa              matric suction (pedotransfer input)
+compression_index         --              lambda of the virgin compression line (soil_memory)
 precompression            StrengthProfile precompression stress Pc per depth
 shear_limit_m             m               tangential displacement at tau_max (seed 004, x_lim)
 ========================  ==============  ==========================================================
@@ -253,6 +254,7 @@ class Soil:
     matric_suction_pa: float | None = None
     precompression: StrengthProfile | None = None
     shear_limit_m: float | None = None
+    compression_index: float | None = None
 
     def __post_init__(self) -> None:
         if not math.isfinite(self.kc):
@@ -267,6 +269,7 @@ class Soil:
         _check_range("clay_fraction", self.clay_fraction, 0.0, 1.0, "[]")
         _check_range("matric_suction_pa", self.matric_suction_pa, 0.0, math.inf)
         _check_range("shear_limit_m", self.shear_limit_m, 0.0, math.inf)
+        _check_range("compression_index", self.compression_index, 0.0, math.inf)
 
     def strength_profile(self, model: str = "schjonning_lamande_2018") -> StrengthProfile:
         """Return the configured Pc profile, else a depth-uniform one from the pedotransfer inputs.
