@@ -103,7 +103,7 @@ class CompressionLine:
         return self.particle_density_kg_m3 / self.initial_bulk_density_kg_m3
 
     def specific_volume(self, pc0_pa, pc_pa) -> np.ndarray:
-        """V = v0 - lambda ln(Pc / Pc0), eq. 2, never below 1 (no pores left).
+        """Return the specific volume v = v0 - lambda ln(Pc / Pc0), eq. 2, never below 1.
 
         ``pc0_pa`` is the undisturbed soil's Pc and ``pc_pa`` the present one (Pa, >= pc0_pa:
         a soil is never looser than undisturbed), broadcast together.
@@ -118,6 +118,6 @@ class CompressionLine:
         return self.particle_density_kg_m3 / self.specific_volume(pc0_pa, pc_pa)
 
     def settlement_ratio(self, pc0_pa, pc_pa) -> np.ndarray:
-        """H / H = (v0 - v) / v0 (-): how much of its thickness a layer settled."""
+        """Return h / H = (v0 - v) / v0 (-): how much of its thickness a layer settled."""
         v0 = self.initial_specific_volume
         return (v0 - self.specific_volume(pc0_pa, pc_pa)) / v0
