@@ -23,6 +23,8 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
@@ -30,6 +32,9 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-can</exec_depend>
   <exec_depend>python3-serial</exec_depend>
+  <exec_depend>python3-pyproj</exec_depend>
+  <exec_depend>python3-rasterio</exec_depend>
+  <exec_depend>python3-shapely</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>
