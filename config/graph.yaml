@@ -11,6 +11,9 @@ monitor:              # the estimation chain: sensor topics in, loads / stress /
   - name: comparator
     executable: comparator_node
     parameters: [params/monitor.yaml]
+  - name: map
+    executable: map_node
+    parameters: [params/monitor.yaml]
 bridges:              # live hardware: started with `soilcomp monitor --bridges` / bridges:=true
   # managed (lifecycle) nodes: both starters configure, then activate them; their parameter
   # files are written from the table (python -m soilcomp_ros.pipeline.params <name>)

@@ -1,4 +1,4 @@
-# Parameters of the estimation chain (dynamics, stress, comparator): their defaults, written from
+# Parameters of the estimation chain (dynamics, stress, comparator, map): their defaults, written from
 # the table in soilcomp_ros/pipeline/params.py (`python -m soilcomp_ros.pipeline.params`), so a node
 # started without this file runs the same. `/**` sets the model once for all three nodes, so that
 # they describe one machine on one soil. Copy the file to change values.
@@ -79,3 +79,46 @@
     gauge_rate: 25.0
     # a gauge with no reading for this long is STALE [s]
     gauge_timeout: 2.0
+'/**/map':
+  ros__parameters:
+    # risk classes of stress / precompression stress (one of: terranimo, horn_fleige)
+    risk_classes: terranimo
+    # judge compaction risk at this depth and below: the subsoil under the plough layer,
+    #   which tillage loosens every season (0: the whole profile) [m]
+    risk_min_depth: 0.3
+    # name of the field: a field-map file of another field is refused
+    field_name: field
+    # field-map file (.npz): continued when it exists, written at shutdown; empty: the map
+    #   starts afresh and is not kept
+    field_map: ''
+    # folder the GeoJSON and GeoTIFF of the map are written to at shutdown (and on
+    #   ~/write_outputs); empty: none at shutdown
+    output_dir: ''
+    # projected CRS of the map (e.g. EPSG:32633); empty: the field map's, or the UTM zone of
+    #   the first fix
+    crs: ''
+    # side of the map's square cells [m]
+    map_cell: 0.5
+    # spacing of the map's depths from risk_min_depth to the deepest profile depth (memory
+    #   grows with their number) [m]
+    map_depth_step: 0.1
+    # loadings of a cell further apart than this are separate passes (the rear wheels in the
+    #   front wheels' track are the same pass) [s]
+    pass_gap: 10.0
+    # longest gap between two fixes (or headings) a sample is placed between; a longer one
+    #   is an outage, left unmapped [s]
+    max_fix_gap: 1.0
+    # a fix farther than this from the map's worked cells (from its origin before any) is
+    #   refused [m]
+    max_field_distance: 1000.0
+    # GNSS antenna position forward in the body frame (frame_id) [m]
+    antenna_x: 0.0
+    # GNSS antenna position left in the body frame (frame_id) [m]
+    antenna_y: 0.0
+    # rate of soilcomp/risk_map, in node time [Hz]
+    map_rate: 0.5
+    # frame of soilcomp/risk_map: x east, y north (grid of the map's CRS), origin at the
+    #   map's origin (a tile corner near the first fix)
+    map_frame_id: map
+    # no accepted GNSS fix for this long is STALE [s]
+    fix_timeout: 1.0

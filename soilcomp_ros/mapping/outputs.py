@@ -307,3 +307,14 @@ def picture(field_map: FieldMap, classes, ax) -> None:
     ax.legend(handles=[Patch(color=c, label=n) for c, n in zip(LEVEL_COLOURS, LEVEL_NAMES,
                                                                  strict=True)],
               loc="upper right", fontsize="small")
+
+
+def write_outputs(field_map: FieldMap, classes, folder) -> list[Path]:
+    """Write ``<field>.geojson`` and ``<field>.tif`` (when cells were worked) into ``folder``."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    stem = "".join(c if c.isalnum() or c in "-_." else "_" for c in field_map.field) or "field"
+    written = [write_geojson(field_map, classes, folder / f"{stem}.geojson")]
+    if field_map.bounds is not None:
+        written.append(write_geotiff(field_map, folder / f"{stem}.tif"))
+    return written

@@ -4,7 +4,7 @@ The map node and the offline chain both run a :class:`FieldMapper`, so that a ba
 and offline gives equal cells. What it takes:
 
 * ``vehicle/fix`` (NavSatFix): the GNSS antenna's WGS 84 position. Refused (counted, with the
-  reason, on the ``fix`` health): no fix (status below STATUS_FIX), a position that is not
+  reason, on the ``fix`` health): no fix (status STATUS_NO_FIX), a position that is not
   finite, and a fix farther than ``max_field_distance`` from the map's worked cells (from its
   origin before any), the fix of another field. The first accepted fix of a run without a map
   file makes the map: its CRS is the UTM zone of that fix unless ``crs`` names one.
@@ -29,6 +29,7 @@ import math
 from bisect import bisect_left
 from collections import Counter
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -37,8 +38,8 @@ from soilcomp_ros.mapping.footprint import body_pose, depth_weights, patch_point
 from soilcomp_ros.physics.soil_memory import CompressionLine
 from soilcomp_ros.pipeline.health import OK, WARN, InputHealth, Status
 
-STATUS_FIX = 0
-"""sensor_msgs/NavSatStatus.STATUS_FIX: the lowest status that is a position."""
+STATUS_NO_FIX = -1
+"""sensor_msgs/NavSatStatus.STATUS_NO_FIX (STATUS_UNKNOWN, -2, is taken as a position)."""
 PENDING_LIMIT = 1000
 """Most samples kept waiting for a position (100 s at 10 Hz); the oldest then go unmapped."""
 NO_POSITION = "no position (GNSS outage or no fix)"
@@ -176,7 +177,7 @@ class FieldMapper:
     def fix(self, msg) -> None:
         """Take a NavSatFix (the antenna's WGS 84 position)."""
         t, lat, lon = stamp_of(msg.header), msg.latitude, msg.longitude
-        if msg.status.status < STATUS_FIX:
+        if msg.status.status == STATUS_NO_FIX:
             return self.fix_health.reject(f"status {msg.status.status}: no fix")
         if not (math.isfinite(lat) and math.isfinite(lon) and math.isfinite(t)):
             return self.fix_health.reject(f"latitude {lat!r}, longitude {lon!r} deg")
@@ -298,3 +299,19 @@ class FieldMapper:
                 f"{self.longest_outage_s:.1f} s); their verdicts stand, without position"
                 for reason, n in self.unmapped.items()] + \
             [w for w in (self.fix_health.warning(), self.heading_health.warning()) if w]
+
+
+def open_mapper(model, settings: MapSettings, field_map_path: str = "") -> FieldMapper:
+    """Return a FieldMapper continuing the map file ``field_map_path`` when it exists.
+
+    Raises
+    ------
+    ValueError
+        (FieldMapError) the file is of another field, CRS, cell size, depths or soil; or the
+        soil cannot be mapped.
+    """
+    mapper = FieldMapper(model, settings)
+    if field_map_path and Path(field_map_path).exists():
+        mapper = FieldMapper(model, settings, FieldMap.load(
+            field_map_path, settings.field, settings.crs, **mapper.expected()))
+    return mapper

@@ -147,6 +147,8 @@ MIN_TIRE_PRESSURE = Param("min_tire_pressure", 20e3, "smallest plausible inflati
                           "Pa", (0.0, 1e6))
 MAX_TIRE_PRESSURE = Param("max_tire_pressure", 1e6, "largest plausible inflation pressure", "Pa",
                           (1e4, 1e7))
+FIX_TIMEOUT = Param("fix_timeout", 1.0, "no accepted GNSS fix for this long is STALE", "s",
+                    (0.01, 60.0), dynamic=True)
 GAUGE_LAYOUT = Param("gauge_layout", "fields/seed000_gauges.yaml",
                      "field set-up of the buried gauges (relative to config/); empty: no gauges")
 GAUGE_RATE = Param("gauge_rate", 25.0, "expected scan rate of the gauge collector (0: not "
@@ -178,19 +180,55 @@ DYNAMICS_PARAMS = (
     MAX_TIRE_PRESSURE,
 )
 
+RISK_CLASSES_PARAM = Param("risk_classes", "terranimo",
+                           "risk classes of stress / precompression stress",
+                           choices=tuple(RISK_CLASSES), dynamic=True)
+RISK_MIN_DEPTH = Param("risk_min_depth", 0.3,
+                       "judge compaction risk at this depth and below: the subsoil under the "
+                       "plough layer, which tillage loosens every season (0: the whole "
+                       "profile)", "m", (0.0, 1.0), dynamic=True)
+
 COMPARATOR_PARAMS = (
-    Param("risk_classes", "terranimo", "risk classes of stress / precompression stress",
-          choices=tuple(RISK_CLASSES), dynamic=True),
-    Param("risk_min_depth", 0.3,
-          "judge compaction risk at this depth and below: the subsoil under the plough layer, "
-          "which tillage loosens every season (0: the whole profile)", "m", (0.0, 1.0),
-          dynamic=True),
+    RISK_CLASSES_PARAM,
+    RISK_MIN_DEPTH,
     GAUGE_LAYOUT,
     Param("agreement_window", 2.0,
           "compare gauges only while a running gear is this close along the track", "m",
           (0.1, 100.0)),
     GAUGE_RATE,
     GAUGE_TIMEOUT,
+)
+
+# --- the field map (map node; risk_classes and risk_min_depth as the comparator's) ----------
+MAP_PARAMS = (
+    RISK_CLASSES_PARAM,
+    RISK_MIN_DEPTH,
+    Param("field_name", "field", "name of the field: a field-map file of another field is "
+          "refused"),
+    Param("field_map", "", "field-map file (.npz): continued when it exists, written at "
+          "shutdown; empty: the map starts afresh and is not kept"),
+    Param("output_dir", "", "folder the GeoJSON and GeoTIFF of the map are written to at "
+          "shutdown (and on ~/write_outputs); empty: none at shutdown"),
+    Param("crs", "", "projected CRS of the map (e.g. EPSG:32633); empty: the field map's, or "
+          "the UTM zone of the first fix"),
+    Param("map_cell", 0.5, "side of the map's square cells", "m", (0.05, 10.0)),
+    Param("map_depth_step", 0.1, "spacing of the map's depths from risk_min_depth to the "
+          "deepest profile depth (memory grows with their number)", "m", (0.01, 1.0)),
+    Param("pass_gap", 10.0, "loadings of a cell further apart than this are separate passes "
+          "(the rear wheels in the front wheels' track are the same pass)", "s",
+          (0.1, 86400.0)),
+    Param("max_fix_gap", 1.0, "longest gap between two fixes (or headings) a sample is "
+          "placed between; a longer one is an outage, left unmapped", "s", (0.01, 60.0)),
+    Param("max_field_distance", 1000.0, "a fix farther than this from the map's worked cells "
+          "(from its origin before any) is refused", "m", (1.0, 1e7)),
+    Param("antenna_x", 0.0, "GNSS antenna position forward in the body frame (frame_id)", "m",
+          (-50.0, 50.0)),
+    Param("antenna_y", 0.0, "GNSS antenna position left in the body frame (frame_id)", "m",
+          (-50.0, 50.0)),
+    Param("map_rate", 0.5, "rate of soilcomp/risk_map, in node time", "Hz", (0.01, 10.0)),
+    Param("map_frame_id", "map", "frame of soilcomp/risk_map: x east, y north (grid of the "
+          "map's CRS), origin at the map's origin (a tile corner near the first fix)"),
+    FIX_TIMEOUT,
 )
 
 # --- the sensor bridges (managed nodes: soilcomp_ros/nodes/*_bridge.py) ---------------------
@@ -224,8 +262,7 @@ VBOX_BRIDGE_PARAMS = CAN_PARAMS + (
     SPEED_RATE,
     SPEED_TIMEOUT,
     Param("fix_rate", 10.0, "expected GNSS fix rate (0: not checked)", "Hz", (0.0, 1000.0)),
-    Param("fix_timeout", 1.0, "no accepted GNSS fix for this long is STALE", "s",
-          (0.01, 60.0), dynamic=True),
+    FIX_TIMEOUT,
     RATE_TOLERANCE,
     MAX_SPEED,
     MAX_ACCELERATION,
@@ -301,6 +338,7 @@ NODE_PARAMS = {
     "dynamics": MODEL_PARAMS + DYNAMICS_PARAMS,
     "stress": MODEL_PARAMS,
     "comparator": MODEL_PARAMS + COMPARATOR_PARAMS,
+    "map": MODEL_PARAMS + MAP_PARAMS,
     "vbox_bridge": VBOX_BRIDGE_PARAMS,
     "tpms_bridge": TPMS_BRIDGE_PARAMS,
     "hitch_bridge": HITCH_BRIDGE_PARAMS,
@@ -360,7 +398,7 @@ def yaml_text(nodes, header: str, shared: tuple = ()) -> str:
 
 
 MONITOR_HEADER = """\
-Parameters of the estimation chain (dynamics, stress, comparator): their defaults, written from
+Parameters of the estimation chain (dynamics, stress, comparator, map): their defaults, written from
 the table in soilcomp_ros/pipeline/params.py (`python -m soilcomp_ros.pipeline.params`), so a node
 started without this file runs the same. `/**` sets the model once for all three nodes, so that
 they describe one machine on one soil. Copy the file to change values."""
@@ -368,7 +406,7 @@ they describe one machine on one soil. Copy the file to change values."""
 
 def monitor_yaml() -> str:
     """Return the text of config/params/monitor.yaml."""
-    return yaml_text(("dynamics", "stress", "comparator"), MONITOR_HEADER, MODEL_PARAMS)
+    return yaml_text(("dynamics", "stress", "comparator", "map"), MONITOR_HEADER, MODEL_PARAMS)
 
 
 def build_model(values: dict) -> CompactionModel:
@@ -408,6 +446,18 @@ def input_limits(values: dict) -> InputLimits:
         speed_rate_hz=values["speed_rate"], hitch_rate_hz=values["hitch_rate"],
         tire_pressure_rate_hz=values["tire_pressure_rate"],
         rate_tolerance=values["rate_tolerance"])
+
+
+def map_settings(values: dict):
+    """Return the MapSettings the MAP_PARAMS ``values`` describe (m, s)."""
+    from soilcomp_ros.pipeline.mapper import MapSettings
+
+    return MapSettings(
+        field=values["field_name"], crs=values["crs"], cell_m=values["map_cell"],
+        depth_step_m=values["map_depth_step"], min_depth_m=values["risk_min_depth"],
+        classes=values["risk_classes"], pass_gap_s=values["pass_gap"],
+        max_gap_s=values["max_fix_gap"], max_field_distance_m=values["max_field_distance"],
+        antenna_x_m=values["antenna_x"], antenna_y_m=values["antenna_y"])
 
 
 def bridge_yaml(bridge: str) -> str:
