@@ -7,11 +7,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 28780000000
-    message_count: 4290
+    message_count: 4833
     path: seed000_6kmh_0.mcap
     starting_time:
       nanoseconds_since_epoch: 1750000000000000000
-  message_count: 4290
+  message_count: 4833
   relative_file_paths:
   - seed000_6kmh_0.mcap
   ros_distro: jazzy
@@ -134,4 +134,50 @@ rosbag2_bagfile_information:
       type: soilcomp_ros/msg/EarthPressureScan
       type_description_hash: 
         RIHS01_3d0649a5853871174d3574b7d036bba3a55876e80ddc42be8a147919b8a35772
+  - message_count: 288
+    topic_metadata:
+      name: /vehicle/fix
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 0
+          sec: 0
+        depth: 50
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 0
+          sec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 0
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/NavSatFix
+      type_description_hash: 
+        RIHS01_62223ab3fe210a15976021da7afddc9e200dc9ec75231c1b6a557fc598a65404
+  - message_count: 255
+    topic_metadata:
+      name: /vehicle/heading
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 0
+          sec: 0
+        depth: 50
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 0
+          sec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 0
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: geometry_msgs/msg/QuaternionStamped
+      type_description_hash: 
+        RIHS01_381add86c6c3160644d228ca342182c7fd6c7fab11c7a85ad817a9cc22dbac6e
   version: 9

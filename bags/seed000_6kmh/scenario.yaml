@@ -1,6 +1,6 @@
 format: 1
 name: seed000_6kmh
-description: the same at 6 km/h
+description: the same at 6 km/h, with GNSS fix and heading
 synthesized: true
 generator: python -m soilcomp_ros.bag.synthesize --out bags/ --only seed000_6kmh
 seed: 5002
@@ -156,3 +156,11 @@ topics:
     type: soilcomp_ros/msg/EarthPressureScan
     count: 720
     rate_hz: 25.0
+  /vehicle/fix:
+    type: sensor_msgs/msg/NavSatFix
+    count: 288
+    rate_hz: 10.0
+  /vehicle/heading:
+    type: geometry_msgs/msg/QuaternionStamped
+    count: 255
+    rate_hz: 10.0

@@ -17,22 +17,24 @@ import yaml
 from soilcomp_ros.bag.common import build_typestore, open_bag
 from soilcomp_ros.bag.reading import MissingTopicError, connections, messages
 from soilcomp_ros.bag.recorded import warn_gauges
-from soilcomp_ros.bag.run import INPUT_TOPICS, Run, RunBuilder
+from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, Run, RunBuilder
 from soilcomp_ros.graph import config_dir, resolve_config
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.pipeline.chain import OfflineChain, stamp_seconds
+from soilcomp_ros.pipeline.mapper import open_mapper
 from soilcomp_ros.pipeline.params import (
     NODE_PARAMS,
     SHARED_SECTION,
     build_model,
     input_limits,
+    map_settings,
     node_section,
 )
 
 MONITOR_PARAMS = "params/monitor.yaml"
 """Node parameters of the estimation chain, relative to config/."""
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
-CHAIN_NODES = ("dynamics", "stress", "comparator")
+CHAIN_NODES = ("dynamics", "stress", "comparator", "map")
 
 
 class ScenarioError(ValueError):
@@ -178,9 +180,11 @@ def chain_of(params: dict) -> OfflineChain:
     model = build_model(params)
     layout = load_gauge_layout(resolve_config(params["gauge_layout"])) \
         if params["gauge_layout"] else None
+    mapper = None if model.strength is None else \
+        open_mapper(model, map_settings(params), params["field_map"])
     return OfflineChain(model, input_limits(params), params["publish_rate"],
                         params["risk_classes"], params["risk_min_depth"], layout,
-                        params["agreement_window"], params["gauge_rate"])
+                        params["agreement_window"], params["gauge_rate"], mapper)
 
 
 class _Outputs:
@@ -284,10 +288,12 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     record = _Outputs(chain, builder)
     routes = {"vehicle/imu": chain.imu, "vehicle/ground_speed": chain.speed,
               "vehicle/hitch_force": chain.hitch, "vehicle/tire_pressure": chain.tire_pressure,
-              "soil/earth_pressure": chain.scan}
+              "soil/earth_pressure": chain.scan, "vehicle/fix": chain.fix,
+              "vehicle/heading": chain.heading}
     store = build_typestore()
     with closing(open_bag(input_bag)) as reader:
-        found = connections(reader, input_bag, INPUT_TOPICS, required=("vehicle/imu",),
+        found = connections(reader, input_bag, {**INPUT_TOPICS, **GNSS_TOPICS},
+                            required=("vehicle/imu",),
                             namespace=namespace)
         builder.warnings += missing_input_warnings(input_bag, found, chain)
         start_ns = reader.start_time + round(start_offset_s * 1e9)
@@ -299,6 +305,10 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
                     builder.add_gauge("measured", gauge_id, stamp_seconds(msg.header),
                                       msg.depths[i], msg.lateral_offsets[i], msg.stress[i])
             record(routes[topic](msg))
+    chain.finish()
+    if chain.mapper is not None:
+        builder.field_map = chain.mapper.map
+        builder.warnings += chain.mapper.warnings()
     for name, health in _healths(chain).items():
         builder.add_rejections(name, health.rejected, health.last_rejection)
     if not builder.stress:
@@ -322,10 +332,14 @@ def _healths(chain: OfflineChain) -> dict:
 def missing_input_warnings(bag, found: dict, chain: OfflineChain) -> list[str]:
     """Return a warning for every input the chain uses that the bag lacks."""
     warnings = []
-    for topic in INPUT_TOPICS:
+    for topic in {**INPUT_TOPICS, **GNSS_TOPICS}:
         if topic == "vehicle/tire_pressure" and not chain.loads.inputs.tires:
             continue
         if topic == "soil/earth_pressure" and chain.gauges is None:
+            continue
+        if topic in GNSS_TOPICS:
+            if chain.mapper is not None and not any(c.msgcount for c in found.get(topic, [])):
+                warnings.append(f"bag {bag} has no {topic}: no field map")
             continue
         if not any(c.msgcount for c in found.get(topic, [])):
             warnings.append(f"bag {bag} has no {topic}: " + (

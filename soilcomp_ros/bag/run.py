@@ -22,6 +22,11 @@ INPUT_TOPICS = {
     "soil/earth_pressure": "soilcomp_ros/msg/EarthPressureScan",
 }
 """The graph's sensor inputs, relative names, and their types."""
+GNSS_TOPICS = {
+    "vehicle/fix": "sensor_msgs/msg/NavSatFix",
+    "vehicle/heading": "geometry_msgs/msg/QuaternionStamped",
+}
+"""The map node's inputs from the GNSS receiver (a bag without them has no field map)."""
 OUTPUT_TOPICS = {
     "soilcomp/loads": "soilcomp_ros/msg/VehicleLoads",
     "soilcomp/contact_patches": "soilcomp_ros/msg/ContactPatches",
@@ -120,6 +125,8 @@ class Run:
         Messages read per topic.
     info : dict
         Scenario (name, description, expected_risk) and vehicle name, when known.
+    field_map : FieldMap or None
+        The field map the run built (``soilcomp_ros.mapping``); None without GNSS or Pc.
     """
 
     source: str
@@ -148,6 +155,7 @@ class Run:
     warnings: list = field(default_factory=list)
     counts: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+    field_map: object = None
 
     def output_counts(self) -> dict[str, int]:
         """Return the messages per graph output topic (relative name) the run holds."""
@@ -180,6 +188,7 @@ class RunBuilder:
         self.skipped: Counter = Counter()
         self.stamps = [math.inf, -math.inf]
         self.info: dict = {}
+        self.field_map = None
 
     def stamp(self, t_s: float) -> None:
         """Widen the run's time span to ``t_s`` (s)."""
@@ -288,7 +297,7 @@ class RunBuilder:
                    contact_t, contact, stress_t, self.profile_names, self.depths_m, stress,
                    risk_t, self.risk_names, levels, ratios, reasons, self.risk_classes,
                    *self.strength, gauges, degraded, warnings, dict(self.counts),
-                   dict(self.info))
+                   dict(self.info), self.field_map)
 
 
 def _stack(samples, shape) -> tuple[np.ndarray, np.ndarray]:

@@ -16,7 +16,21 @@ topic                      type                                rate    content
 /vehicle/hitch_force       geometry_msgs/msg/WrenchStamped     10 Hz   x = -draught, z = -down
 /vehicle/tire_pressure     sensor_msgs/msg/FluidPressure       1 Hz    per tire, absolute Pa
 /soil/earth_pressure       soilcomp_ros/msg/EarthPressureScan  25 Hz   all gauges of a scan
+/vehicle/fix               sensor_msgs/msg/NavSatFix           10 Hz   GNSS antenna, WGS 84
+/vehicle/heading           geometry_msgs/msg/QuaternionStamped 10 Hz   yaw of travel, ENU
 =========================  ==================================  ======  ======================
+
+GNSS (scenarios with ``gnss``, see :func:`_gnss_messages`): the antenna above the body origin
+(the map node's default ``antenna_x``, ``antenna_y`` = 0), on a field whose local east/north
+metres are those of the UTM grid from ``FIELD_ORIGIN_DEG`` (the heading is turned to true
+north by the grid convergence there); RTK-like noise ``FIX_NOISE_M`` per axis,
+heading noise ``HEADING_NOISE_RAD``, drawn from a random stream of its own (so the other
+streams of a scenario are the same with or without GNSS). The heading comes with every ground
+speed once the vehicle first drove faster than ``HEADING_MIN_SPEED_MPS`` (as the VBOX bridge
+holds it). A scenario's ``outage_s`` drops fixes and headings (not the ground speed).
+The field day (``pattern`` "field_day", :func:`field_day_path`) drives parallel passes with
+headland turns, one partly over another, one track twice, with the implement lifted in the
+turns.
 
 How a run is made: a speed profile (rest, start at ``A_START``, cruise, the scenario's
 manoeuvre, stop at ``A_STOP`` once every gear has passed the gauges, rest), a lateral path for
@@ -128,6 +142,15 @@ RISK_NAMES = {RiskLevel.NO_RISK: "no_risk", RiskLevel.RISK: "risk",
 IMU, SPEED, HITCH, TIRES, GAUGES = ("/vehicle/imu", "/vehicle/ground_speed",
                                     "/vehicle/hitch_force", "/vehicle/tire_pressure",
                                     "/soil/earth_pressure")
+FIX, HEADING = "/vehicle/fix", "/vehicle/heading"
+FIELD_ORIGIN_DEG = (47.2, 132.6)
+"""Latitude, longitude of the field's local origin (an arbitrary point of the Sanjiang plain,
+not a surveyed field; UTM zone 53N)."""
+FIX_NOISE_M, HEADING_NOISE_RAD = 0.02, 0.005
+HEADING_MIN_SPEED_MPS = 0.5
+"""The VBOX bridge's default heading_min_speed."""
+GNSS_SEED_STREAM = 1
+"""The GNSS noise comes from ``default_rng([seed, GNSS_SEED_STREAM])``."""
 # topic: (type, period in ticks, offset in ticks, frame_id)
 STREAMS = {
     IMU: ("sensor_msgs/msg/Imu", 1, 0, "imu_link"),
@@ -135,6 +158,8 @@ STREAMS = {
     HITCH: ("geometry_msgs/msg/WrenchStamped", 10, 6, "base_link"),
     TIRES: ("sensor_msgs/msg/FluidPressure", 100, 7, ""),
     GAUGES: ("soilcomp_ros/msg/EarthPressureScan", 4, 2, ""),
+    FIX: ("sensor_msgs/msg/NavSatFix", 10, 5, "gnss_link"),
+    HEADING: ("geometry_msgs/msg/QuaternionStamped", 10, 3, "gnss_link"),
 }
 TIRE_STAGGER_TICKS = 25
 """Tire i of the TPMS reports ``i * 25`` ticks after tire 0."""
@@ -166,6 +191,12 @@ class Scenario:
         Side slope, degrees, + with the vehicle's left side down.
     manoeuvre : {"cruise", "accelerate", "weave"}
         What happens while the gears pass the gauges.
+    gnss : bool
+        Publish /vehicle/fix and /vehicle/heading.
+    pattern : {"", "field_day"}
+        "" drives straight east over the gauges; "field_day" the field pattern (no gauges).
+    outage_s : tuple
+        (from, to) s of the run without fixes and headings; () for none.
     """
 
     name: str
@@ -181,6 +212,9 @@ class Scenario:
     inflation_pa: dict = field(default_factory=dict)
     side_slope_deg: float = 0.0
     manoeuvre: str = "cruise"
+    gnss: bool = False
+    pattern: str = ""
+    outage_s: tuple = ()
 
 
 _TRACTOR, _CRAWLER = "vehicles/seed000_tractor.yaml", "vehicles/t170_crawler.yaml"
@@ -190,8 +224,8 @@ SCENARIOS = (
     Scenario("seed000_3kmh", "seed 000 tractor with the deep loosener at 3 km/h over the "
              "left-rear-tire gauges (seed 000 sec. 4.3.2, Table 2)", _TRACTOR, _SEED000_GAUGES,
              5001, 3.0, _TRACTOR_DRAUGHT_N),
-    Scenario("seed000_6kmh", "the same at 6 km/h", _TRACTOR, _SEED000_GAUGES, 5002, 6.0,
-             _TRACTOR_DRAUGHT_N),
+    Scenario("seed000_6kmh", "the same at 6 km/h, with GNSS fix and heading", _TRACTOR,
+             _SEED000_GAUGES, 5002, 6.0, _TRACTOR_DRAUGHT_N, gnss=True),
     Scenario("seed000_9kmh", "the same at 9 km/h", _TRACTOR, _SEED000_GAUGES, 5003, 9.0,
              _TRACTOR_DRAUGHT_N),
     Scenario("seed000_accel", "3 km/h, then longitudinal acceleration rising 0 -> 0.2 m/s2 "
@@ -214,6 +248,11 @@ SCENARIOS = (
     Scenario("t170_80kN", "T-170 crawler with 80 kN on the hook (seed 001 Table 1, PTC-12-40 "
              "plough) at 5 km/h over the same gauges", _CRAWLER, _T170_GAUGES, 5008, 5.0,
              80e3, tine_suction=0.0),
+    Scenario("field_day", "seed 000 tractor with the deep loosener on a field: five 50 m "
+             "passes at 5.4 km/h with headland turns (implement lifted), the third partly "
+             "over the first, the fifth on the first's track, an 8 s GNSS outage in the "
+             "third", _TRACTOR, "", 5009, 5.4, _TRACTOR_DRAUGHT_N, gnss=True,
+             pattern="field_day", outage_s=(100.0, 108.0)),
 )
 SCENARIO_NAMES = tuple(s.name for s in SCENARIOS)
 
@@ -349,6 +388,9 @@ class Run:
     passes_s: dict = field(default_factory=dict)
     messages: list = field(default_factory=list)   # (tick, order, topic, rosbags message)
     truth: dict = field(default_factory=dict)
+    east_m: np.ndarray | None = None              # body origin on the field (m), per tick
+    north_m: np.ndarray | None = None
+    yaw_rad: np.ndarray | None = None             # heading of travel, ENU (rad)
 
 
 def monitor_model(config: Path, item: Scenario, parameters: dict) -> CompactionModel:
@@ -388,6 +430,8 @@ def simulate(item: Scenario, config: Path, seed: int | None = None) -> Run:
         item = dataclasses.replace(item, seed=seed)
     rng = np.random.default_rng(item.seed)
     vehicle = load_vehicle(config / item.vehicle_config)
+    if item.pattern == "field_day":
+        return _simulate_field(item, vehicle, rng)
     layout = load_gauge_layout(config / item.gauge_layout)
     along = layout.sites[0].along_track_m
     xs = [g.x_m for g in vehicle.gears]
@@ -410,6 +454,7 @@ def simulate(item: Scenario, config: Path, seed: int | None = None) -> Run:
 
         heading = np.interp(s, fine, np.gradient(y_fine, fine))
         y_t = path(s)
+        path_yaw = np.arctan(heading)
         ay = np.gradient(np.gradient(y_t, 1 / BASE_HZ), 1 / BASE_HZ)
         yaw = np.gradient(heading, 1 / BASE_HZ)
     else:
@@ -417,6 +462,7 @@ def simulate(item: Scenario, config: Path, seed: int | None = None) -> Run:
             return np.zeros_like(np.asarray(p, dtype=float))
 
         ay, yaw = np.zeros(n), np.zeros(n)
+        y_t, path_yaw = np.zeros(n), np.zeros(n)
     slope = math.radians(item.side_slope_deg)
     force = np.column_stack([ax, ay - G_MPS2 * math.sin(slope),
                              np.full(n, G_MPS2 * math.cos(slope))])
@@ -427,10 +473,107 @@ def simulate(item: Scenario, config: Path, seed: int | None = None) -> Run:
     run = Run(item, t, s, v, force, yaw, path, draught,
               item.hitch_down_n + item.tine_suction * draught, inflation)
     run.passes_s = {g.name: float(np.interp(along - g.x_m, s, t)) for g in vehicle.gears}
+    run.east_m, run.north_m, run.yaw_rad = s, y_t, path_yaw       # straight east
     _sensor_messages(run, vehicle, rng, v_c)
     _gauge_messages(run, vehicle, layout, config, rng)
+    _gnss_messages(run)
     run.messages.sort(key=lambda m: (m[0], m[1]))
     return run
+
+
+FIELD_PASS_M, FIELD_LEAD_IN_M = 50.0, 5.0
+"""Length of a field-day pass, and the straight before the first (m)."""
+FIELD_LANES_M = (0.0, 8.0, 1.65, 9.65, 0.0)
+"""North offsets (m) of the passes in the order driven, east, west, east...: the third 1.65 m
+beside the first (its right wheels 0.25 m inside the first's left wheel tracks: 1.9 m track
+width), the fourth beside the second, the fifth on the first's track. Each headland turn is a
+half circle to the left whose diameter is the offset between two passes (3.2-4.8 m radius)."""
+
+
+def field_day_path(step_m: float = 0.01):
+    """Return the field day's path every ``step_m`` of distance.
+
+    Distance, east, north (m), ENU yaw (rad), curvature (1/m, + left) and whether the implement
+    works (on the passes).
+    """
+    pieces = [(FIELD_LEAD_IN_M, 0.0, False)]
+    for k, lane in enumerate(FIELD_LANES_M):
+        pieces.append((FIELD_PASS_M, 0.0, True))
+        if k + 1 < len(FIELD_LANES_M):
+            radius = abs(FIELD_LANES_M[k + 1] - lane) / 2.0
+            pieces.append((math.pi * radius, 1.0 / radius, False))
+    lengths = [p[0] for p in pieces]
+    s = np.arange(0.0, sum(lengths) + step_m / 2, step_m)
+    which = np.minimum(np.searchsorted(np.cumsum(lengths), s, side="right"), len(pieces) - 1)
+    curvature = np.array([p[1] for p in pieces])[which]
+    working = np.array([p[2] for p in pieces])[which]
+    yaw = np.concatenate([[0.0], np.cumsum((curvature[1:] + curvature[:-1]) / 2 * step_m)])
+    mid = (yaw[1:] + yaw[:-1]) / 2
+    east = np.concatenate([[0.0], np.cumsum(np.cos(mid) * step_m)]) - FIELD_LEAD_IN_M
+    north = np.concatenate([[0.0], np.cumsum(np.sin(mid) * step_m)])
+    return s, east, north, yaw, curvature, working
+
+
+def _simulate_field(item: Scenario, vehicle, rng) -> Run:
+    """Return the field day run: :func:`field_day_path` at the cruise speed, start to stop."""
+    s_path, east, north, yaw_path, curvature, working = field_day_path()
+    v_c = item.speed_kmh / 3.6
+    start_m, stop_m = v_c**2 / (2 * A_START), v_c**2 / (2 * A_STOP)
+    phases = [Phase(REST_START_S, 0.0, 0.0), Phase(v_c / A_START, A_START, A_START),
+              Phase((s_path[-1] - start_m - stop_m) / v_c, 0.0, 0.0),
+              Phase(v_c / A_STOP, -A_STOP, -A_STOP), Phase(REST_END_S, 0.0, 0.0)]
+    n = int(math.ceil(sum(p.duration_s for p in phases) * BASE_HZ)) + 1
+    t = np.arange(n) / BASE_HZ
+    s, v, ax = motion(phases, t)
+    s = np.minimum(s, s_path[-1])
+    k = np.interp(s, s_path, curvature)
+    force = np.column_stack([ax, v**2 * k, np.full(n, G_MPS2)])
+    draught = item.draught_n * np.clip(v / ENGAGE_SPEED_MPS, 0.0, 1.0) * \
+        np.interp(s, s_path, working.astype(float))
+    inflation = {g.name: item.inflation_pa.get(g.name, g.inflation_pa)
+                 for g in vehicle.gears if isinstance(g, Wheel)}
+    run = Run(item, t, s, v, force, v * k, lambda p: np.zeros_like(np.asarray(p, float)),
+              draught, item.hitch_down_n + item.tine_suction * draught, inflation)
+    run.east_m, run.north_m = np.interp(s, s_path, east), np.interp(s, s_path, north)
+    run.yaw_rad = np.interp(s, s_path, yaw_path)
+    _sensor_messages(run, vehicle, rng, v_c)
+    _gnss_messages(run)
+    run.messages.sort(key=lambda m: (m[0], m[1]))
+    return run
+
+
+def _gnss_messages(run: Run) -> None:
+    """Fix and heading messages of a scenario with ``gnss`` (see the module docstring)."""
+    item = run.scenario
+    if not item.gnss:
+        return
+    from pyproj import Transformer
+
+    from soilcomp_ros.mapping.projection import FieldProjection, crs_metres, utm_crs
+
+    rng = np.random.default_rng([item.seed, GNSS_SEED_STREAM])
+    crs = utm_crs(*FIELD_ORIGIN_DEG)
+    e0, n0 = crs_metres(crs, *FIELD_ORIGIN_DEG)
+    convergence = FieldProjection(crs, (e0, n0)).convergence_rad   # the path is on the grid
+    n = run.t_s.size
+    out = np.zeros(n, bool)
+    if item.outage_s:
+        out = (run.t_s >= item.outage_s[0]) & (run.t_s < item.outage_s[1])
+    ticks = _ticks(FIX, n)
+    ticks = ticks[~out[ticks]]
+    noise = rng.normal(0.0, FIX_NOISE_M, (ticks.size, 2))
+    lon, lat = Transformer.from_crs(crs, "EPSG:4326", always_xy=True).transform(
+        e0 + run.east_m[ticks] + noise[:, 0], n0 + run.north_m[ticks] + noise[:, 1])
+    for i, la, lo in zip(ticks, lat, lon, strict=True):
+        run.messages.append((int(i), 5, FIX, (float(la), float(lo))))
+    fast = run.speed_mps >= HEADING_MIN_SPEED_MPS
+    held = np.maximum.accumulate(np.where(fast, np.arange(n), 0))   # last tick moving
+    ticks = _ticks(HEADING, n)
+    ticks = ticks[np.maximum.accumulate(fast)[ticks] & ~out[ticks]]
+    yaw = run.yaw_rad[held[ticks]] - convergence + rng.normal(0.0, HEADING_NOISE_RAD,
+                                                              ticks.size)
+    for i, y in zip(ticks, yaw, strict=True):
+        run.messages.append((int(i), 6, HEADING, float((y + math.pi) % (2 * math.pi) - math.pi)))
 
 
 def _ticks(topic: str, n: int, extra_offset: int = 0) -> np.ndarray:
@@ -680,6 +823,18 @@ def to_message(types, topic: str, payload, stamp_ns: int):
         gear, absolute = payload
         return cls(header=header(stamp=stamp, frame_id=gear), fluid_pressure=absolute,
                    variance=0.0)
+    if topic == FIX:
+        latitude, longitude = payload
+        variance = FIX_NOISE_M**2
+        return cls(header=header(stamp=stamp, frame_id=frame),
+                   status=types["sensor_msgs/msg/NavSatStatus"](status=2, service=1),
+                   latitude=latitude, longitude=longitude, altitude=150.0,
+                   position_covariance=np.diag([variance, variance, 4 * variance]).ravel(),
+                   position_covariance_type=1)
+    if topic == HEADING:
+        return cls(header=header(stamp=stamp, frame_id=frame),
+                   quaternion=types["geometry_msgs/msg/Quaternion"](
+                       x=0.0, y=0.0, z=math.sin(payload / 2), w=math.cos(payload / 2)))
     layout_name, scan = payload
     cals, stress, temperature, frequency = zip(*scan, strict=True)
     return cls(header=header(stamp=stamp, frame_id=layout_name),
@@ -731,7 +886,8 @@ def scenario_record(run: Run, counts: dict, parameters: dict, risk: dict) -> dic
     command = f"python -m soilcomp_ros.bag.synthesize --out bags/ --only {item.name}"
     if item.seed != scenario(item.name).seed:
         command += f" --seed {item.seed}"
-    rates = {IMU: 100.0, SPEED: 10.0, HITCH: 10.0, TIRES: 1.0, GAUGES: 25.0}
+    rates = {IMU: 100.0, SPEED: 10.0, HITCH: 10.0, TIRES: 1.0, GAUGES: 25.0, FIX: 10.0,
+             HEADING: 10.0}
     return {
         "format": 1,
         "name": item.name,
@@ -762,8 +918,8 @@ def scenario_record(run: Run, counts: dict, parameters: dict, risk: dict) -> dic
             "speed_effect_per_kmh": SPEED_EFFECT_PER_KMH,
             "load_fluctuation": LOAD_FLUCTUATION,
             "response_lag_s": RESPONSE_LAG_S,
-            "start_error_m": run.truth["start_error_m"],
-            "gauges": run.truth["gauges"],
+            "start_error_m": run.truth.get("start_error_m", 0.0),
+            "gauges": run.truth.get("gauges", {}),
         },
         "topics": {topic: {"type": STREAMS[topic][0], "count": count,
                            "rate_hz": rates[topic]} for topic, count in counts.items()},

@@ -354,15 +354,18 @@ class OfflineChain:
         The comparator's gauge layout; None compares no gauges.
     window_m, gauge_rate_hz : float
         The comparator's agreement window (m) and expected scan rate (Hz).
+    mapper : FieldMapper or None
+        The map node's stage (``soilcomp_ros.pipeline.mapper``); None maps nothing.
     """
 
     def __init__(self, model, limits, publish_rate_hz, classes, min_depth_m, layout=None,
-                 window_m: float = 2.0, gauge_rate_hz: float = 0.0) -> None:
+                 window_m: float = 2.0, gauge_rate_hz: float = 0.0, mapper=None) -> None:
         self.loads = LoadEstimator(model, limits, publish_rate_hz)
         self.stress = StressEstimator(model)
         self.judge = None if model.strength is None else RiskJudge(model, classes, min_depth_m)
         self.gauges = None if layout is None else GaugeComparator(model, layout, window_m,
                                                                   gauge_rate_hz)
+        self.mapper = mapper
 
     def imu(self, msg) -> ChainOutputs:
         """Take an Imu message through the whole chain."""
@@ -372,7 +375,27 @@ class OfflineChain:
         stress = self.stress(estimate)
         verdict = None if self.judge is None else self.judge(stress)
         predictions = [] if self.gauges is None else self.gauges.patches(estimate)
+        if self.mapper is not None:
+            self.mapper.patches(estimate)
+            self.mapper.stress(stress)
         return ChainOutputs(estimate, stress, verdict, predictions)
+
+    def fix(self, msg) -> ChainOutputs:
+        """Hand a NavSatFix to the map."""
+        if self.mapper is not None:
+            self.mapper.fix(msg)
+        return ChainOutputs()
+
+    def heading(self, msg) -> ChainOutputs:
+        """Hand a QuaternionStamped (heading of travel) to the map."""
+        if self.mapper is not None:
+            self.mapper.heading(msg)
+        return ChainOutputs()
+
+    def finish(self) -> None:
+        """End of the input: map the samples still waiting for a position."""
+        if self.mapper is not None:
+            self.mapper.flush()
 
     def speed(self, msg) -> ChainOutputs:
         """Hand a TwistStamped to the dynamics stage and the gauge odometer."""

@@ -19,6 +19,8 @@ BAGS = ROOT / "bags"
 CONFIG = ROOT / "config"
 NS = 1_000_000_000
 RATES = {syn.IMU: 100.0, syn.SPEED: 10.0, syn.HITCH: 10.0, syn.TIRES: 1.0, syn.GAUGES: 25.0}
+GNSS = (syn.FIX, syn.HEADING)
+GAUGED = tuple(s.name for s in syn.SCENARIOS if s.gauge_layout)
 LEVELS = ("no_risk", "risk", "high_risk")
 
 
@@ -109,11 +111,14 @@ def test_scenario_file_names_existing_configs(name):
     assert rec["format"] == 1 and rec["name"] == name and rec["synthesized"] is True
     vehicle = load_vehicle(CONFIG / rec["vehicle_config"])
     load_soil(CONFIG / rec["soil_config"])
-    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
-    assert layout.gear in vehicle.gear_names
     assert rec["expected_risk"] in LEVELS
     assert set(rec["expected_risk_per_gear"]) == set(vehicle.gear_names)
     assert sum(rec["expected_risk_fraction"].values()) == pytest.approx(1.0, abs=1e-3)
+    if not rec["gauge_layout"]:                          # the field day: no gauges
+        assert rec["truth"]["gauges"] == {} and rec["gauge_passes_s"] == {}
+        return
+    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
+    assert layout.gear in vehicle.gear_names
     assert set(rec["truth"]["gauges"]) == {s.calibration.gauge_id for s in layout.sites}
     assert rec["parameters"] == syn.monitor_parameters(CONFIG)
 
@@ -131,6 +136,8 @@ def test_counts_rates_and_stamps_as_documented(name, bags):
     for topic, items in topics.items():
         assert all(m.header.stamp.sec * NS + m.header.stamp.nanosec == stamp
                    for stamp, m in items), topic
+        if topic in GNSS:
+            continue                              # test_gnss_streams
         per_source = {}
         for stamp, m in items:
             per_source.setdefault(m.header.frame_id, []).append(stamp)
@@ -173,7 +180,27 @@ def test_sensor_conventions_of_the_bridges(name, bags):
             rec["inputs"]["inflation_pa"][m.header.frame_id], abs=2500)
 
 
-@pytest.mark.parametrize("name", syn.SCENARIO_NAMES)
+@pytest.mark.parametrize("name", [s.name for s in syn.SCENARIOS if s.gnss])
+def test_gnss_streams(name, bags):
+    """10 Hz fixes on the field's UTM grid but in the outage; headings once moving, ENU yaw."""
+    item, topics = syn.scenario(name), bags[name]
+    fixes, headings = topics[syn.FIX], topics[syn.HEADING]
+    t = (np.array([stamp for stamp, _ in fixes]) - syn.START_NS) / NS
+    gaps = np.diff(t)
+    outage = item.outage_s[1] - item.outage_s[0] if item.outage_s else 0.0
+    assert np.allclose(gaps[gaps < 0.15], 0.1)
+    assert np.allclose(gaps[gaps >= 0.15], outage + 0.1, atol=0.11)
+    assert all(m.status.status == 2 and m.header.frame_id == "gnss_link" for _, m in fixes)
+    speed = {stamp: m.twist.linear.x for stamp, m in topics[syn.SPEED]}
+    first_moving = min(stamp for stamp, v in speed.items() if v >= syn.HEADING_MIN_SPEED_MPS)
+    assert headings[0][0] >= first_moving - 0.2 * NS
+    yaw = [2 * math.atan2(m.quaternion.z, m.quaternion.w) for _, m in headings]
+    assert abs(np.median(yaw[: len(yaw) // 10])) < 0.05    # east (grid east, 1.8 deg off true)
+    if item.pattern == "field_day":
+        assert min(yaw) < -math.pi / 2 and max(yaw) > math.pi / 2   # and the second west
+
+
+@pytest.mark.parametrize("name", GAUGED)
 def test_gauge_frequencies_invert_through_eq22(name, bags):
     rec = record(name)
     sites = {s.calibration.gauge_id: s for s in
