@@ -24,7 +24,7 @@ def test_the_field_day_map_has_its_overlap_its_second_pass_and_its_gap(run):
     assert stats.max_passes == 3 and stats.passed_more_than_once_m2 > 100.0
     assert stats.level_area_m2[1] > stats.level_area_m2[0] > 0.0      # mostly "risk"
     # the 8 s outage: about 80 samples unmapped, and said so
-    assert any(w.startswith(f"8") and NO_POSITION in w for w in run.warnings)
+    assert any(w.startswith("8") and NO_POSITION in w for w in run.warnings)
     cells = field_map.cells()
     east = (cells.column + 0.5) * field_map.cell_m - field_map.projection.to_metres(
         *FIELD_ORIGIN_DEG)[0]
