@@ -30,6 +30,7 @@ from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS
 from soilcomp_ros.graph import bags_dir
 from soilcomp_ros.mapping.field_map import FieldMap
 from soilcomp_ros.pipeline.mapper import FieldMapper, MapSettings
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # the tests' tractor drive
 from test.mapping import drive  # noqa: E402
 
