@@ -136,6 +136,7 @@ truth:
       kt_factor: 0.9285
       peak_true_stress_pa: 55752.2
       peak_published_stress_pa: 67784.3
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

@@ -135,6 +135,7 @@ truth:
       kt_factor: 1.1086
       peak_true_stress_pa: 57446.8
       peak_published_stress_pa: 63586.6
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

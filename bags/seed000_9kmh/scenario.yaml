@@ -135,6 +135,7 @@ truth:
       kt_factor: 0.9951
       peak_true_stress_pa: 50820.4
       peak_published_stress_pa: 48083.1
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

@@ -136,6 +136,7 @@ truth:
       kt_factor: 1.0113
       peak_true_stress_pa: 57047.8
       peak_published_stress_pa: 70771.9
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

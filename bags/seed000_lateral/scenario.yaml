@@ -136,6 +136,7 @@ truth:
       kt_factor: 1.0207
       peak_true_stress_pa: 55693.2
       peak_published_stress_pa: 59545.2
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

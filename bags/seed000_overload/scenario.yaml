@@ -42,8 +42,8 @@ expected_risk_per_gear:
   rear_right: risk
   front_left: no_risk
   front_right: no_risk
-expected_worst_ratio: 1.2771
-risk_class_margin: 0.161
+expected_worst_ratio: 1.1865
+risk_class_margin: 0.0786
 expected_risk_fraction:
   no_risk: 0.0
   risk: 0.0
@@ -63,8 +63,8 @@ truth:
       along_error_m: -0.0372
       zero_offset_pa: -619.6
       kt_factor: 0.9238
-      peak_true_stress_pa: 20794.9
-      peak_published_stress_pa: 23118.1
+      peak_true_stress_pa: 19296.5
+      peak_published_stress_pa: 21242.3
     gauge_10cm_mid:
       action_factor: 1.2454
       lateral_error_m: 0.0088
@@ -72,8 +72,8 @@ truth:
       along_error_m: -0.1
       zero_offset_pa: 2307.5
       kt_factor: 1.0937
-      peak_true_stress_pa: 138648.0
-      peak_published_stress_pa: 174705.4
+      peak_true_stress_pa: 125070.4
+      peak_published_stress_pa: 158122.6
     gauge_10cm_outer:
       action_factor: 1.2047
       lateral_error_m: -0.004
@@ -81,8 +81,8 @@ truth:
       along_error_m: -0.0144
       zero_offset_pa: -808.4
       kt_factor: 1.1254
-      peak_true_stress_pa: 302738.0
-      peak_published_stress_pa: 364197.9
+      peak_true_stress_pa: 269663.4
+      peak_published_stress_pa: 323832.7
     gauge_20cm_inner:
       action_factor: 1.1095
       lateral_error_m: 0.035
@@ -90,8 +90,8 @@ truth:
       along_error_m: -0.0259
       zero_offset_pa: 3000.0
       kt_factor: 0.9469
-      peak_true_stress_pa: 52287.0
-      peak_published_stress_pa: 61109.5
+      peak_true_stress_pa: 49203.1
+      peak_published_stress_pa: 57753.6
     gauge_20cm_mid:
       action_factor: 1.1769
       lateral_error_m: -0.0149
@@ -99,8 +99,8 @@ truth:
       along_error_m: 0.092
       zero_offset_pa: -1391.9
       kt_factor: 0.9817
-      peak_true_stress_pa: 111912.4
-      peak_published_stress_pa: 130130.6
+      peak_true_stress_pa: 104000.5
+      peak_published_stress_pa: 120833.7
     gauge_20cm_outer:
       action_factor: 1.2249
       lateral_error_m: -0.0038
@@ -108,8 +108,8 @@ truth:
       along_error_m: -0.0123
       zero_offset_pa: -164.1
       kt_factor: 0.947
-      peak_true_stress_pa: 202141.0
-      peak_published_stress_pa: 247355.0
+      peak_true_stress_pa: 184759.9
+      peak_published_stress_pa: 226288.3
     gauge_30cm_inner:
       action_factor: 1.1444
       lateral_error_m: 0.0114
@@ -117,8 +117,8 @@ truth:
       along_error_m: -0.1
       zero_offset_pa: 949.5
       kt_factor: 1.1566
-      peak_true_stress_pa: 49285.5
-      peak_published_stress_pa: 57393.5
+      peak_true_stress_pa: 47452.7
+      peak_published_stress_pa: 55059.3
     gauge_30cm_mid:
       action_factor: 1.1829
       lateral_error_m: 0.0238
@@ -126,8 +126,8 @@ truth:
       along_error_m: -0.001
       zero_offset_pa: -888.5
       kt_factor: 0.8134
-      peak_true_stress_pa: 104457.0
-      peak_published_stress_pa: 123044.2
+      peak_true_stress_pa: 99100.2
+      peak_published_stress_pa: 116765.1
     gauge_30cm_outer:
       action_factor: 1.1717
       lateral_error_m: -0.0057
@@ -135,8 +135,9 @@ truth:
       along_error_m: -0.0287
       zero_offset_pa: -859.2
       kt_factor: 0.9288
-      peak_true_stress_pa: 130353.9
-      peak_published_stress_pa: 152106.3
+      peak_true_stress_pa: 122770.1
+      peak_published_stress_pa: 143411.0
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

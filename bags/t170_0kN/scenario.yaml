@@ -33,8 +33,8 @@ expected_risk: no_risk
 expected_risk_per_gear:
   left_track: no_risk
   right_track: no_risk
-expected_worst_ratio: 0.4674
-risk_class_margin: 0.0652
+expected_worst_ratio: 0.4577
+risk_class_margin: 0.0847
 expected_risk_fraction:
   no_risk: 1.0
   risk: 0.0
@@ -54,8 +54,8 @@ truth:
       along_error_m: 0.0365
       zero_offset_pa: -1969.0
       kt_factor: 0.9685
-      peak_true_stress_pa: 55377.2
-      peak_published_stress_pa: 58638.4
+      peak_true_stress_pa: 53692.9
+      peak_published_stress_pa: 56795.0
     gauge_50cm_mid:
       action_factor: 1.1675
       lateral_error_m: -0.0094
@@ -63,8 +63,8 @@ truth:
       along_error_m: 0.0987
       zero_offset_pa: -1756.9
       kt_factor: 1.0374
-      peak_true_stress_pa: 27761.1
-      peak_published_stress_pa: 29711.7
+      peak_true_stress_pa: 26844.1
+      peak_published_stress_pa: 28690.5
     gauge_80cm_mid:
       action_factor: 1.2858
       lateral_error_m: 0.0214
@@ -72,8 +72,9 @@ truth:
       along_error_m: -0.036
       zero_offset_pa: -1509.1
       kt_factor: 0.9176
-      peak_true_stress_pa: 16079.9
-      peak_published_stress_pa: 18732.6
+      peak_true_stress_pa: 15367.8
+      peak_published_stress_pa: 17859.9
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

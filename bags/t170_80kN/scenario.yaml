@@ -33,8 +33,8 @@ expected_risk: no_risk
 expected_risk_per_gear:
   left_track: no_risk
   right_track: no_risk
-expected_worst_ratio: 0.466
-risk_class_margin: 0.0681
+expected_worst_ratio: 0.4559
+risk_class_margin: 0.0882
 expected_risk_fraction:
   no_risk: 1.0
   risk: 0.0
@@ -54,8 +54,8 @@ truth:
       along_error_m: 0.024
       zero_offset_pa: 2020.9
       kt_factor: 1.137
-      peak_true_stress_pa: 53161.4
-      peak_published_stress_pa: 65515.8
+      peak_true_stress_pa: 51511.1
+      peak_published_stress_pa: 63613.4
     gauge_50cm_mid:
       action_factor: 1.2477
       lateral_error_m: 0.04
@@ -63,8 +63,8 @@ truth:
       along_error_m: 0.1
       zero_offset_pa: 3000.0
       kt_factor: 1.0238
-      peak_true_stress_pa: 25908.1
-      peak_published_stress_pa: 34174.8
+      peak_true_stress_pa: 24968.9
+      peak_published_stress_pa: 33023.4
     gauge_80cm_mid:
       action_factor: 1.2633
       lateral_error_m: 0.0091
@@ -72,8 +72,9 @@ truth:
       along_error_m: -0.0326
       zero_offset_pa: -537.7
       kt_factor: 0.9372
-      peak_true_stress_pa: 15453.7
-      peak_published_stress_pa: 18531.9
+      peak_true_stress_pa: 14830.4
+      peak_published_stress_pa: 17789.7
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu

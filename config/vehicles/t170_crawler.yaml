@@ -2,13 +2,13 @@
 # From the paper: support surface length L = 2.88 m (a = 1.44 m), track width b = 0.51 m,
 # six support rollers (1st = front, 6th = rear), hitch height 0.4 m (0.35 m recommended),
 # hook forces 40-80 kN, CoG 0.165 m forward of the support-surface middle (eq. 4 at 80 kN).
-# NOT in the paper (assumed): operating mass 15 t (gives p_av = Ge / (2 b L) = 50 kPa, inside
+# NOT in the paper (assumed): operating mass 14 t (gives p_av = Ge / (2 b L) = 47 kPa, inside
 # the paper's 45-60 kPa band for agricultural crawlers), CoG height, track gauge, roller
 # spacing (even over the support length), hitch x, frame height.
 #
 # Reference frame of this file: x forward from the middle of the support surface.
 name: t170_crawler
-mass: "15000 kg"
+mass: "14000 kg"
 cog:
   x: "0.165 m"
   height: "1.00 m"   # assumed

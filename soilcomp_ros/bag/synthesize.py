@@ -131,8 +131,8 @@ IMU, SPEED, HITCH, TIRES, GAUGES = ("/vehicle/imu", "/vehicle/ground_speed",
 # topic: (type, period in ticks, offset in ticks, frame_id)
 STREAMS = {
     IMU: ("sensor_msgs/msg/Imu", 1, 0, "imu_link"),
-    SPEED: ("geometry_msgs/msg/TwistStamped", 10, 3, "base_link"),
-    HITCH: ("geometry_msgs/msg/WrenchStamped", 10, 6, "base_link"),
+    SPEED: ("geometry_msgs/msg/TwistStamped", 10, 3, "gnss_link"),
+    HITCH: ("geometry_msgs/msg/WrenchStamped", 10, 6, "hitch"),
     TIRES: ("sensor_msgs/msg/FluidPressure", 100, 7, ""),
     GAUGES: ("soilcomp_ros/msg/EarthPressureScan", 4, 2, ""),
 }
@@ -166,6 +166,10 @@ class Scenario:
         Side slope, degrees, + with the vehicle's left side down.
     manoeuvre : {"cruise", "accelerate", "weave"}
         What happens while the gears pass the gauges.
+    faults : tuple of tuple
+        Sensor faults put into the bag (:func:`inject_faults`): ``("imu_nan", t_s,
+        duration_s)``, ``("tire_glitch", t_s, gear, absolute_pa)``, ``("hitch_back", t_s,
+        shift_s)``, ``("gauge_dies", t_s, gauge_id)``; times from the start of the run (s).
     """
 
     name: str
@@ -181,6 +185,7 @@ class Scenario:
     inflation_pa: dict = field(default_factory=dict)
     side_slope_deg: float = 0.0
     manoeuvre: str = "cruise"
+    faults: tuple = ()
 
 
 _TRACTOR, _CRAWLER = "vehicles/seed000_tractor.yaml", "vehicles/t170_crawler.yaml"
@@ -214,6 +219,18 @@ SCENARIOS = (
     Scenario("t170_80kN", "T-170 crawler with 80 kN on the hook (seed 001 Table 1, PTC-12-40 "
              "plough) at 5 km/h over the same gauges", _CRAWLER, _T170_GAUGES, 5008, 5.0,
              80e3, tine_suction=0.0),
+    Scenario("seed000_liftoff", "a heavy rear-mounted implement (45 kN down on the lower "
+             "links) at high draught (48 kN) unloads the front axle to lift-off: the front "
+             "wheels carry 0-1 kN and leave the ground with the draught's wander, while each "
+             "rear tire carries about 65 kN", _TRACTOR, _SEED000_GAUGES, 5009, 6.0, 48e3,
+             hitch_down_n=45e3, tine_suction=0.0),
+    Scenario("seed000_faults", "the 6 km/h run with sensor faults: a 1 s burst of NaN IMU "
+             "samples, one tire-pressure frame out of range, a hitch sample stamped 2.5 s "
+             "early, and a gauge that dies mid-run", _TRACTOR, _SEED000_GAUGES, 5010, 6.0,
+             _TRACTOR_DRAUGHT_N, faults=(("imu_nan", 8.0, 1.0),
+                                        ("tire_glitch", 12.0, "rear_left", 5.0e6),
+                                        ("hitch_back", 15.0, 2.5),
+                                        ("gauge_dies", 14.0, "gauge_30cm_outer"))),
 )
 SCENARIO_NAMES = tuple(s.name for s in SCENARIOS)
 
@@ -430,7 +447,35 @@ def simulate(item: Scenario, config: Path, seed: int | None = None) -> Run:
     _sensor_messages(run, vehicle, rng, v_c)
     _gauge_messages(run, vehicle, layout, config, rng)
     run.messages.sort(key=lambda m: (m[0], m[1]))
+    inject_faults(run, item.faults)
     return run
+
+
+def inject_faults(run: Run, faults) -> None:
+    """Put the scenario's sensor faults into ``run.messages`` (and list them in the truth).
+
+    ``imu_nan``: every IMU sample of [t, t + duration) reads NaN on all axes; ``tire_glitch``:
+    the gear's first tire-pressure frame from t reads ``absolute_pa``; ``hitch_back``: the first
+    hitch sample from t is stamped ``shift_s`` earlier (its log time stays); ``gauge_dies``: the
+    scans from t leave the gauge out.
+    """
+    nan3 = np.full(3, math.nan)
+    done = set()
+    for k, (tick, order, topic, payload, *shift) in enumerate(run.messages):
+        t = tick / BASE_HZ
+        for i, (kind, start, *args) in enumerate(faults):
+            if t < start or (kind in ("tire_glitch", "hitch_back") and i in done):
+                continue
+            if kind == "imu_nan" and topic == IMU and t < start + args[0]:
+                payload = (nan3, payload[1])
+            elif kind == "tire_glitch" and topic == TIRES and payload[0] == args[0]:
+                payload, _ = (payload[0], float(args[1])), done.add(i)
+            elif kind == "hitch_back" and topic == HITCH:
+                shift, _ = [-round(args[0] * NS)], done.add(i)
+            elif kind == "gauge_dies" and topic == GAUGES:
+                payload = (payload[0], [r for r in payload[1] if r[0].gauge_id != args[0]])
+        run.messages[k] = (tick, order, topic, payload, *shift)
+    run.truth["faults"] = [list(f) for f in faults]
 
 
 def _ticks(topic: str, n: int, extra_offset: int = 0) -> np.ndarray:
@@ -693,7 +738,8 @@ def to_message(types, topic: str, payload, stamp_ns: int):
 def write_bag(run: Run, path: Path, store=None) -> dict[str, int]:
     """Write ``run``'s messages as the rosbag2 ``path`` (replaced if it exists); return counts.
 
-    Log time = header stamp = ``START_NS`` + tick / ``BASE_HZ``.
+    Log time = header stamp = ``START_NS`` + tick / ``BASE_HZ``, but for a message a fault
+    stamped earlier (:func:`inject_faults`).
     """
     store = store or build_typestore()
     if path.exists():
@@ -704,9 +750,9 @@ def write_bag(run: Run, path: Path, store=None) -> dict[str, int]:
         msgtype = STREAMS[topic][0]
         writer.add_topic(TopicInfo(topic, msgtype, *message_definition(store, msgtype), [QOS]))
     try:
-        for tick, _, topic, payload in run.messages:
+        for tick, _, topic, payload, *shift in run.messages:
             stamp = START_NS + tick * (NS // BASE_HZ)
-            msg = to_message(store.types, topic, payload, stamp)
+            msg = to_message(store.types, topic, payload, stamp + sum(shift))
             writer.write(topic, stamp, bytes(store.serialize_cdr(msg, STREAMS[topic][0])))
     finally:
         writer.close()
@@ -764,6 +810,7 @@ def scenario_record(run: Run, counts: dict, parameters: dict, risk: dict) -> dic
             "response_lag_s": RESPONSE_LAG_S,
             "start_error_m": run.truth["start_error_m"],
             "gauges": run.truth["gauges"],
+            "faults": run.truth["faults"],
         },
         "topics": {topic: {"type": STREAMS[topic][0], "count": count,
                            "rate_hz": rates[topic]} for topic, count in counts.items()},

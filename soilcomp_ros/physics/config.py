@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 
 from soilcomp_ros.physics.units import parse_quantity
-from soilcomp_ros.physics.vehicle import Hitch, Implement, Track, Vehicle, Wheel
+from soilcomp_ros.physics.vehicle import Hitch, Implement, Mount, Track, Vehicle, Wheel
 
 _MISSING = object()
 
@@ -166,7 +166,7 @@ def _wheel(gear: _Section, name: str, x: float, y: float) -> Wheel:
     recommended = gear.quantity("recommended_inflation", "pressure", low=0.0,
                                 default=inflation)
     return _build(gear, Wheel, name, x, y, tire, inflation, recommended,
-                  gear.flag("pendulum_axle", default=False))
+                  gear.flag("pendulum_axle", default=False), gear.text("frame", default=""))
 
 
 def _track(gear: _Section, name: str, x: float, y: float) -> Track:
@@ -179,7 +179,8 @@ def _track(gear: _Section, name: str, x: float, y: float) -> Track:
             raise gear.error(f"rollers[{i}]", str(exc)) from None
     return _build(gear, Track, name, x, y, length, gear.quantity("width", "length", low=0.0),
                   tuple(rollers), gear.text("support", ("flat", "elliptic"), default="flat"),
-                  gear.quantity("frame_height", "length", low=0.0, default=0.5))
+                  gear.quantity("frame_height", "length", low=0.0, default=0.5),
+                  gear.text("frame", default=""))
 
 
 def _gear(section: _Section, index: int, cog_x: float) -> Wheel | Track:
@@ -199,8 +200,11 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
     Parameters
     ----------
     path : str or PathLike
-        YAML file with ``name``, ``mass``, ``cog`` (x, height), ``gears`` and optional
-        ``hitch`` (x, height) and ``implement`` (mass, x, height, carried_fraction).
+        YAML file with ``name``, ``mass``, ``cog`` (x, height), ``gears`` (each with an
+        optional ``frame``) and optional ``hitch`` (x, height, frame), ``implement`` (mass,
+        x, height, carried_fraction) and ``imu`` (frame, x, y, height, roll, pitch, yaw: where
+        the IMU box sits and how it is turned; default: frame imu_link, at the body origin,
+        aligned with the body axes).
 
     Returns
     -------
@@ -220,9 +224,19 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
     cog_height = cog.quantity("height", "length", low=0.0)
     cog.done()
     hitch = implement = None
+    hitch_frame = "hitch"
     if (sec := top.section("hitch", optional=True)) is not None:
         hitch = _build(sec, Hitch, sec.quantity("x", "length") - cog_x,
                        sec.quantity("height", "length"))
+        hitch_frame = sec.text("frame", default="hitch")
+        sec.done()
+    imu = Mount("imu_link")
+    if (sec := top.section("imu", optional=True)) is not None:
+        position = (sec.quantity("x", "length", default=cog_x) - cog_x,
+                    sec.quantity("y", "length", default=0.0),
+                    sec.quantity("height", "length", default=0.0))
+        angles = tuple(sec.quantity(a, "angle", default=0.0) for a in ("roll", "pitch", "yaw"))
+        imu = _build(sec, Mount, sec.text("frame", default="imu_link"), position, angles)
         sec.done()
     if (sec := top.section("implement", optional=True)) is not None:
         implement = _build(sec, Implement, sec.quantity("mass", "mass", low=0.0),
@@ -232,7 +246,8 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
         sec.done()
     gears = tuple(_gear(top, i, cog_x) for i in range(len(top.sequence("gears"))))
     top.done()
-    return _build(top, Vehicle, name, mass, cog_height, gears, hitch, implement)
+    return _build(top, Vehicle, name, mass, cog_height, gears, hitch, implement, imu,
+                  hitch_frame)
 
 
 _SOIL_FIELDS = (

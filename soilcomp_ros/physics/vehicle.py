@@ -50,6 +50,9 @@ class Wheel:
     pendulum_axle : bool
         True if the wheel sits on a pivoting (pendulum) axle that carries no roll moment,
         as the front axle of most tractors.
+    frame : str
+        Frame of the wheel (the frame_id its tire-pressure sensor is stamped with); "" for
+        the gear's name.
     """
 
     name: str
@@ -59,6 +62,7 @@ class Wheel:
     inflation_pa: float
     recommended_inflation_pa: float
     pendulum_axle: bool = False
+    frame: str = ""
 
     def __post_init__(self) -> None:
         _require(bool(self.name), "name", self.name, "a non-empty string")
@@ -71,6 +75,11 @@ class Wheel:
     def width_m(self) -> float:
         """Section width of the tire, m."""
         return self.tire.width_m
+
+    @property
+    def frame_id(self) -> str:
+        """Frame of the wheel: ``frame``, or the gear's name."""
+        return self.frame or self.name
 
     @property
     def lateral_lever_m(self) -> float:
@@ -97,6 +106,8 @@ class Track:
         Geometry of the support part (seed 001 eq. 2 vs eq. 3).
     frame_height_m : float
         Height above ground of the track-frame attachment, the lever arm of the lateral force, m.
+    frame : str
+        Frame of the track; "" for the gear's name.
     """
 
     name: str
@@ -107,6 +118,12 @@ class Track:
     roller_x_m: tuple[float, ...]
     support: str = "flat"
     frame_height_m: float = 0.5
+    frame: str = ""
+
+    @property
+    def frame_id(self) -> str:
+        """Frame of the track: ``frame``, or the gear's name."""
+        return self.frame or self.name
 
     def __post_init__(self) -> None:
         _require(bool(self.name), "name", self.name, "a non-empty string")
@@ -188,6 +205,44 @@ class Implement:
         return self.mass_kg * self.carried_fraction
 
 
+@dataclass(frozen=True)
+class Mount:
+    """Where a sensor box sits on the vehicle: its frame, position and orientation.
+
+    Parameters
+    ----------
+    frame : str
+        Frame the box stamps its messages with (e.g. ``"imu_link"``).
+    position_m : tuple of float
+        Origin of the box's frame in the body frame (x forward, y left, z up from the ground
+        below the centre of gravity), m.
+    rpy_rad : tuple of float
+        Roll, pitch and yaw of the box's axes relative to the body's (REP 103: about x, y,
+        z, applied in that order, fixed axes), rad.
+    """
+
+    frame: str
+    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        _require(bool(self.frame), "frame", self.frame, "a non-empty string")
+        for name, values in (("position_m", self.position_m), ("rpy_rad", self.rpy_rad)):
+            _require(len(values) == 3, f"{self.frame}.{name}", values, "three numbers")
+            for value in values:
+                _finite(f"{self.frame}.{name}", value)
+
+    @property
+    def rotation(self) -> tuple[tuple[float, ...], ...]:
+        """Rotation matrix from the box's axes to the body's, R = Rz(yaw) Ry(pitch) Rx(roll)."""
+        roll, pitch, yaw = self.rpy_rad
+        cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
+                                  math.sin(pitch), math.cos(yaw), math.sin(yaw))
+        return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+                (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+                (-sp, cp * sr, cp * cr))
+
+
 def _half_length(gear: Wheel | Track) -> float:
     """Half the ground-contact length of a track; 0 for a wheel's contact centre, m."""
     return gear.length_m / 2.0 if isinstance(gear, Track) else 0.0
@@ -212,6 +267,10 @@ class Vehicle:
         Drawbar attachment, None if the vehicle never pulls.
     implement : Implement or None
         Mounted implement, None if none.
+    imu : Mount
+        The IMU box (a GNSS/IMU box of the VBOX kind): its frame and mounting.
+    hitch_frame : str
+        Frame the hitch force is given in: origin at the hitch point, axes as the body's.
     """
 
     name: str
@@ -220,6 +279,8 @@ class Vehicle:
     gears: tuple[Wheel | Track, ...]
     hitch: Hitch | None = None
     implement: Implement | None = None
+    imu: Mount = Mount("imu_link")
+    hitch_frame: str = "hitch"
 
     def __post_init__(self) -> None:
         _positive("mass_kg", self.mass_kg)

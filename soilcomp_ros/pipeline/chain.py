@@ -104,8 +104,9 @@ class LoadEstimator:
     def imu(self, msg) -> Estimate | None:
         """Take an Imu message; return the Estimate when the sample is due, else None."""
         stamp = stamp_seconds(msg.header)
-        a = msg.linear_acceleration
-        result = self.inputs.imu(stamp, a.x, a.y, a.z, self.rate)
+        a, w = msg.linear_acceleration, msg.angular_velocity
+        result = self.inputs.imu(stamp, a.x, a.y, a.z, self.rate, msg.header.frame_id,
+                                 (w.x, w.y, w.z))
         if result is None:
             return None
         if isinstance(result, Rejected):
@@ -125,10 +126,11 @@ class LoadEstimator:
     def hitch(self, msg) -> Rejected | None:
         """Take a WrenchStamped: the implement's force on the tractor (N)."""
         force = msg.wrench.force
-        return self.inputs.hitch(stamp_seconds(msg.header), force.x, force.z)
+        return self.inputs.hitch(stamp_seconds(msg.header), force.x, force.z,
+                                 msg.header.frame_id)
 
     def tire_pressure(self, msg) -> Rejected | None:
-        """Take a FluidPressure: absolute pressure (Pa) of the tire named by its frame_id."""
+        """Take a FluidPressure: absolute pressure (Pa) of the tire in the wheel frame frame_id."""
         rejected = self.inputs.tire_pressure(stamp_seconds(msg.header), msg.header.frame_id,
                                              msg.fluid_pressure)
         if rejected is not None and rejected.input == "tire_pressure":

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from soilcomp_ros.physics.loads import G_MPS2, Readings
 from soilcomp_ros.physics.vehicle import Wheel
+from soilcomp_ros.pipeline.frames import body_specific_force
 from soilcomp_ros.pipeline.guards import InputGuard, Limits
 from soilcomp_ros.pipeline.health import InputHealth
 
@@ -124,6 +125,8 @@ class ReadingsAssembler:
         }
         self.nominal_pa = {g.name: g.inflation_pa for g in vehicle.gears if isinstance(g, Wheel)}
         self.tires = tuple(self.nominal_pa)
+        self.tire_of_frame = {g.frame_id: g.name for g in vehicle.gears if isinstance(g, Wheel)}
+        self.imu_mount, self.hitch_frame = vehicle.imu, vehicle.hitch_frame
         for name in self.tires:
             self.inputs[f"tire_pressure[{name}]"] = stream(
                 f"tire_pressure[{name}]", {"p": pressure}, limits.tire_pressure_timeout_s,
@@ -134,9 +137,11 @@ class ReadingsAssembler:
         """InputHealth of every input by name (``imu``, ``ground_speed``, ``tire_pressure[x]``)."""
         return {name: stream.health for name, stream in self.inputs.items()}
 
-    def _take(self, name: str, stamp_s: float, values: dict, value=None) -> Rejected | None:
+    def _take(self, name: str, stamp_s: float, values: dict, value=None,
+              problem: str | None = None) -> Rejected | None:
+        """Check a sample (``problem``: a reason found before, e.g. a wrong frame) and keep it."""
         stream = self.inputs[name]
-        reason = stream.guard.check(stamp_s, values)
+        reason = problem or stream.guard.check(stamp_s, values)
         if reason is not None:
             stream.health.reject(reason)
             return Rejected(name, reason, stream.guard.stamp_problem(stamp_s) is None)
@@ -149,23 +154,33 @@ class ReadingsAssembler:
         """Take a ground-speed sample (m/s); return why it was dropped, or None."""
         return self._take("ground_speed", stamp_s, {"speed": forward_mps}, abs(forward_mps))
 
-    def hitch(self, stamp_s: float, force_x_n: float, force_z_n: float) -> Rejected | None:
-        """Take a hitch-force sample: the implement's force on the tractor (N, x fwd, z up)."""
-        return self._take("hitch_force", stamp_s, {"fx": force_x_n, "fz": force_z_n},
-                          (-force_x_n, -force_z_n))       # rearward pull, downward push
+    def hitch(self, stamp_s: float, force_x_n: float, force_z_n: float,
+              frame_id: str | None = None) -> Rejected | None:
+        """Take a hitch-force sample: the implement's force on the tractor (N, x fwd, z up).
 
-    def tire_pressure(self, stamp_s: float, gear: str, absolute_pa: float) -> Rejected | None:
-        """Take a tire's absolute pressure (Pa); inflation is that minus ambient pressure.
-
-        A gear that is no tire of the vehicle is refused with ``input`` "tire_pressure".
+        ``frame_id`` (when given) must be the vehicle's hitch frame, whose axes are the body's.
         """
-        if gear not in self.nominal_pa:
-            return Rejected("tire_pressure", f"tire_pressure: {gear!r} names no tire of the "
-                                             f"vehicle ({', '.join(self.tires)})")
+        problem = None if frame_id in (None, self.hitch_frame) else (
+            f"hitch_force: frame {frame_id!r} is not the vehicle's hitch frame "
+            f"{self.hitch_frame!r}")
+        return self._take("hitch_force", stamp_s, {"fx": force_x_n, "fz": force_z_n},
+                          (-force_x_n, -force_z_n), problem)   # rearward pull, downward push
+
+    def tire_pressure(self, stamp_s: float, frame_id: str, absolute_pa: float
+                      ) -> Rejected | None:
+        """Take a tire's absolute pressure (Pa) in its wheel's frame; inflation = it - ambient.
+
+        A frame that is no wheel of the vehicle is refused with ``input`` "tire_pressure".
+        """
+        gear = self.tire_of_frame.get(frame_id)
+        if gear is None:
+            return Rejected("tire_pressure", f"tire_pressure: {frame_id!r} names no tire of the "
+                                             f"vehicle ({', '.join(self.tire_of_frame)})")
         inflation = absolute_pa - self.limits.ambient_pressure_pa
         return self._take(f"tire_pressure[{gear}]", stamp_s, {"p": inflation}, inflation)
 
-    def imu(self, stamp_s: float, ax: float, ay: float, az: float, rate=None):
+    def imu(self, stamp_s: float, ax: float, ay: float, az: float, rate=None,
+            frame_id: str | None = None, angular_velocity=(0.0, 0.0, 0.0)):
         """Return the Readings for an IMU sample (m/s2, gravity included), or a Rejected.
 
         Parameters
@@ -173,11 +188,17 @@ class ReadingsAssembler:
         stamp_s : float
             Stamp of the sample, s.
         ax, ay, az : float
-            Specific force in the body frame (gravity included, REP 145), m/s2.
+            Specific force along the IMU box's axes (gravity included, REP 145), m/s2; turned
+            into the body frame with the box's mounting (pipeline.frames).
         rate : RateLimiter, optional
             Only samples it lets through are turned into Readings (all are checked); a
             rejected sample with a usable stamp still takes its slot, so that the caller can
             say the sample due then was not assessed.
+
+        frame_id : str, optional
+            The sample's frame; when given it must be the vehicle's IMU frame.
+        angular_velocity : sequence of float
+            Angular velocity about the box's axes, rad/s (for the lever arm of the box).
 
         Returns
         -------
@@ -185,7 +206,11 @@ class ReadingsAssembler:
             The readings and why they are degraded ("" when every input is fresh); None for
             a sample that ``rate`` holds back.
         """
-        rejected = self._take("imu", stamp_s, {"ax": ax, "ay": ay, "az": az})
+        mount = self.imu_mount
+        problem = None if frame_id in (None, mount.frame) else (
+            f"imu: frame {frame_id!r} is not the vehicle's IMU frame {mount.frame!r}")
+        ax, ay, az = body_specific_force(mount, (ax, ay, az), angular_velocity)
+        rejected = self._take("imu", stamp_s, {"ax": ax, "ay": ay, "az": az}, None, problem)
         due = rate is None or (rejected is None or rejected.stamped) and rate.due(stamp_s)
         if rejected is not None:
             return rejected if due else None

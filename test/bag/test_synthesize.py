@@ -128,9 +128,16 @@ def test_counts_rates_and_stamps_as_documented(name, bags):
     assert counts == meta_counts == {t: v["count"] for t, v in rec["topics"].items()}
     assert topics[syn.IMU][0][0] == syn.START_NS
     duration = rec["duration_s"]
+    shifted = {f[1]: f[2] for f in rec["truth"]["faults"] if f[0] == "hitch_back"}
     for topic, items in topics.items():
-        assert all(m.header.stamp.sec * NS + m.header.stamp.nanosec == stamp
-                   for stamp, m in items), topic
+        off = [(stamp, m.header.stamp.sec * NS + m.header.stamp.nanosec - stamp)
+               for stamp, m in items if m.header.stamp.sec * NS + m.header.stamp.nanosec != stamp]
+        if topic == syn.HITCH and shifted:      # the one sample a fault stamped early
+            (at, shift), = off
+            start, back = next(iter(shifted.items()))
+            assert shift == -round(back * NS) and start <= (at - syn.START_NS) / NS < start + 0.2
+        else:
+            assert not off, topic
         per_source = {}
         for stamp, m in items:
             per_source.setdefault(m.header.frame_id, []).append(stamp)
@@ -168,7 +175,10 @@ def test_sensor_conventions_of_the_bridges(name, bags):
     tires = {g.name for g in vehicle.gears if isinstance(g, Wheel)}
     pressures = topics.get(syn.TIRES, [])
     assert {m.header.frame_id for _, m in pressures} == tires
+    glitches = [f[3] for f in rec["truth"]["faults"] if f[0] == "tire_glitch"]
     for _, m in pressures:      # absolute pressure = inflation + standard atmosphere
+        if m.fluid_pressure in glitches:
+            continue
         assert m.fluid_pressure - 101325.0 == pytest.approx(
             rec["inputs"]["inflation_pa"][m.header.frame_id], abs=2500)
 
@@ -181,7 +191,9 @@ def test_gauge_frequencies_invert_through_eq22(name, bags):
     scans = bags[name][syn.GAUGES]
     layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
     assert all(m.header.frame_id == layout.name for _, m in scans)
-    assert all(list(m.gauge_ids) == list(sites) for _, m in scans)   # every gauge each scan
+    dead = {f[2]: syn.START_NS + f[1] * NS for f in rec["truth"]["faults"] if f[0] == "gauge_dies"}
+    assert all(list(m.gauge_ids) == [g for g in sites if stamp < dead.get(g, math.inf)]
+               for stamp, m in scans)                   # every gauge each scan, but a dead one
     readings = [(stamp, gauge_id, m.depths[i], m.lateral_offsets[i], m.stress[i],
                  m.frequency[i], m.temperature[i])
                 for stamp, m in scans for i, gauge_id in enumerate(m.gauge_ids)]
@@ -195,7 +207,7 @@ def test_gauge_frequencies_invert_through_eq22(name, bags):
     quiet = [r[4] for r in readings if r[0] < syn.START_NS + 2 * NS]
     # no load yet: zero offset (clipped at 2 sd) plus frequency noise and thermal residual
     assert max(abs(q) for q in quiet) < 2 * syn.ZERO_OFFSET_PA + 1.5e3
-    assert min(peaks.values()) > 8e3                  # every gauge sees the pass
+    assert min(p for g, p in peaks.items() if g not in dead) > 8e3   # every gauge sees the pass
 
 
 def test_longitudinal_acceleration_rises_while_passing(bags):
@@ -278,3 +290,35 @@ def test_gauges_are_not_the_monitors_prediction(bags):
             pytest.approx(peak, abs=0.1)
     assert 0.8 < min(ratios) and max(ratios) < 2.0
     assert np.mean(ratios) > 1.15 and np.std(ratios) > 0.03     # biased and scattered
+
+
+def test_the_faults_scenario_holds_its_faults(bags):
+    rec, topics = record("seed000_faults"), bags["seed000_faults"]
+    faults = {f[0]: f[1:] for f in rec["truth"]["faults"]}
+    start, length = faults["imu_nan"]
+    nan = [stamp for stamp, m in topics[syn.IMU] if math.isnan(m.linear_acceleration.x)]
+    assert len(nan) == round(length * 100)
+    assert (nan[0] - syn.START_NS) / NS == pytest.approx(start, abs=0.011)
+    t_glitch, gear, absolute = faults["tire_glitch"]
+    glitches = [m for _, m in topics[syn.TIRES] if m.fluid_pressure == absolute]
+    assert len(glitches) == 1 and glitches[0].header.frame_id == gear
+    t_dead, gauge = faults["gauge_dies"]
+    scans = topics[syn.GAUGES]
+    assert all(gauge in m.gauge_ids for stamp, m in scans if stamp < syn.START_NS + t_dead * NS)
+    assert not any(gauge in m.gauge_ids for stamp, m in scans
+                   if stamp >= syn.START_NS + t_dead * NS)
+
+
+def test_the_liftoff_scenario_lifts_the_front_axle_while_the_rear_carries_the_load(bags):
+    rec = record("seed000_liftoff")
+    model = syn.monitor_model(CONFIG, syn.scenario("seed000_liftoff"), rec["parameters"])
+    inputs = rec["inputs"]
+    loads = model.loads(Readings(speed_mps=rec["cruise_speed_mps"],
+                                 drawbar_force_n=inputs["draught_n"],
+                                 drawbar_vertical_n=inputs["hitch_down_n"],
+                                 inflation_pa=inputs["inflation_pa"]))
+    front = [i for i, g in enumerate(model.vehicle.gears) if g.name.startswith("front")]
+    rear = [i for i, g in enumerate(model.vehicle.gears) if g.name.startswith("rear")]
+    assert all(loads.total_n[i] < 1e3 for i in front)
+    assert all(loads.total_n[i] > 60e3 for i in rear)
+    assert rec["expected_risk"] == "high_risk"

@@ -126,10 +126,11 @@ def test_elliptic_track_support_lowers_the_stress_peak_seed001():
         profile = model.evaluate(Readings()).vehicle_profile
         return profile.vertical_pa[np.searchsorted(model.depths_m, 0.2 - 1e-9)].max()
     flat, elliptic = peak_at_20cm("flat"), peak_at_20cm("elliptic")
-    # the static CoG offset d = 0.165 m at the patches' resultant (56.1 and 43.6 kPa with
-    # the resultant at 0.80 d and 0.67 d, before it was placed exactly)
-    assert flat == pytest.approx(58.3e3, rel=1e-2)
-    assert elliptic == pytest.approx(45.8e3, rel=1e-2)
+    # the static CoG offset d = 0.165 m at the patches' resultant, the assumed 14 t (58.3 and
+    # 45.8 kPa at 15 t; 56.1 and 43.6 kPa at 15 t with the resultant at 0.80 d and 0.67 d,
+    # before it was placed exactly)
+    assert flat == pytest.approx(54.4e3, rel=1e-2)
+    assert elliptic == pytest.approx(42.75e3, rel=1e-2)
 
 
 @pytest.mark.parametrize("support", ["flat", "elliptic"])

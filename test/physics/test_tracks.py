@@ -76,8 +76,8 @@ def test_seed002_eq7_printed_sign_misses_the_last_roller():
 def test_seed001_eq4_eccentricity_implies_a_heavier_tractor_than_assumed():
     # Seed 001: 80 kN on the hook at h_hk = 0.4 m gives e = 0.165 m (eq. 4). The paper gives
     # no mass; eq. 4 then implies P = P_hk h_hk / (e - f h_f) = 195-199 kN over f = 0.07-0.15,
-    # h_f = 0.015-0.029 m. The config's assumed 15 t (147 kN, p_av 50 kPa within the paper's
-    # 45-60 kPa) gives e = 0.22 m instead.
+    # h_f = 0.015-0.029 m. The config's assumed 14 t (137 kN, p_av 47 kPa within the paper's
+    # 45-60 kPa) gives e = 0.23 m instead.
     implied = [80e3 * 0.4 / (0.165 - f * hf) for f, hf in ((0.07, 0.015), (0.15, 0.029))]
     assert implied == pytest.approx([195.18e3, 199.19e3], rel=1e-4)
     for load in implied:
@@ -86,12 +86,12 @@ def test_seed001_eq4_eccentricity_implies_a_heavier_tractor_than_assumed():
             tracks.uniform_cog_offset_m(80e3, load, 0.4, rolling_coefficient=0.15,
                                         rolling_shift_m=0.029)
         assert e == pytest.approx(0.165)
-    assumed = tracks.uniform_cog_offset_m(80e3, 15000 * G_MPS2, 0.4)
-    assert assumed == pytest.approx(0.2197, abs=1e-4)
+    assumed = tracks.uniform_cog_offset_m(80e3, 14000 * G_MPS2, 0.4)
+    assert assumed == pytest.approx(0.2353, abs=1e-4)
     # with the CoG at that offset the rigid-body balance puts the resultant at the centre
     crawler = load_vehicle(CONFIG / "t170_crawler.yaml")
     shift = gear_loads(crawler, Readings(drawbar_force_n=80e3)).longitudinal_shift_m[0]
-    assert shift + 80e3 * 0.4 / (15000 * G_MPS2) == pytest.approx(0.165)
+    assert shift + 80e3 * 0.4 / (14000 * G_MPS2) == pytest.approx(0.165)
 
 
 def test_seed001_eq2_flat_support_two_peaks_and_lost_edge_load():
