@@ -14,6 +14,7 @@ either.
 """
 import os
 import shutil
+from contextlib import closing
 import signal
 import subprocess
 import time
@@ -44,9 +45,15 @@ LEVELS = {"no_risk": 0, "risk": 1, "high_risk": 2}
 MIN_GAUGE_R, MIN_MEAN_R = 0.6, 0.7
 
 
+MIN_GAUGE_R_OF = {"seed000_liftoff": 0.5}
+"""Bags whose gauges may correlate less: the 65 kN rear tires of the lift-off run are beyond
+Keller's fitted pressure ratio (extrapolated), with the draught's wander lifting the front."""
+
+
 def test_the_bundled_scenarios_are_all_there():
     assert NAMES == ["seed000_3kmh", "seed000_6kmh", "seed000_9kmh", "seed000_accel",
-                     "seed000_lateral", "seed000_overload", "t170_0kN", "t170_80kN"]
+                     "seed000_faults", "seed000_lateral", "seed000_liftoff", "seed000_overload",
+                     "t170_0kN", "t170_80kN"]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -65,14 +72,16 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     summary = summarize(run)
     assert summary.worst_level["overall"] == LEVELS[scenario["expected_risk"]], \
         summary.worst_level
-    r = {g: a.r for g, a in summary.gauges.items()}
-    assert len(r) == len(scenario["truth"]["gauges"]), "every gauge must be compared"
-    assert min(r.values()) >= MIN_GAUGE_R, r
+    dead = {f[2] for f in scenario["truth"].get("faults", []) if f[0] == "gauge_dies"}
+    r = {g: a.r for g, a in summary.gauges.items() if g not in dead}
+    assert len(r) + len(dead) == len(scenario["truth"]["gauges"]), "every gauge compared"
+    assert min(r.values()) >= MIN_GAUGE_R_OF.get(name, MIN_GAUGE_R), r
     assert np.mean(list(r.values())) >= MIN_MEAN_R, r
-    # the replay says what the offline analysis says, warnings included
+    # the replay says what the offline analysis says, warnings and gaps included
     offline_summary = summarize(reference)
     assert summary.warnings == offline_summary.warnings
-    assert summary.gaps == offline_summary.gaps == ()
+    assert summary.gaps == offline_summary.gaps
+    assert bool(summary.gaps) == (name == "seed000_faults")
     for name_, seconds in summary.time_at_level_s.items():
         np.testing.assert_allclose(seconds, offline_summary.time_at_level_s[name_])
 
@@ -258,3 +267,49 @@ def _alive(pid: int) -> bool:
         return False
     stat = Path(f"/proc/{pid}/stat")
     return stat.exists() and stat.read_text().split(")")[-1].split()[0] != "Z"
+
+
+def test_the_lifted_front_axle_leaves_no_gap_and_the_rear_at_high_risk(ros, tmp_path):
+    result, _, _ = replay_bag(BAGS / "seed000_liftoff", tmp_path, fast=True, progress=False)
+    assert result.lost == {}
+    run = from_recorded([result.recording, BAGS / "seed000_liftoff"])
+    names = list(run.risk_names)
+    front, rear = names.index("front_left"), names.index("rear_left")
+    lifted = run.load_n[:, run.gear_names.index("front_left")] <= 0.0
+    assert lifted.sum() > 100                          # the front wheels were off the ground
+    assert run.risk_t_s.size == run.load_t_s.size == 288   # a verdict for every sample
+    assert summarize(run).gaps == ()
+    assert (run.risk_level[lifted, rear] == 2).all()   # the rear at HIGH throughout
+    assert (run.risk_level[lifted, front] == 0).all()  # a lifted wheel: no risk, no stress
+
+
+def test_the_faults_show_in_the_summary_and_on_diagnostics(ros, tmp_path):
+    from soilcomp_ros.bag.common import build_typestore, open_bag
+
+    bag = BAGS / "seed000_faults"
+    result, _, _ = replay_bag(bag, tmp_path, fast=True, progress=False)
+    assert result.lost == {}
+    summary = summarize(from_recorded([result.recording, bag]))
+    (gap,) = summary.gaps                              # the NaN burst: 1 s, said why
+    assert gap.start_s == pytest.approx(8.0, abs=0.11) and gap.length_s == pytest.approx(1.0)
+    assert "imu: ax is nan" in gap.reason
+    lines = "\n".join(summary.warnings)
+    for text in ("imu: 100 sample(s) rejected", "hitch_force: 1 sample(s) rejected",
+                 "2.400 s before the last one", "tire_pressure[rear_left]: 1 sample(s) rejected",
+                 "gauge gauge_30cm_outer sent nothing"):
+        assert text in lines, lines
+    store, statuses = build_typestore(), {}
+    with closing(open_bag(result.recording)) as reader:
+        conns = [c for c in reader.connections if c.topic == "/diagnostics"]
+        for _, _, raw in reader.messages(connections=conns):
+            msg = store.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray")
+            for s in msg.status:
+                statuses.setdefault(s.name, []).append((msg.header.stamp.sec, s.level, s.message,
+                                                        {v.key: v.value for v in s.values}))
+    tire = statuses["dynamics: tire_pressure[rear_left]"]
+    assert any(level == 2 for _, level, _, _ in tire)           # ERROR at the glitch
+    assert tire[-1][1] == 0 and tire[-1][3]["rejected"] == "1"  # then OK, the count kept
+    assert tire[-1][3]["last_rejection"]
+    dead = statuses["comparator: gauge gauge_30cm_outer"]
+    assert dead[-1][1] == 3 and "left out of the agreement" in dead[-1][2]   # STALE by name
+    assert "gauge_30cm_outer" in statuses["comparator: gauges"][-1][2]
