@@ -21,6 +21,8 @@ install(DIRECTORY soilcomp_ros/ DESTINATION ${python_install_dir}/${PROJECT_NAME
 # Executables for `ros2 run soilcomp_ros <name>`: one line "<name> <module>" each in
 # scripts/executables.txt; each becomes a launcher in lib/soilcomp_ros calling <module>.main().
 file(STRINGS scripts/executables.txt executable_lines REGEX "^[a-z]")
+# a new line there reconfigures (file(STRINGS) alone does not make CMake watch the file)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scripts/executables.txt)
 foreach(line ${executable_lines})
   string(REGEX REPLACE "^([a-z_]+) +([a-z_.]+)$" "\\1" exe_name "${line}")
   string(REGEX REPLACE "^([a-z_]+) +([a-z_.]+)$" "\\2" exe_module "${line}")

@@ -11,6 +11,11 @@ monitor:              # the estimation chain: sensor topics in, loads / stress /
   - name: comparator
     executable: comparator_node
     parameters: [params/monitor.yaml]
+monitor_one_process:  # the same chain in one process: `soilcomp monitor --one-process`,
+  # one_process:=true; the process's nodes keep their own names (dynamics, stress, comparator)
+  - name: ""
+    executable: estimation_graph
+    parameters: [params/monitor.yaml]
 bridges:              # live hardware: started with `soilcomp monitor --bridges` / bridges:=true
   # managed (lifecycle) nodes: both starters configure, then activate them; their parameter
   # files are written from the table (python -m soilcomp_ros.pipeline.params <name>)

@@ -1,4 +1,5 @@
-"""ros2 launch soilcomp_ros monitor.launch.py [bridges:=true] [use_sim_time:=true] [namespace:=NS].
+"""ros2 launch soilcomp_ros monitor.launch.py [bridges:=true] [use_sim_time:=true] [namespace:=NS]
+[one_process:=true].
 
 Starts the nodes described in config/graph.yaml (the same description `soilcomp monitor` reads).
 The bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
@@ -44,8 +45,9 @@ def _nodes(context):
     use_sim_time = LaunchConfiguration("use_sim_time").perform(context).lower() == "true"
     namespace = LaunchConfiguration("namespace").perform(context)
     actions = []
-    for spec in load_graph(["monitor"]):
-        actions.append(Node(package=PACKAGE, executable=spec.executable, name=spec.name,
+    one_process = LaunchConfiguration("one_process").perform(context).lower() == "true"
+    for spec in load_graph(["monitor_one_process" if one_process else "monitor"]):
+        actions.append(Node(package=PACKAGE, executable=spec.executable, name=spec.name or None,
                             namespace=namespace,
                             parameters=[*spec.parameters, {"use_sim_time": use_sim_time}],
                             output="screen"))
@@ -63,6 +65,9 @@ def generate_launch_description():
                                           "bring them up: configure, then activate"),
         DeclareLaunchArgument("use_sim_time", default_value="false",
                               description="follow /clock (bag replay)"),
+        DeclareLaunchArgument("one_process", default_value="false",
+                              description="run dynamics, stress and comparator in one process "
+                                          "on one executor (small tractor computers)"),
         DeclareLaunchArgument("namespace", default_value="",
                               description="namespace of the nodes and their relative topics, "
                                           "e.g. /tractor1"),

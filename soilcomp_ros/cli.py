@@ -28,10 +28,11 @@ def _monitor(args) -> int:
 
     interrupt_on_signals()
     namespace = check_namespace(args.namespace)
-    groups = ["monitor", "bridges"] if args.bridges else ["monitor"]
+    groups = ["monitor_one_process" if args.one_process else "monitor"]
+    groups += ["bridges"] if args.bridges else []
     specs = load_graph(groups)
     processes = start_nodes(specs, use_sim_time=args.use_sim_time, namespace=namespace)
-    print(f"soilcomp monitor: started {', '.join(s.name for s in specs)} "
+    print(f"soilcomp monitor: started {', '.join(s.name or s.executable for s in specs)} "
           f"(Ctrl-C stops)", file=sys.stderr)
     try:
         if args.bridges:
@@ -40,7 +41,7 @@ def _monitor(args) -> int:
             time.sleep(0.2)
     except KeyboardInterrupt:
         pass
-    failed = [(s.name, p.returncode) for s, p in zip(specs, processes, strict=True)
+    failed = [(s.name or s.executable, p.returncode) for s, p in zip(specs, processes, strict=True)
               if p.poll() not in (None, 0)]
     stop_nodes(processes)
     for name, code in failed:
@@ -107,6 +108,9 @@ def build_parser() -> argparse.ArgumentParser:
                          help="nodes follow /clock (for bag replay)")
     monitor.add_argument("--namespace", default="/",
                          help="namespace of the nodes and their topics, e.g. /tractor1")
+    monitor.add_argument("--one-process", action="store_true",
+                         help="run dynamics, stress and comparator in one process on one "
+                              "executor (small tractor computers)")
     monitor.set_defaults(run=_monitor)
 
     replay = commands.add_parser(
@@ -132,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("-o", "--out", default="out", help="output directory (default out/)")
     replay.add_argument("--namespace", default="/",
                         help="run the graph under this namespace, e.g. /tractor1")
+    replay.add_argument("--one-process", action="store_true",
+                        help="run dynamics, stress and comparator in one process")
     replay.add_argument("--timeout", type=float, default=30.0, metavar="S",
                         help="end with outputs missing when none came for S s (default 30)")
     replay.add_argument("--max-unassessed", type=float, default=0.1, metavar="F",

@@ -11,10 +11,14 @@ from pathlib import Path
 import yaml
 
 PACKAGE = "soilcomp_ros"
-GROUPS = ("monitor", "bridges")
+GROUPS = ("monitor", "monitor_one_process", "bridges")
 @dataclass(frozen=True)
 class NodeSpec:
-    """One node of the graph: node name, executable in lib/soilcomp_ros, parameter files."""
+    """One process of the graph: node name, executable in lib/soilcomp_ros, parameter files.
+
+    An empty name leaves the names of the process's nodes as they are (several nodes in one
+    process, which a ``__node`` remap would all rename).
+    """
 
     name: str
     executable: str
@@ -102,7 +106,9 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
     namespace : str
         Namespace of the node and its relative topics (e.g. ``/tractor1``); "" for none.
     """
-    command = [str(executable_path(spec.executable)), "--ros-args", "-r", f"__node:={spec.name}"]
+    command = [str(executable_path(spec.executable)), "--ros-args"]
+    if spec.name:
+        command += ["-r", f"__node:={spec.name}"]
     if namespace and check_namespace(namespace) != "/":
         command += ["-r", f"__ns:={check_namespace(namespace)}"]
     for file in spec.parameters:

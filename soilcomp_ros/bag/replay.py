@@ -52,6 +52,8 @@ FAST_CLOCK_HZ = 2.0
 #: /clock past the bag's end (s of bag time) at which the nodes publish their last diagnostics.
 FINAL_DIAGNOSTICS_S = 1.1
 STARTUP_TIMEOUT_S = 60.0
+GRAPH_NODES = 3
+"""Nodes of the estimation chain (dynamics, stress, comparator), in one process or three."""
 
 
 class GraphFailed(RuntimeError):
@@ -169,7 +171,7 @@ class Graph:
     """
 
     def __init__(self, specs, overrides: dict, namespace: str, recording: Path, log) -> None:
-        self.names = [s.name for s in specs]
+        self.names = [s.name or s.executable for s in specs]
         self.nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log,
                                  namespace=namespace)
         self.recording = None
@@ -240,7 +242,8 @@ def graph_ready(node, namespace: str, subscribers: dict, publishers: dict,
 
 def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: float = 1.0,
            fast: bool = False, start_offset_s: float = 0.0, progress: bool | None = None,
-           namespace: str = "/", timeout_s: float = 30.0) -> ReplayResult:
+           namespace: str = "/", timeout_s: float = 30.0,
+           one_process: bool = False) -> ReplayResult:
     """Play ``bag`` through the live graph and record its outputs into ``out_dir``/recording.
 
     Parameters
@@ -259,6 +262,8 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         Namespace of the graph.
     timeout_s : float
         The replay ends when no expected output arrived for this long (s, wall time).
+    one_process : bool
+        Run the three estimation nodes in one process (config/graph.yaml monitor_one_process).
 
     Raises
     ------
@@ -274,7 +279,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
 
     out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
-    specs = load_graph(["monitor"])
+    specs = load_graph(["monitor_one_process" if one_process else "monitor"])
     overrides = {**overrides, "lossless": fast}
     result = ReplayResult(recording=recording, expected=dict(expected))
     started = time.monotonic()
@@ -298,7 +303,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
             _fresh_recording(recording, out_dir)
             graph = Graph(specs, overrides, namespace, recording, log)
             deadline = time.monotonic() + STARTUP_TIMEOUT_S
-            while not graph_ready(node, namespace, subscribers, publishers, len(specs)):
+            while not graph_ready(node, namespace, subscribers, publishers, GRAPH_NODES):
                 graph.check()
                 if time.monotonic() > deadline:
                     raise GraphFailed(f"the graph did not come up within {STARTUP_TIMEOUT_S:g} s")
@@ -314,7 +319,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
             _await_outputs(graph, namespace, expected, timeout_s)
             last = graph.recording.last_arrival_s
             result.graph_wall_s = max(last - played.started_s, result.play_wall_s)
-            _final_diagnostics(player, graph, len(specs))
+            _final_diagnostics(player, graph, GRAPH_NODES)
             result.cpu_s = {n: cpu_seconds(p.pid) - before[n]
                             for n, p in graph.processes.items()}
             result.cpu_s["player"] = time.process_time() - before["player"]
@@ -405,7 +410,8 @@ def _final_diagnostics(player, graph: Graph, nodes: int, timeout_s: float = 5.0)
 
 def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = False,
                start_offset_s: float = 0.0, progress: bool | None = None,
-               namespace: str = "/", timeout_s: float = 30.0) -> tuple:
+               namespace: str = "/", timeout_s: float = 30.0,
+               one_process: bool = False) -> tuple:
     """Replay ``bag`` with its scenario's parameters, against its offline run.
 
     Returns
@@ -423,7 +429,7 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
     out_dir.mkdir(parents=True, exist_ok=True)
     result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
                     rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
-                    namespace=namespace, timeout_s=timeout_s)
+                    namespace=namespace, timeout_s=timeout_s, one_process=one_process)
     return result, reference, scenario
 
 
@@ -442,7 +448,8 @@ def run(args) -> int:
               file=sys.stderr)
         result, _, scenario = replay_bag(
             bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
-            progress=args.progress, namespace=namespace, timeout_s=args.timeout)
+            progress=args.progress, namespace=namespace, timeout_s=args.timeout,
+            one_process=args.one_process)
     except BagError as err:
         LOG.error("%s", err)
         return err.exit_code

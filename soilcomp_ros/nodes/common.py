@@ -11,7 +11,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -203,46 +203,57 @@ def _format(value) -> str:
     return str(value)
 
 
-def help_text(node_class) -> argparse.ArgumentParser:
-    """Return the ``--help`` parser of a node class (its docstring, TOPICS and PARAMS)."""
-    epilog = "topics:\n" + "\n".join(t.help_line() for t in node_class.TOPICS)
-    epilog += "\n\nparameters (set with --ros-args -p name:=value or --params-file FILE):\n"
-    epilog += "\n".join(p.help_line() for p in node_class.PARAMS)
-    return argparse.ArgumentParser(description=sys.modules[node_class.__module__].__doc__,
-                                   epilog=epilog,
+def help_text(node_classes, description: str) -> argparse.ArgumentParser:
+    """Return the ``--help`` parser of node classes (their TOPICS and PARAMS)."""
+    epilog = ""
+    for node_class in node_classes:
+        title = f" of {node_class.NAME}" if len(node_classes) > 1 else ""
+        epilog += f"topics{title}:\n" + "\n".join(t.help_line() for t in node_class.TOPICS)
+        epilog += (f"\n\nparameters{title} (set with --ros-args -p name:=value or "
+                   "--params-file FILE):\n")
+        epilog += "\n".join(p.help_line() for p in node_class.PARAMS) + "\n\n"
+    return argparse.ArgumentParser(description=description, epilog=epilog.rstrip(),
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
-def node_main(node_class, argv=None) -> int:
-    """Run a node class: ``--help`` lists its topics and parameters; otherwise spin.
+def node_main(node_classes, argv=None, description: str | None = None) -> int:
+    """Run node classes in one process on one executor: ``--help`` lists topics and parameters.
 
-    ``node_class`` has ``TOPICS`` (Topic) and ``PARAMS`` (Param); its module docstring
-    describes it. Ctrl-C and SIGTERM end it with 0; a bad parameter with 2 and one line.
+    ``node_classes`` is one class or a sequence of them; each has ``TOPICS`` (Topic) and
+    ``PARAMS`` (Param), and its module docstring describes it (or ``description``). Ctrl-C
+    and SIGTERM end the process with 0; a bad parameter or ROS argument with 2 and one line.
     """
+    if isinstance(node_classes, type):
+        node_classes = (node_classes,)
     argv = sys.argv if argv is None else argv
-    parser = help_text(node_class)
+    parser = help_text(node_classes, description or sys.modules[
+        node_classes[0].__module__].__doc__)
     try:
         parser.parse_args(remove_ros_args(argv)[1:])
         rclpy.init(args=argv)
     except RuntimeError as err:          # rcl refuses the ROS arguments (a bad params file)
         print(f"{parser.prog}: cannot start: {str(err).split(', at ')[0]}", file=sys.stderr)
         return 2
-    node = None
+    nodes = []
+    executor = SingleThreadedExecutor()
     try:
-        node = node_class()
-        # the first log call of a process maps every loaded module to its file (rclpy finds
-        # its caller with inspect): 0.2 s, spent here and not at the first WARN of a run
-        node.get_logger().info("started")
-        rclpy.spin(node)
+        for node_class in node_classes:
+            nodes.append(node_class())
+            executor.add_node(nodes[-1])
+            # the first log call of a process maps every loaded module to its file (rclpy
+            # finds its caller with inspect): 0.2 s, spent here and not at the first WARN
+            nodes[-1].get_logger().info("started")
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException, OSError) as err:   # config and parameters
-        if node is not None:
+        if len(nodes) == len(node_classes):
             raise
         print(f"{parser.prog}: cannot start: {err}", file=sys.stderr)
         return 2
     finally:
-        if node is not None:
+        executor.shutdown()
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -28,7 +28,8 @@ from soilcomp_ros.pipeline.params import NODE_PARAMS
 class ComparatorNode(ModelNode):
     """Compaction risk from predicted stress, and agreement of predictions with the gauges."""
 
-    PARAMS = NODE_PARAMS["comparator"]
+    NAME = "comparator"
+    PARAMS = NODE_PARAMS[NAME]
     TOPICS = (Topic("in", "soilcomp/stress_profiles", StressProfiles, "from stress_node"),
               Topic("in", "soilcomp/contact_patches", ContactPatches, "from dynamics_node",
                     "gauge_layout"),
@@ -42,7 +43,7 @@ class ComparatorNode(ModelNode):
               DIAGNOSTICS)
 
     def __init__(self):
-        super().__init__("comparator")
+        super().__init__(self.NAME)
         p = self.params
         self.judge = RiskJudge(self.model, p["risk_classes"], p["risk_min_depth"])
         self.publisher = self.create_publisher(CompactionRisk, "soilcomp/risk", self.graph_qos)

@@ -24,7 +24,8 @@ from soilcomp_ros.pipeline.params import NODE_PARAMS, input_limits
 class DynamicsNode(ModelNode):
     """Loads and contact patches of every running gear from the vehicle's sensors."""
 
-    PARAMS = NODE_PARAMS["dynamics"]
+    NAME = "dynamics"
+    PARAMS = NODE_PARAMS[NAME]
     TOPICS = (Topic("in", "vehicle/imu", Imu, "specific force incl. gravity (REP 145): "
                     "triggers the estimate"),
               Topic("in", "vehicle/ground_speed", TwistStamped, "twist.linear.x, m/s"),
@@ -38,7 +39,7 @@ class DynamicsNode(ModelNode):
               DIAGNOSTICS)
 
     def __init__(self):
-        super().__init__("dynamics")
+        super().__init__(self.NAME)
         p = self.params
         self.estimator = LoadEstimator(self.model, input_limits(p), p["publish_rate"])
         self.loads_pub = self.create_publisher(VehicleLoads, "soilcomp/loads", self.graph_qos)

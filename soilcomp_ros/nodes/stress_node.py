@@ -19,14 +19,15 @@ from soilcomp_ros.pipeline.params import NODE_PARAMS
 class StressNode(ModelNode):
     """Stress profiles under every running gear and under the whole vehicle."""
 
-    PARAMS = NODE_PARAMS["stress"]
+    NAME = "stress"
+    PARAMS = NODE_PARAMS[NAME]
     TOPICS = (Topic("in", "soilcomp/contact_patches", ContactPatches, "from dynamics_node"),
               Topic("out", "soilcomp/stress_profiles", StressProfiles,
                     "sigma_z and mean normal stress per gear, then 'vehicle', Pa"),
               DIAGNOSTICS)
 
     def __init__(self):
-        super().__init__("stress")
+        super().__init__(self.NAME)
         self.estimator = StressEstimator(self.model)
         self.publisher = self.create_publisher(StressProfiles, "soilcomp/stress_profiles",
                                                self.graph_qos)
