@@ -1,5 +1,24 @@
-"""Fixtures shared by the whole suite."""
+"""Fixtures shared by the whole suite, and its tiers.
+
+Tests that need ROS (rclpy, DDS, node processes) are marked ``slow``: ``scripts/test.sh -m
+"not slow"`` runs the ROS-free tier (physics, protocols, pipeline, offline analysis) alone.
+"""
+from pathlib import Path
+
 import pytest
+
+HERE = Path(__file__).resolve().parent
+SLOW_PLACES = ("nodes", "bag/test_replay.py", "test_package.py")
+"""Folders and modules whose tests start node processes or a graph, with or without ``ros``."""
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every test that needs ROS, or lives in a SLOW_PLACES, ``slow``."""
+    slow = [HERE / place for place in SLOW_PLACES]
+    for item in items:
+        path = Path(str(item.path))
+        if "ros" in item.fixturenames or any(path == p or p in path.parents for p in slow):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(scope="session")

@@ -207,8 +207,14 @@ class ReadingsAssembler:
             a sample that ``rate`` holds back.
         """
         mount = self.imu_mount
-        problem = None if frame_id in (None, mount.frame) else (
-            f"imu: frame {frame_id!r} is not the vehicle's IMU frame {mount.frame!r}")
+        problem = None
+        if frame_id not in (None, mount.frame):
+            problem = f"imu: frame {frame_id!r} is not the vehicle's IMU frame {mount.frame!r}"
+        elif not all(map(math.isfinite, (ax, ay, az, *angular_velocity))):
+            # judged on the box's own axes, before the rotation mixes them
+            wx, wy, wz = angular_velocity
+            problem = self.inputs["imu"].guard.value_problem(
+                {"ax": ax, "ay": ay, "az": az, "wx": wx, "wy": wy, "wz": wz})
         ax, ay, az = body_specific_force(mount, (ax, ay, az), angular_velocity)
         rejected = self._take("imu", stamp_s, {"ax": ax, "ay": ay, "az": az}, None, problem)
         due = rate is None or (rejected is None or rejected.stamped) and rate.due(stamp_s)

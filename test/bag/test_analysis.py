@@ -72,7 +72,7 @@ def input_events(duration_s=1.5, speed=1.5, with_imu=True, with_gauges=True):
             header=header(ns), twist=T["geometry_msgs/msg/Twist"](linear=vec(speed),
                                                                    angular=vec()))))
         events.append((ns, "/vehicle/hitch_force", T["geometry_msgs/msg/WrenchStamped"](
-            header=header(ns), wrench=T["geometry_msgs/msg/Wrench"](
+            header=header(ns, "hitch"), wrench=T["geometry_msgs/msg/Wrench"](
                 force=vec(-9000.0, 0.0, -3000.0), torque=vec()))))
     for i in range(int(duration_s) + 1):
         ns = T0_NS - lead + i * NS
@@ -84,7 +84,7 @@ def input_events(duration_s=1.5, speed=1.5, with_imu=True, with_gauges=True):
         for i in range(int(duration_s * 100)):
             ns = T0_NS + i * NS // 100
             events.append((ns, "/vehicle/imu", T["sensor_msgs/msg/Imu"](
-                header=header(ns), orientation=T["geometry_msgs/msg/Quaternion"](
+                header=header(ns, "imu_link"), orientation=T["geometry_msgs/msg/Quaternion"](
                     x=0.0, y=0.0, z=0.0, w=1.0),
                 orientation_covariance=np.zeros(9), angular_velocity=vec(),
                 angular_velocity_covariance=np.zeros(9),

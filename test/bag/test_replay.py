@@ -14,10 +14,10 @@ either.
 """
 import os
 import shutil
-from contextlib import closing
 import signal
 import subprocess
 import time
+from contextlib import closing
 from pathlib import Path
 
 import numpy as np
