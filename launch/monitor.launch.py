@@ -1,7 +1,8 @@
 """ros2 launch soilcomp_ros monitor.launch.py: the soilcomp_ros graph.
 
 Arguments: bridges:=true, use_sim_time:=true, namespace:=NS, one_process:=true. Starts the
-nodes described in config/graph.yaml (the same description `soilcomp monitor` reads). The bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
+nodes described in config/graph.yaml (the same description `soilcomp monitor` reads). The
+bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
 activate once it reached inactive from configuring; one that fails to configure is logged.
 """
 from launch import LaunchDescription
