@@ -33,5 +33,12 @@ endforeach()
 
 install(DIRECTORY config launch bags DESTINATION share/${PROJECT_NAME})
 
+if(BUILD_TESTING)
+  # `colcon test` runs the suite (pytest arguments: colcon test --pytest-args -m "not slow")
+  find_package(ament_cmake_pytest REQUIRED)
+  ament_add_pytest_test(soilcomp_ros_suite test TIMEOUT 3600
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()

@@ -18,6 +18,10 @@
   <depend>builtin_interfaces</depend>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
@@ -30,8 +34,15 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-can</exec_depend>
   <exec_depend>python3-serial</exec_depend>
+  <exec_depend>python3-pymodbus</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-ruamel.yaml</exec_depend>
+  <!-- not in rosdep, installed with pip (README): rosbags, mcap, mcap-ros2-support, cantools,
+       pynmea2 -->
 
+  <test_depend>ament_cmake_pytest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>
 
   <member_of_group>rosidl_interface_packages</member_of_group>

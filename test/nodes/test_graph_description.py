@@ -22,9 +22,17 @@ def test_every_node_of_every_group_is_an_installed_executable_with_existing_para
     for spec in specs:
         assert spec.executable in executables(), spec
         assert all(Path(p).is_file() for p in spec.parameters), spec
-        command = node_command(spec, use_sim_time=True)
-        assert command[-1] == f"{spec.name}:use_sim_time:=true"
-        assert f"__node:={spec.name}" in command
+        command = node_command(spec, use_sim_time=True, namespace="/tractor1")
+        assert command[-2:] == ["-p", "use_sim_time:=true"]     # the process's nodes
+        assert "__ns:=/tractor1" in command
+        # a process of several nodes keeps their names (a __node remap renames them all)
+        assert (f"__node:={spec.name}" in command) == bool(spec.name)
+
+
+def test_node_overrides_are_only_those_the_node_declares():
+    spec = next(s for s in load_graph(["monitor"]) if s.name == "stress")
+    command = node_command(spec, overrides={"risk_min_depth": 0.4, "contact_cell": 0.01})
+    assert "contact_cell:=0.01" in command and not any("risk_min_depth" in c for c in command)
 
 
 def test_parameter_files_are_ros_parameter_yaml():
