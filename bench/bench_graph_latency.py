@@ -11,8 +11,10 @@ rclpy relay processes republish an Imu message along a chain of the same number 
     python bench/bench_graph_latency.py [--duration 25] [--profile DIR] [--node-env N=V]
 
 CPU is the processes' utime + stime from /proc/<pid>/stat over the measured window, as % of
-one core; memory is each node's peak RSS (VmHWM in /proc/<pid>/status). Targets (issue 4):
-p50 <= 5 ms, p99 <= 10 ms, CPU of the graph <= 50 %, RSS <= 150 MB per node.
+one core; memory is each node's peak RSS (VmHWM in /proc/<pid>/status). Targets: latency p50
+<= 2.5 x and p99 <= 3 x the relay chain's (both on rclpy's stock SingleThreadedExecutor),
+CPU of the graph <= 25 % of one core at these live rates, RSS <= 150 MB per node.
+``--one-process`` runs the three nodes in one process (estimation_graph).
 """
 import argparse
 import math
@@ -24,7 +26,7 @@ import time
 from pathlib import Path
 
 RELAY_TOPICS = [f"/bench/relay{i}" for i in range(4)]
-TARGETS = {"p50_ms": 5.0, "p99_ms": 10.0, "cpu_pct": 50.0, "rss_mb": 150.0}
+TARGETS = {"p50_ratio": 2.5, "p99_ratio": 3.0, "cpu_pct": 25.0, "rss_mb": 150.0}
 SPEED_MPS = 1.67            # 6 km/h: the rear-left tire passes the gauges (30 m) in the run
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 LOAD_BEFORE = "?"
@@ -84,17 +86,17 @@ class Feeder:
         from rclpy.node import Node
         from sensor_msgs.msg import FluidPressure, Imu
 
-        from soilcomp_ros.msg import CompactionRisk, EarthPressure
+        from soilcomp_ros.msg import CompactionRisk, EarthPressureScan
 
         self.Imu, self.TwistStamped, self.WrenchStamped = Imu, TwistStamped, WrenchStamped
-        self.FluidPressure, self.EarthPressure = FluidPressure, EarthPressure
+        self.FluidPressure, self.EarthPressureScan = FluidPressure, EarthPressureScan
         self.node = Node("bench_feeder")
         pub = self.node.create_publisher
         self.imu_pub = pub(Imu, "/vehicle/imu", 50)
         self.speed_pub = pub(TwistStamped, "/vehicle/ground_speed", 50)
         self.hitch_pub = pub(WrenchStamped, "/vehicle/hitch_force", 50)
         self.tire_pub = pub(FluidPressure, "/vehicle/tire_pressure", 50)
-        self.gauge_pub = pub(EarthPressure, "/soil/earth_pressure", 50)
+        self.gauge_pub = pub(EarthPressureScan, "/soil/earth_pressure", 50)
         self.relay_pub = pub(Imu, RELAY_TOPICS[0], 50)
         self.tires = [g for g in model.vehicle.gears if hasattr(g, "tire")]
         self.gauges = [s.calibration for s in layout.sites]
@@ -157,7 +159,7 @@ class Feeder:
         ns = self.node.get_clock().now().nanoseconds
         stamp = (ns // 10**9, ns % 10**9)
         if k % 10 == 5:
-            speed = self._header(self.TwistStamped(), ns, "base_link")
+            speed = self._header(self.TwistStamped(), ns, "gnss_link")
             speed.twist.linear.x = SPEED_MPS
             self.speed_pub.publish(speed)
             hitch = self._header(self.WrenchStamped(), ns, "hitch")
@@ -166,13 +168,15 @@ class Feeder:
             for i, tire in enumerate(self.tires):
                 self.tire_pub.publish(self._header(self.FluidPressure(
                     fluid_pressure=101325.0 + tire.inflation_pa * (1 + 0.02 * math.sin(t_s + i)),
-                    variance=0.0), ns, tire.name))
+                    variance=0.0), ns, tire.frame_id))
         if k % 4 == 1:
-            for i, cal in enumerate(self.gauges):
-                self.gauge_pub.publish(self._header(self.EarthPressure(
-                    gauge_id=cal.gauge_id, depth=cal.depth_m, lateral_offset=cal.lateral_m,
-                    stress=30e3 + 1e3 * i, frequency=math.nan, temperature=math.nan), ns,
-                    cal.gauge_id))
+            n = len(self.gauges)
+            self.gauge_pub.publish(self._header(self.EarthPressureScan(
+                gauge_ids=[c.gauge_id for c in self.gauges],
+                depths=[c.depth_m for c in self.gauges],
+                lateral_offsets=[c.lateral_m for c in self.gauges],
+                stress=[30e3 + 1e3 * i for i in range(n)], frequency=[math.nan] * n,
+                temperature=[math.nan] * n), ns, "gauges"))
         imu = self._header(self.Imu(), ns, "imu_link")
         imu.linear_acceleration.x = 0.5 * math.sin(2.0 * t_s)
         imu.linear_acceleration.y = 0.8 * math.sin(1.3 * t_s)
@@ -220,6 +224,8 @@ def main(argv=None) -> int:
     parser.add_argument("--hops", action="store_true",
                         help="also time each hop (this process subscribes to the patches and "
                              "profiles too, which costs the nodes a little)")
+    parser.add_argument("--one-process", action="store_true",
+                        help="the three nodes in one process (estimation_graph)")
     parser.add_argument("--relay", nargs=2, metavar=("IN", "OUT"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.relay:
@@ -228,26 +234,25 @@ def main(argv=None) -> int:
     LOAD_BEFORE = Path("/proc/loadavg").read_text().split()[0]   # other users of the cores
 
     import rclpy
-    import yaml
 
+    from soilcomp_ros.bag.offline import monitor_params
     from soilcomp_ros.graph import load_graph, node_command, resolve_config, stop_nodes
     from soilcomp_ros.physics.gauge import load_gauge_layout
     from soilcomp_ros.pipeline.params import build_model
 
-    monitor = load_graph(("monitor",))
-    params = yaml.safe_load(Path(monitor[0].parameters[0]).read_text())
-    values = {**params["/**"]["ros__parameters"]}
+    monitor = load_graph(("monitor_one_process" if args.one_process else "monitor",))
+    values = monitor_params()
     model = build_model(values)
-    layout = load_gauge_layout(resolve_config(params["comparator"]["ros__parameters"][
-        "gauge_layout"]))
+    layout = load_gauge_layout(resolve_config(values["gauge_layout"]))
     commands = []
     for spec in monitor:
+        name = spec.name or spec.executable
         command = node_command(spec)
         if args.profile:
             Path(args.profile).mkdir(parents=True, exist_ok=True)
             command = [sys.executable, "-m", "cProfile", "-o",
-                       str(Path(args.profile) / f"{spec.name}.prof"), *command]
-        commands.append((spec.name, command))
+                       str(Path(args.profile) / f"{name}.prof"), *command]
+        commands.append((name, command))
     relays = [(f"relay{i + 1}", [sys.executable, __file__, "--relay", RELAY_TOPICS[i],
                                  RELAY_TOPICS[i + 1]]) for i in range(3)]
     env = dict(os.environ, **dict(item.split("=", 1) for item in args.node_env))
@@ -319,9 +324,12 @@ def report(duration, feeder, cpu, feeder_cpu, rss, risks, nodes):
         print(f"{name:<14}{cpu[name]:20.1f}{rss[name]:16.1f}")
     print(f"{'feeder (this)':<14}{feeder_cpu:20.1f}")
     print(f"{'graph total':<14}{graph_cpu:20.1f}")
-    checks = [("latency p50 <= 5 ms", percentile(graph_ms, 50), TARGETS["p50_ms"]),
-              ("latency p99 <= 10 ms", percentile(graph_ms, 99), TARGETS["p99_ms"]),
-              ("graph CPU <= 50 % of a core", graph_cpu, TARGETS["cpu_pct"]),
+    p50 = percentile(graph_ms, 50) / percentile(relay_ms, 50)
+    p99 = percentile(graph_ms, 99) / percentile(relay_ms, 99)
+    print(f"graph / relay: p50 {p50:.2f} x, p99 {p99:.2f} x")
+    checks = [("latency p50 <= 2.5 x the relay's", p50, TARGETS["p50_ratio"]),
+              ("latency p99 <= 3 x the relay's", p99, TARGETS["p99_ratio"]),
+              ("graph CPU <= 25 % of a core", graph_cpu, TARGETS["cpu_pct"]),
               *((f"{n} RSS <= 150 MB", rss[n], TARGETS["rss_mb"]) for n in nodes)]
     print()
     for text, value, target in checks:
