@@ -9,7 +9,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from soilcomp_ros.graph import executable_path
+from soilcomp_ros.graph import executable_path, start_process
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -65,7 +65,7 @@ def collector(node):
 
 def start_recorder(output, *args):
     """Start the recorder command in a child process; return it once it records."""
-    proc = subprocess.Popen(
+    proc = start_process(
         [str(executable_path("soilcomp")), "record", str(output), *args],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()

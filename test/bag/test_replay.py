@@ -37,7 +37,7 @@ from soilcomp_ros.bag.replay import (
     replay_bag,
 )
 from soilcomp_ros.bag.summary import summarize
-from soilcomp_ros.graph import executable_path
+from soilcomp_ros.graph import executable_path, start_process
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 NAMES = sorted(p.name for p in BAGS.iterdir() if (p / "scenario.yaml").exists())
@@ -176,12 +176,12 @@ def test_two_namespaced_graphs_replay_side_by_side_without_cross_talk(ros, tmp_p
     reference = offline(bag, progress=False)
     idle_out = tmp_path / "idle"
     idle_out.mkdir()
-    idle = subprocess.Popen([str(executable_path("soilcomp")), "monitor", "--use-sim-time",
-                             "--namespace", "/tractor2"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    record = subprocess.Popen([str(executable_path("soilcomp")), "record",
-                               str(idle_out / "recording"), "--namespace", "/tractor2"],
-                              stdout=subprocess.PIPE, text=True)
+    idle = start_process([str(executable_path("soilcomp")), "monitor", "--use-sim-time",
+                          "--namespace", "/tractor2"], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    record = start_process([str(executable_path("soilcomp")), "record",
+                            str(idle_out / "recording"), "--namespace", "/tractor2"],
+                           stdout=subprocess.PIPE, text=True)
     try:
         assert record.stdout.readline().startswith("recording to")
         result = replay(bag, tmp_path / "busy", reference.output_counts(), {}, fast=True,
@@ -221,9 +221,9 @@ def test_a_recorder_that_dies_ends_the_replay_within_a_second_naming_it(ros, tmp
 
 def test_the_replay_s_children_die_with_it_and_ctrl_c_exits_130(tmp_path):
     env = {**os.environ, "ROS_DOMAIN_ID": str(int(os.environ.get("ROS_DOMAIN_ID", 0)) + 50)}
-    replay = subprocess.Popen([str(executable_path("soilcomp")), "replay", "seed000_6kmh",
-                               "-o", str(tmp_path)], stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True, env=env)
+    replay = start_process([str(executable_path("soilcomp")), "replay", "seed000_6kmh",
+                            "-o", str(tmp_path)], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True, env=env)
 
     def children():
         out = subprocess.run(["pgrep", "-P", str(replay.pid)], capture_output=True, text=True)
@@ -243,9 +243,9 @@ def test_the_replay_s_children_die_with_it_and_ctrl_c_exits_130(tmp_path):
     with AnyReader([tmp_path / "seed000_6kmh" / "recording"]) as reader:   # readable
         assert reader.message_count > 0
     # kill -9 of a replay: its children go too (parent-death signal)
-    replay = subprocess.Popen([str(executable_path("soilcomp")), "replay", "seed000_6kmh",
-                               "-o", str(tmp_path / "killed")], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, env=env)
+    replay = start_process([str(executable_path("soilcomp")), "replay", "seed000_6kmh",
+                            "-o", str(tmp_path / "killed")], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, env=env)
     deadline = time.monotonic() + 60
     while len(children()) < 4:
         assert time.monotonic() < deadline and replay.poll() is None

@@ -9,6 +9,7 @@ import rclpy
 from rclpy.node import Node
 
 import soilcomp_ros.msg as soilcomp_msg
+from soilcomp_ros.graph import start_process
 
 from .samples import MESSAGE_NAMES, fill
 
@@ -36,8 +37,8 @@ def test_message_round_trips_between_two_processes(node, name):
     received = []
     sub = node.create_subscription(msg_class, "/echo/out", received.append, 10)
     pub = node.create_publisher(msg_class, "/echo/in", 10)
-    echo = subprocess.Popen([sys.executable, str(ECHO_NODE), name], stdout=subprocess.PIPE,
-                            text=True)
+    echo = start_process([sys.executable, str(ECHO_NODE), name], stdout=subprocess.PIPE,
+                         text=True)
     try:
         assert echo.stdout.readline().strip() == "ready"
         deadline = time.monotonic() + 20.0

@@ -24,7 +24,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu
 
-from soilcomp_ros.graph import load_graph, node_command
+from soilcomp_ros.graph import load_graph, node_command, start_process
 from soilcomp_ros.msg import (
     CompactionRisk,
     ContactPatches,
@@ -332,8 +332,8 @@ class NodeProcesses:
         for command, log in zip(node_commands(self.names, use_sim_time, params_files, args),
                                 self.logs, strict=True):
             with open(log, "w") as out:
-                self.processes.append(subprocess.Popen(command, stdout=out,
-                                                       stderr=subprocess.STDOUT))
+                self.processes.append(start_process(command, stdout=out,
+                                                    stderr=subprocess.STDOUT))
 
     def alive(self) -> bool:
         """Return whether every node is still running."""

@@ -16,7 +16,7 @@ from lifecycle_msgs.msg import Transition
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
-from soilcomp_ros.graph import load_graph
+from soilcomp_ros.graph import load_graph, start_process
 from soilcomp_ros.nodes.gauge_bridge import GaugeBridge
 from soilcomp_ros.nodes.hitch_bridge import HitchBridge
 from soilcomp_ros.nodes.lifecycle import bring_up
@@ -76,9 +76,9 @@ def test_soilcomp_monitor_reports_the_bridges_that_do_not_come_up(ros, tmp_path)
     namespace = f"/monitor_{uuid.uuid4().hex[:8]}"
     log = tmp_path / "monitor.txt"
     with log.open("w") as out:
-        process = subprocess.Popen([str(soilcomp), "monitor", "--bridges", "--namespace",
-                                    namespace], stdout=out, stderr=subprocess.STDOUT,
-                                   env={**os.environ, "PYTHONUNBUFFERED": "1"})
+        process = start_process([str(soilcomp), "monitor", "--bridges", "--namespace",
+                                 namespace], stdout=out, stderr=subprocess.STDOUT,
+                                env={**os.environ, "PYTHONUNBUFFERED": "1"})
         try:
             deadline = time.monotonic() + 120
             while log.read_text().count("is not up") < 4 and process.poll() is None:
