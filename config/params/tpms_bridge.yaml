@@ -2,7 +2,7 @@
 # defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m
 # soilcomp_ros.pipeline.params tpms_bridge`). Copy the file to set the device and the frames of a
 # machine.
-tpms_bridge:
+'/**/tpms_bridge':
   ros__parameters:
     # python-can interface (socketcan, pcan, kvaser, virtual, ...)
     can_interface: socketcan

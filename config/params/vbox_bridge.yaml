@@ -2,7 +2,7 @@
 # defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m
 # soilcomp_ros.pipeline.params vbox_bridge`). Copy the file to set the device and the frames of a
 # machine.
-vbox_bridge:
+'/**/vbox_bridge':
   ros__parameters:
     # python-can interface (socketcan, pcan, kvaser, virtual, ...)
     can_interface: socketcan

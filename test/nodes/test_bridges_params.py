@@ -10,7 +10,13 @@ import pytest
 import yaml
 from rclpy.parameter import Parameter
 
-from soilcomp_ros.pipeline.params import BRIDGES, NODE_PARAMS, bridge_yaml, packaged_yaml
+from soilcomp_ros.pipeline.params import (
+    BRIDGES,
+    NODE_PARAMS,
+    bridge_yaml,
+    node_section,
+    packaged_yaml,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = ROOT / "config" / "fields" / "seed000_gauges.yaml"
@@ -39,7 +45,7 @@ def test_packaged_file_is_written_from_the_table(file):
 
 @pytest.mark.parametrize("name", BRIDGES)
 def test_bridge_file_holds_every_default_of_the_table(name):
-    values = yaml.safe_load(bridge_yaml(name))[name]["ros__parameters"]
+    values = yaml.safe_load(bridge_yaml(name))[node_section(name)]["ros__parameters"]
     assert values == {p.name: p.default for p in NODE_PARAMS[name]}
 
 
