@@ -5,7 +5,7 @@ description: 'seed 000 tractor with the deep loosener on a field: five 50 m pass
   an 8 s GNSS outage in the third'
 synthesized: true
 generator: python -m soilcomp_ros.bag.synthesize --out bags/ --only field_day
-seed: 5009
+seed: 5011
 vehicle_config: vehicles/seed000_tractor.yaml
 soil_config: soils/seed000_black_soil.yaml
 gauge_layout: ''
@@ -52,6 +52,7 @@ truth:
   response_lag_s: 0.1
   start_error_m: 0.0
   gauges: {}
+  faults: []
 topics:
   /vehicle/imu:
     type: sensor_msgs/msg/Imu
