@@ -15,7 +15,7 @@ monitor:              # the estimation chain: sensor topics in, loads / stress /
     executable: map_node
     parameters: [params/monitor.yaml]
 monitor_one_process:  # the same chain in one process: `soilcomp monitor --one-process`,
-  # one_process:=true; the process's nodes keep their own names (dynamics, stress, comparator)
+  # one_process:=true; its nodes keep their own names (dynamics, stress, comparator, map)
   - name: ""
     executable: estimation_graph
     parameters: [params/monitor.yaml]

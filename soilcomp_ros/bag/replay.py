@@ -39,6 +39,8 @@ DEFAULT_BAG = "seed000_6kmh"
 DIAGNOSTICS = "/diagnostics"
 #: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself).
 RECORDED_TOPICS = (*OUTPUT_TOPICS, DIAGNOSTICS)
+FIELD_MAP_FILE = "field_map.npz"
+"""The map node's field map of the replay, in the output directory (written at its shutdown)."""
 EXIT_GRAPH_FAILED = 7
 EXIT_LOST = 8
 EXIT_INCOMPLETE = 9
@@ -52,8 +54,6 @@ FAST_CLOCK_HZ = 2.0
 #: /clock past the bag's end (s of bag time) at which the nodes publish their last diagnostics.
 FINAL_DIAGNOSTICS_S = 1.1
 STARTUP_TIMEOUT_S = 60.0
-GRAPH_NODES = 3
-"""Nodes of the estimation chain (dynamics, stress, comparator), in one process or three."""
 
 
 class GraphFailed(RuntimeError):
@@ -78,6 +78,7 @@ class ReplayResult:
     graph_wall_s: float = 0.0
     bag_duration_s: float = 0.0
     cpu_s: dict = field(default_factory=dict)
+    field_map: Path | None = None
 
     @property
     def speed_factor(self) -> float:
@@ -210,12 +211,10 @@ def graph_topology(params: dict) -> tuple[dict, dict]:
     From the nodes' declared topics (TOPICS) and the parameters they run with (a topic with a
     condition only while that parameter is set); the recorder subscribes to every output.
     """
-    from soilcomp_ros.nodes.comparator_node import ComparatorNode
-    from soilcomp_ros.nodes.dynamics_node import DynamicsNode
-    from soilcomp_ros.nodes.stress_node import StressNode
+    from soilcomp_ros.nodes.estimation_graph import NODES
 
     subscribers, publishers = {}, {}
-    for node in (DynamicsNode, StressNode, ComparatorNode):
+    for node in NODES:
         for topic in node.TOPICS:
             if topic.name == DIAGNOSTICS or (topic.condition and not params[topic.condition]):
                 continue
@@ -263,7 +262,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     timeout_s : float
         The replay ends when no expected output arrived for this long (s, wall time).
     one_process : bool
-        Run the three estimation nodes in one process (config/graph.yaml monitor_one_process).
+        Run the estimation nodes in one process (config/graph.yaml monitor_one_process).
 
     Raises
     ------
@@ -276,12 +275,14 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     from rclpy.node import Node
 
     from soilcomp_ros.bag.player import Player, PlayOptions
+    from soilcomp_ros.nodes.estimation_graph import NODES
 
     out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
     specs = load_graph(["monitor_one_process" if one_process else "monitor"])
-    overrides = {**overrides, "lossless": fast}
-    result = ReplayResult(recording=recording, expected=dict(expected))
+    overrides = {**overrides, "lossless": fast, "field_map": str(out_dir / FIELD_MAP_FILE)}
+    result = ReplayResult(recording=recording, expected=dict(expected),
+                          field_map=out_dir / FIELD_MAP_FILE)
     started = time.monotonic()
     from soilcomp_ros.bag.offline import monitor_params
 
@@ -303,7 +304,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
             _fresh_recording(recording, out_dir)
             graph = Graph(specs, overrides, namespace, recording, log)
             deadline = time.monotonic() + STARTUP_TIMEOUT_S
-            while not graph_ready(node, namespace, subscribers, publishers, GRAPH_NODES):
+            while not graph_ready(node, namespace, subscribers, publishers, len(NODES)):
                 graph.check()
                 if time.monotonic() > deadline:
                     raise GraphFailed(f"the graph did not come up within {STARTUP_TIMEOUT_S:g} s")
@@ -319,7 +320,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
             _await_outputs(graph, namespace, expected, timeout_s)
             last = graph.recording.last_arrival_s
             result.graph_wall_s = max(last - played.started_s, result.play_wall_s)
-            _final_diagnostics(player, graph, GRAPH_NODES)
+            _final_diagnostics(player, graph, len(NODES))
             result.cpu_s = {n: cpu_seconds(p.pid) - before[n]
                             for n, p in graph.processes.items()}
             result.cpu_s["player"] = time.process_time() - before["player"]
@@ -369,7 +370,8 @@ class _Pace:
 
 
 def _fresh_recording(recording: Path, out_dir: Path) -> None:
-    """Remove a previous recording in ``out_dir`` (and nothing outside it)."""
+    """Remove a previous recording and field map in ``out_dir`` (and nothing outside it)."""
+    (out_dir / FIELD_MAP_FILE).unlink(missing_ok=True)     # the map node would continue it
     if recording.exists():
         if recording.resolve().parent != out_dir.resolve() or recording.is_symlink():
             raise ValueError(f"{recording} is not a recording inside {out_dir}: not removed")
@@ -446,7 +448,7 @@ def run(args) -> int:
         print(f"soilcomp replay: {bag} through the live graph "
               f"({'as fast as possible' if args.fast else f'rate {args.rate:g}'})",
               file=sys.stderr)
-        result, _, scenario = replay_bag(
+        result, reference, scenario = replay_bag(
             bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
             progress=args.progress, namespace=namespace, timeout_s=args.timeout,
             one_process=args.one_process)
@@ -462,6 +464,8 @@ def run(args) -> int:
     run_data = from_recorded([result.recording, bag], namespace=namespace)
     run_data.info.update({k: scenario[k] for k in ("name", "description", "expected_risk")
                           if k in scenario})
+    run_data.field_map, differences = live_field_map(result.field_map, reference.field_map)
+    run_data.warnings.extend(differences)
     summary = summarize(run_data)
     print(format_summary(summary))
     print(f"\nplayed {sum(result.played.values())} messages of {result.bag_duration_s:.1f} s "
@@ -481,6 +485,42 @@ def run(args) -> int:
               f"without a verdict (more than {100 * args.max_unassessed:g} %)", file=sys.stderr)
         return EXIT_INCOMPLETE
     return EXIT_OK
+
+
+def live_field_map(path: Path, offline_map) -> tuple:
+    """Return the map node's field map of a replay and how it differs from the offline one.
+
+    Returns
+    -------
+    (FieldMap or None, list of str)
+        The live map (None when the offline run mapped no cell), and one warning per
+        difference: no file, other cells or passes, other stress / Pc or Pc.
+    """
+    import numpy as np
+
+    from soilcomp_ros.mapping.field_map import FieldMap, FieldMapError
+
+    if offline_map is None or offline_map.bounds is None:
+        return None, []
+    try:
+        live = FieldMap.load(path, offline_map.field, offline_map.crs,
+                             cell_m=offline_map.cell_m, depths_m=offline_map.depths_m,
+                             pc0_pa=offline_map.pc0_pa, pass_gap_s=offline_map.pass_gap_s)
+    except FieldMapError as err:
+        return None, [f"the map node's field map is missing or unusable: {err}"]
+    a, b = live.cells(), offline_map.cells()
+    order_a, order_b = np.lexsort((a.column, a.row)), np.lexsort((b.column, b.row))
+    same_cells = a.passes.size == b.passes.size and all(
+        np.array_equal(getattr(a, n)[order_a], getattr(b, n)[order_b])
+        for n in ("column", "row", "passes"))
+    if not same_cells:
+        return live, [f"the live field map has {a.passes.size} worked cells, {int(a.passes.sum())} "
+                      f"cell passes; the offline run's {b.passes.size}, {int(b.passes.sum())}"]
+    return live, [f"the live field map's {n} differs from the offline run's by up to "
+                  f"{np.abs(getattr(a, n)[order_a] - getattr(b, n)[order_b]).max():.3g}"
+                  for n in ("ratio", "pc_pa")
+                  if not np.allclose(getattr(a, n)[order_a], getattr(b, n)[order_b],
+                                     rtol=1e-6, atol=0.0)]
 
 
 def output_dir(out: Path, bag: Path) -> Path:

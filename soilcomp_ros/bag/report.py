@@ -34,7 +34,7 @@ stress at the surface may leave the plot."""
 DPI = 110
 FILES = {"depth": "depth_profile.png", "gauges": "gauge_stress.png",
          "risk": "risk_timeline.png", "loads": "loads.png", "html": "report.html",
-         "text": "summary.txt"}
+         "text": "summary.txt", "map": "field_map.png"}
 
 
 # --- tables ----------------------------------------------------------------------------------
@@ -159,6 +159,8 @@ def format_summary(summary: RunSummary) -> str:
     parts = [_title(summary)]
     for title, (header, rows) in _sections(summary):
         parts += ["", title, _text_table(header, rows)]
+    if summary.field_map:
+        parts += ["", "Field map:", *summary.field_map]
     if summary.warnings:
         parts += ["", "Warnings:", *(f"  - {w}" for w in summary.warnings)]
     return "\n".join(parts)
@@ -285,6 +287,17 @@ def plot_loads(run: Run, path: Path) -> Path | None:
     return _save(fig, path)
 
 
+def plot_field_map(run: Run, path: Path) -> Path | None:
+    """Plot the field map: worst level per cell and the vehicle's tracks (with worked cells)."""
+    if run.field_map is None or run.field_map.bounds is None:
+        return None
+    from soilcomp_ros.mapping.outputs import picture
+
+    fig, ax = plt.subplots(figsize=(9, 7))
+    picture(run.field_map, run.risk_classes, ax)
+    return _save(fig, path)
+
+
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
@@ -306,6 +319,9 @@ def render_html(summary: RunSummary, pngs) -> str:
     parts = [f"<h1>soilcomp_ros run report</h1><p>{html.escape(_title(summary))}</p>"]
     for title, (header, rows) in _sections(summary):
         parts.append(f"<h2>{html.escape(title)}</h2>{_html_table(header, rows)}")
+    if summary.field_map:
+        lines = "\n".join(summary.field_map)
+        parts.append(f"<h2>Field map</h2><pre>{html.escape(lines)}</pre>")
     if summary.warnings:
         items = "".join(f"<li>{html.escape(w)}</li>" for w in summary.warnings)
         parts.append(f"<h2>Warnings</h2><ul>{items}</ul>")
@@ -339,17 +355,24 @@ def write_report(run: Run, summary: RunSummary, out_dir) -> list[Path]:
     -------
     list of Path
         Files written: depth_profile.png, gauge_stress.png (with gauges), risk_timeline.png
-        (with verdicts), loads.png (with loads), summary.txt, report.html.
+        (with verdicts), loads.png (with loads), field_map.png and the map's GeoJSON and
+        GeoTIFF (with a field map), summary.txt, report.html.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     pngs = [plot_depth_profile(run, summary, out / FILES["depth"]),
             plot_gauges(run, out / FILES["gauges"]),
             plot_risk_timeline(run, out / FILES["risk"]),
-            plot_loads(run, out / FILES["loads"])]
+            plot_loads(run, out / FILES["loads"]),
+            plot_field_map(run, out / FILES["map"])]
     pngs = [p for p in pngs if p is not None]
+    maps = []
+    if run.field_map is not None and run.field_map.bounds is not None:
+        from soilcomp_ros.mapping.outputs import write_outputs
+
+        maps = write_outputs(run.field_map, run.risk_classes, out)
     text = out / FILES["text"]
     text.write_text(format_summary(summary) + "\n")
     page = out / FILES["html"]
     page.write_text(render_html(summary, pngs))
-    return [*pngs, text, page]
+    return [*pngs, *maps, text, page]

@@ -104,6 +104,9 @@ class RunSummary:
         Problems with the input.
     info : dict
         Scenario and vehicle, when known.
+    field_map : tuple of str
+        What the field map says (area per level, passes, compaction per depth); empty
+        without a map.
     """
 
     source: str
@@ -122,6 +125,7 @@ class RunSummary:
     gaps: tuple
     warnings: tuple
     info: dict
+    field_map: tuple = ()
 
     def peak_at(self, name: str, depth_m: float) -> float:
         """Return the peak vertical stress of ``name`` at ``depth_m`` (m), linear in depth (Pa)."""
@@ -236,7 +240,16 @@ def summarize(run: Run) -> RunSummary:
         {g: column_peak(run.contact_stress_pa, i) for i, g in enumerate(run.gear_names)},
         time_at, worst_level, worst_ratio, run.risk_classes,
         {gid: gauge_agreement(series) for gid, series in run.gauges.items()},
-        tuple(verdict_gaps(run)), tuple(warnings), dict(run.info))
+        tuple(verdict_gaps(run)), tuple(warnings), dict(run.info), map_lines(run))
+
+
+def map_lines(run: Run) -> tuple:
+    """Return the summary's lines about the run's field map; none without a worked cell."""
+    if run.field_map is None or run.field_map.bounds is None:
+        return ()
+    from soilcomp_ros.mapping.outputs import summary_lines
+
+    return tuple(summary_lines(run.field_map, run.risk_classes))
 
 
 def gauge_silences(run: Run) -> list[str]:

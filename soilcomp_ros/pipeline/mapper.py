@@ -42,6 +42,9 @@ STATUS_NO_FIX = -1
 """sensor_msgs/NavSatStatus.STATUS_NO_FIX (STATUS_UNKNOWN, -2, is taken as a position)."""
 PENDING_LIMIT = 1000
 """Most samples kept waiting for a position (100 s at 10 Hz); the oldest then go unmapped."""
+GNSS_HISTORY_S = 100.0
+"""Fixes and headings kept for samples that come later than they do (s of stamps): behind a
+busy graph the samples lag the GNSS topics, which the player or the receiver sends directly."""
 NO_POSITION = "no position (GNSS outage or no fix)"
 NO_HEADING = "no heading"
 
@@ -250,10 +253,10 @@ class FieldMapper:
                 self._count(NO_HEADING, t)
             else:
                 self._map(t, position, yaw[0], work)
-        if self._fixes.t:
-            oldest = min(self._fixes.t[-1], self._pending[0][0] if self._pending else math.inf)
-            self._fixes.forget_before(oldest - gap)
-            self._headings.forget_before(oldest - gap)
+        for series in (self._fixes, self._headings):
+            if series.t:        # samples come in stamp order: none will need what is older
+                needed = self._pending[0][0] if self._pending else self._latest_s
+                series.forget_before(max(needed - gap, series.t[-1] - GNSS_HISTORY_S))
 
     def _count(self, reason: str, t: float) -> None:
         self.unmapped[reason] += 1

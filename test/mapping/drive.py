@@ -73,21 +73,27 @@ def latlon(east_m: float, north_m: float) -> tuple[float, float]:
 
 
 def drive(mapper, start_s: float, east_m: float, north_m: float, yaw: float, length_m: float,
-          speed_mps: float = 2.0, load_factor: float = 1.0, outage=None, order="fix first"):
+          speed_mps: float = 2.0, load_factor: float = 1.0, outage=None, order="fix first",
+          lag: int = 0):
     """Drive straight from (east, north) along ENU ``yaw`` for ``length_m`` at 10 Hz.
 
     ``outage``: (from, to) in s after ``start_s`` without fixes. ``order``: "fix first" hands
-    each fix and heading before the sample, "sample first" after it. Returns the end time.
+    each fix and heading before the sample, "sample first" after it; ``lag``: each sample
+    comes that many fixes after its own (as behind a busy graph). Returns the end time.
     """
     loads, patches, profiles = sample(load_factor)
     steps = round(length_m / speed_mps * 10)
+    late = []
     for k in range(steps + 1):
         t = start_s + k / 10
         d = speed_mps * k / 10
         lat, lon = latlon(east_m + d * math.cos(yaw), north_m + d * math.sin(yaw))
         gnss = [] if outage and outage[0] <= k / 10 < outage[1] else [fix(t, lat, lon)]
         gnss.append(heading(t, yaw))
-        chain = [Estimate(t, loads, patches, {}), StressEstimate(t, profiles)]
+        late.append([Estimate(t, loads, patches, {}), StressEstimate(t, profiles)])
+        chain = late.pop(0) if len(late) > lag else []
+        if k == steps:
+            chain += [item for items in late for item in items]
         for item in (gnss + chain if order == "fix first" else chain + gnss):
             if isinstance(item, Estimate):
                 mapper.patches(item)
