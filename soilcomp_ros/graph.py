@@ -91,7 +91,7 @@ def executable_path(executable: str) -> Path:
     return path
 
 
-def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
+def node_command(spec: NodeSpec, use_sim_time: bool = False, params_files=(),
                  namespace: str = "") -> list:
     """Return the command line that starts ``spec`` as ``ros2 run`` would.
 
@@ -101,8 +101,9 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
         The node.
     use_sim_time : bool
         Follow /clock.
-    overrides : dict, optional
-        Parameters set after the parameter files (``-p name:=value``), for every node.
+    params_files : sequence of path
+        Parameter files read after the spec's own (their node sections win, see
+        :func:`overrides_yaml`).
     namespace : str
         Namespace of the node and its relative topics (e.g. ``/tractor1``); "" for none.
     """
@@ -111,40 +112,34 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
         command += ["-r", f"__node:={spec.name}"]
     if namespace and check_namespace(namespace) != "/":
         command += ["-r", f"__ns:={check_namespace(namespace)}"]
-    for file in spec.parameters:
-        command += ["--params-file", file]
-    settings = {"use_sim_time": use_sim_time, **_declared(spec.name, overrides or {})}
-    for name, value in settings.items():
-        command += ["-p", f"{name}:={_override_text(value)}"]  # the process's one node
-    return command
+    for file in (*spec.parameters, *params_files):
+        command += ["--params-file", str(file)]
+    return command + ["-p", f"use_sim_time:={str(use_sim_time).lower()}"]
 
 
-def _declared(node: str, overrides: dict) -> dict:
-    """Return the ``overrides`` that ``node`` declares (all of them for a node not in the table)."""
+def overrides_yaml(overrides: dict) -> str:
+    """Return a parameter file that sets ``overrides`` in every node that declares them.
+
+    One ``/**/<node>`` section per node of the parameter table. Read after
+    config/params/monitor.yaml it wins over that file's sections of the same nodes, which a
+    ``-p name:=value`` does not: rcl holds ``-p`` values in the ``/**`` section, and applies
+    a node's own section after it.
+
+    Raises
+    ------
+    ValueError
+        A name no node declares.
+    """
     from soilcomp_ros.pipeline.params import NODE_PARAMS
 
-    if node not in NODE_PARAMS:
-        return dict(overrides)
-    names = {p.name for p in NODE_PARAMS[node]}
-    return {k: v for k, v in overrides.items() if k in names}
-
-
-def _override_text(value) -> str:
-    """Return ``value`` as a ``-p`` override, which rcl reads as YAML.
-
-    A string that YAML would read as something else (empty, "true", "1.5") is quoted.
-    """
-    if isinstance(value, bool):
-        return str(value).lower()
-    text = str(value)
-    if isinstance(value, str):
-        try:
-            plain = bool(text) and yaml.safe_load(text) == text
-        except yaml.YAMLError:
-            plain = False
-        if not plain:
-            return "'" + text.replace("'", "''") + "'"
-    return text
+    sections = {f"/**/{node}": {"ros__parameters": {
+        k: v for k, v in overrides.items() if k in {p.name for p in params}}}
+        for node, params in NODE_PARAMS.items()}
+    declared = {k for section in sections.values() for k in section["ros__parameters"]}
+    if unknown := sorted(set(overrides) - declared):
+        raise ValueError(f"no node has the parameter(s) {', '.join(unknown)}")
+    return yaml.safe_dump({k: v for k, v in sections.items() if v["ros__parameters"]},
+                          sort_keys=False)
 
 
 def check_namespace(namespace: str) -> str:
@@ -185,7 +180,7 @@ def start_process(command, stdout=None, stderr=None, env=None, text=False):
                             preexec_fn=die_with_parent)
 
 
-def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,
+def start_nodes(specs, use_sim_time: bool = False, params_files=(), env=None,
                 stdout=None, namespace: str = "") -> list:
     """Start every node of ``specs`` as its own process; return the Popen objects.
 
@@ -193,7 +188,7 @@ def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,
     """
     import subprocess
 
-    return [start_process(node_command(spec, use_sim_time, overrides, namespace), env=env,
+    return [start_process(node_command(spec, use_sim_time, params_files, namespace), env=env,
                           stdout=stdout,
                           stderr=subprocess.STDOUT if stdout is not None else None)
             for spec in specs]

@@ -30,6 +30,7 @@ from soilcomp_ros.graph import (
     check_namespace,
     executable_path,
     load_graph,
+    overrides_yaml,
     start_nodes,
     start_process,
     stop_nodes,
@@ -39,6 +40,9 @@ DEFAULT_BAG = "seed000_6kmh"
 DIAGNOSTICS = "/diagnostics"
 #: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself).
 RECORDED_TOPICS = (*OUTPUT_TOPICS, DIAGNOSTICS)
+PARAMETERS_FILE = "parameters.yaml"
+"""What the replay sets beyond config/params/monitor.yaml (the scenario's parameters,
+``lossless``), in the output directory: the nodes read it after monitor.yaml."""
 EXIT_GRAPH_FAILED = 7
 EXIT_LOST = 8
 EXIT_INCOMPLETE = 9
@@ -170,10 +174,10 @@ class Graph:
     :meth:`check` raises GraphFailed, naming the process, as soon as one has exited.
     """
 
-    def __init__(self, specs, overrides: dict, namespace: str, recording: Path, log) -> None:
+    def __init__(self, specs, parameters: Path, namespace: str, recording: Path, log) -> None:
         self.names = [s.name or s.executable for s in specs]
-        self.nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log,
-                                 namespace=namespace)
+        self.nodes = start_nodes(specs, use_sim_time=True, params_files=[parameters],
+                                 stdout=log, namespace=namespace)
         self.recording = None
         self.recording = Recording(recording, [qualified(t, namespace) if t != DIAGNOSTICS
                                                else t for t in RECORDED_TOPICS], log)
@@ -281,6 +285,8 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     recording = out_dir / "recording"
     specs = load_graph(["monitor_one_process" if one_process else "monitor"])
     overrides = {**overrides, "lossless": fast}
+    parameters = out_dir / PARAMETERS_FILE
+    parameters.write_text(overrides_yaml(overrides))
     result = ReplayResult(recording=recording, expected=dict(expected))
     started = time.monotonic()
     from soilcomp_ros.bag.offline import monitor_params
@@ -301,7 +307,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         with Player(node, bag, options) as player, \
                 open(out_dir / "graph.log", "w") as log:
             _fresh_recording(recording, out_dir)
-            graph = Graph(specs, overrides, namespace, recording, log)
+            graph = Graph(specs, parameters, namespace, recording, log)
             deadline = time.monotonic() + STARTUP_TIMEOUT_S
             while not graph_ready(node, namespace, subscribers, publishers, GRAPH_NODES):
                 graph.check()

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from soilcomp_ros.graph import GROUPS, load_graph, node_command
+from soilcomp_ros.graph import GROUPS, load_graph, node_command, overrides_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,10 +29,31 @@ def test_every_node_of_every_group_is_an_installed_executable_with_existing_para
         assert (f"__node:={spec.name}" in command) == bool(spec.name)
 
 
-def test_node_overrides_are_only_those_the_node_declares():
-    spec = next(s for s in load_graph(["monitor"]) if s.name == "stress")
-    command = node_command(spec, overrides={"risk_min_depth": 0.4, "contact_cell": 0.01})
-    assert "contact_cell:=0.01" in command and not any("risk_min_depth" in c for c in command)
+def test_overrides_win_over_the_packaged_node_sections(tmp_path):
+    # monitor.yaml sets risk_classes in its /**/comparator section: a `-p risk_classes:=...`
+    # loses to it (rcl applies a node's own section after -p), a later file's section wins
+    import rclpy
+    from rclpy.node import Node
+
+    file = tmp_path / "overrides.yaml"
+    file.write_text(overrides_yaml({"risk_classes": "horn_fleige", "contact_cell": 0.01}))
+    sections = yaml.safe_load(file.read_text())
+    assert sections["/**/comparator"]["ros__parameters"]["risk_classes"] == "horn_fleige"
+    assert sections["/**/dynamics"]["ros__parameters"] == {"contact_cell": 0.01}  # no verdict
+    spec = next(s for s in load_graph(["monitor"]) if s.name == "comparator")
+    for files, expected in (((), "terranimo"), ((file,), "horn_fleige")):
+        context = rclpy.Context()
+        rclpy.init(args=node_command(spec, params_files=files, namespace="/tractor1"),
+                   context=context)
+        try:
+            node = Node("probe", context=context)           # renamed comparator by __node
+            assert node.get_fully_qualified_name() == "/tractor1/comparator"
+            assert node.declare_parameter("risk_classes", "").value == expected
+            node.destroy_node()
+        finally:
+            rclpy.shutdown(context=context)
+    with pytest.raises(ValueError, match="nosuch"):
+        overrides_yaml({"nosuch": 1})
 
 
 def test_parameter_files_are_ros_parameter_yaml():
