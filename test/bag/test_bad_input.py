@@ -1,5 +1,6 @@
 """Bad bags: truncated, corrupt, unknown types, empty, clock jumps; errors name file and topic."""
 import logging
+import os
 
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -16,7 +17,7 @@ from soilcomp_ros.bag.common import (
     NothingToPlayError,
     UnknownTypesError,
 )
-from soilcomp_ros.bag.player import Player, PlayOptions
+from soilcomp_ros.bag.player import FAST_ACKS, Player, PlayOptions
 
 from .bags import NS, START_NS, STORE, sample, write_bag
 
@@ -24,6 +25,9 @@ GAUGE = {"/gauge": ("soilcomp_ros/msg/EarthPressureScan", 10.0)}
 
 
 def run_player(*argv):
+    # the player's main starts DDS in this process: with the profile the suite's `ros` fixture
+    # gives it, which Fast DDS reads only once, at the first participant of a process
+    os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(FAST_ACKS))
     return player_module.main([*map(str, argv), "--no-progress", "--wait-timeout", "2"])
 
 

@@ -143,10 +143,12 @@ def test_launch_file_starts_the_bridges_as_lifecycle_nodes_configured_then_activ
     description = space["generate_launch_description"]()
     arguments = {a.args[0]: a.kwargs["default_value"] for a in description.args[0]
                  if type(a).__name__ == "DeclareLaunchArgument"}
-    assert arguments == {"bridges": "false", "use_sim_time": "false", "namespace": ""}
+    assert arguments == {"bridges": "false", "use_sim_time": "false", "namespace": "",
+                         "one_process": "false"}
     monkeypatch.setattr(sys.modules["launch.substitutions"].LaunchConfiguration, "perform",
                         lambda self, context: context.arguments[self.args[0]], raising=False)
-    actions = space["_nodes"](Context(bridges="true", use_sim_time="false", namespace="/t1"))
+    actions = space["_nodes"](Context(bridges="true", use_sim_time="false", namespace="/t1",
+                                      one_process="false"))
     nodes = [a for a in actions if type(a).__name__ in ("Node", "LifecycleNode")]
     lifecycle = {a.kwargs["name"]: a for a in nodes if type(a).__name__ == "LifecycleNode"}
     assert set(lifecycle) == {s.name for s in load_graph(["bridges"])}
@@ -165,5 +167,6 @@ def test_launch_file_starts_the_bridges_as_lifecycle_nodes_configured_then_activ
         (activate,) = on_inactive.kwargs["entities"]
         assert activate.kwargs["event"].kwargs["transition_id"] == Transition.TRANSITION_ACTIVATE
         assert any(h.kwargs["goal_state"] == "unconfigured" for h in handlers), name
-    without = space["_nodes"](Context(bridges="false", use_sim_time="true", namespace=""))
+    without = space["_nodes"](Context(bridges="false", use_sim_time="true", namespace="",
+                                      one_process="false"))
     assert not any(type(a).__name__ == "LifecycleNode" for a in without)

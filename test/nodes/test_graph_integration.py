@@ -316,17 +316,22 @@ def test_a_clock_reset_is_reported_and_the_graph_starts_afresh(harness, model, t
         sim_ns = warm_up(harness, reference, model, sim_ns=5000 * NS)
         run(harness, schedule(model, 1.0), sim_ns, True)
         # the bag starts again: /clock and every stamp go back 60 s
-        harness.received["/soilcomp/risk"].clear()
+        before = len(harness.received["/soilcomp/risk"])    # more may still be on the way
         again_ns = sim_ns - 60 * NS
         run(harness, schedule(model, 1.5), again_ns, True)
         for topic in ("dynamics: clock", "comparator: clock"):
             status = harness.wait_check(topic, 1, "clock went back by", 5.0)
             assert "every sample before it forgotten" in status.message
-        harness.wait_for(lambda: len(harness.received["/soilcomp/risk"]) >= 10, 5.0,
+
+        def stamps():
+            return [m.header.stamp.sec * NS + m.header.stamp.nanosec
+                    for m in harness.received["/soilcomp/risk"][before:]]
+        harness.wait_for(lambda: sum(s < sim_ns - 30 * NS for s in stamps()) >= 10, 5.0,
                          "verdicts after the reset")
-        risks = harness.received["/soilcomp/risk"]
-        assert all(again_ns <= m.header.stamp.sec * NS + m.header.stamp.nanosec
-                   < again_ns + 2 * NS for m in risks)
+        late = next(i for i, s in enumerate(stamps()) if s < sim_ns - 30 * NS)
+        assert all(again_ns <= s < again_ns + 2 * NS for s in stamps()[late:]), \
+            "after the first verdict of the new run, only verdicts of the new run"
+        risks = harness.received["/soilcomp/risk"][before + late:]
         assert not any(m.degraded for m in risks[3:])   # the inputs fresh again, not rejected
         assert nodes.alive(), nodes.output()
     finally:
