@@ -308,7 +308,6 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     chain.finish()
     if chain.mapper is not None:
         builder.field_map = chain.mapper.map
-        builder.warnings += chain.mapper.warnings()
     for name, health in _healths(chain).items():
         builder.add_rejections(name, health.rejected, health.last_rejection)
     if not builder.stress:
@@ -317,12 +316,17 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     if chain.gauges is None:
         builder.warnings.append("no gauge layout: gauge readings are not predicted")
     warn_gauges(builder)
-    return builder.build()
+    run = builder.build()
+    if chain.mapper is not None:         # last, as a replay adds the map node's (live_field_map)
+        run.warnings += chain.mapper.warnings()
+    return run
 
 
 def _healths(chain: OfflineChain) -> dict:
     """Every input health of the chain by check name, as the nodes' /diagnostics name them."""
     healths = {**chain.loads.health, "tire_pressure": chain.loads.misnamed_tires}
+    if chain.mapper is not None:
+        healths.update(fix=chain.mapper.fix_health, heading=chain.mapper.heading_health)
     if chain.gauges is not None:
         healths.update(chain.gauges.health)
         healths["earth_pressure"] = chain.gauges.unknown

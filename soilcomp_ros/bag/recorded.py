@@ -18,7 +18,7 @@ from soilcomp_ros.bag.run import INPUT_TOPICS, NOT_ASSESSED, OUTPUT_TOPICS, Run,
 from soilcomp_ros.pipeline.chain import stamp_seconds
 
 DIAGNOSTICS = "/diagnostics"
-INPUT_CHECKS = ("dynamics", "comparator")
+INPUT_CHECKS = ("dynamics", "comparator", "map")
 """Nodes whose /diagnostics count the samples each input rejected."""
 
 
@@ -64,7 +64,7 @@ def from_recorded(bags, progress: bool | None = None, namespace: str = "/") -> R
             for topic, msg in messages(reader, found, path, store, builder.counts, progress):
                 builder.stamp(stamp_seconds(msg.header))
                 handlers[topic](builder, msg)
-            last_diagnostics.update(_last_input_checks(reader, path, store))
+            last_diagnostics.update(_last_input_checks(reader, store))
     for topic in ("soilcomp/stress_profiles", "soilcomp/risk"):
         if not builder.counts[topic]:
             if not any(builder.counts[t] for t in OUTPUT_TOPICS):
@@ -118,7 +118,7 @@ def _gauges(kind: str):
     return handle
 
 
-def _last_input_checks(reader, path, store) -> dict[str, tuple[int, str]]:
+def _last_input_checks(reader, store) -> dict[str, tuple[int, str]]:
     """Return (rejected, last reason) per input from the last /diagnostics of the nodes."""
     conns = [c for c in reader.connections if c.topic == DIAGNOSTICS and c.msgcount]
     checks = {}

@@ -443,7 +443,6 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
 
 def run(args) -> int:
     """Run ``soilcomp replay`` with parsed ``args``; return the exit code."""
-    from soilcomp_ros.bag.recorded import from_recorded
     from soilcomp_ros.bag.report import format_summary, write_report
     from soilcomp_ros.bag.summary import summarize
 
@@ -467,11 +466,9 @@ def run(args) -> int:
     except KeyboardInterrupt:
         print("soilcomp replay: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    run_data = from_recorded([result.recording, bag], namespace=namespace)
+    run_data = replayed_run(result, bag, reference, namespace)
     run_data.info.update({k: scenario[k] for k in ("name", "description", "expected_risk")
                           if k in scenario})
-    run_data.field_map, differences = live_field_map(result.field_map, reference.field_map)
-    run_data.warnings.extend(differences)
     summary = summarize(run_data)
     print(format_summary(summary))
     print(f"\nplayed {sum(result.played.values())} messages of {result.bag_duration_s:.1f} s "
@@ -493,18 +490,34 @@ def run(args) -> int:
     return EXIT_OK
 
 
+def replayed_run(result: ReplayResult, bag: Path, reference, namespace: str = "/"):
+    """Return the Run of a replay: its recording with the bag's gauge scans, and its field map.
+
+    The map node's field map (:func:`live_field_map`) is held against the offline run
+    ``reference``'s; the samples it did not map and any difference are warnings.
+    """
+    from soilcomp_ros.bag.recorded import from_recorded
+
+    run = from_recorded([result.recording, bag], namespace=namespace)
+    run.field_map, warnings = live_field_map(result.field_map, reference.field_map)
+    run.warnings.extend(warnings)
+    return run
+
+
 def live_field_map(path: Path, offline_map) -> tuple:
     """Return the map node's field map of a replay and how it differs from the offline one.
 
     Returns
     -------
     (FieldMap or None, list of str)
-        The live map (None when the offline run mapped no cell), and one warning per
-        difference: no file, other cells or passes, other stress / Pc or Pc.
+        The live map (None when the offline run mapped no cell), and the warnings: the samples
+        the map node did not map, then one per difference: no file, other cells or passes,
+        other stress / Pc or Pc.
     """
     import numpy as np
 
     from soilcomp_ros.mapping.field_map import FieldMap, FieldMapError
+    from soilcomp_ros.pipeline.mapper import unmapped_warnings
 
     if offline_map is None or offline_map.bounds is None:
         return None, []
@@ -514,15 +527,17 @@ def live_field_map(path: Path, offline_map) -> tuple:
                              pc0_pa=offline_map.pc0_pa, pass_gap_s=offline_map.pass_gap_s)
     except FieldMapError as err:
         return None, [f"the map node's field map is missing or unusable: {err}"]
+    warnings = unmapped_warnings(live.last_run)
     a, b = live.cells(), offline_map.cells()
     order_a, order_b = np.lexsort((a.column, a.row)), np.lexsort((b.column, b.row))
     same_cells = a.passes.size == b.passes.size and all(
         np.array_equal(getattr(a, n)[order_a], getattr(b, n)[order_b])
         for n in ("column", "row", "passes"))
     if not same_cells:
-        return live, [f"the live field map has {a.passes.size} worked cells, {int(a.passes.sum())} "
-                      f"cell passes; the offline run's {b.passes.size}, {int(b.passes.sum())}"]
-    return live, [f"the live field map's {n} differs from the offline run's by up to "
+        return live, warnings + [f"the live field map has {a.passes.size} worked cells, "
+                                 f"{int(a.passes.sum())} cell passes; the offline run's "
+                                 f"{b.passes.size}, {int(b.passes.sum())}"]
+    return live, warnings + [f"the live field map's {n} differs from the offline run's by up to "
                   f"{np.abs(getattr(a, n)[order_a] - getattr(b, n)[order_b]).max():.3g}"
                   for n in ("ratio", "pc_pa")
                   if not np.allclose(getattr(a, n)[order_a], getattr(b, n)[order_b],

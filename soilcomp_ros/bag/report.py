@@ -295,6 +295,8 @@ def plot_field_map(run: Run, path: Path) -> Path | None:
 
     fig, ax = plt.subplots(figsize=(9, 7))
     picture(run.field_map, run.risk_classes, ax)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    fig.set_size_inches(9, min(9.0, max(2.5, 7.5 * abs(y1 - y0) / abs(x1 - x0) + 1.5)))
     return _save(fig, path)
 
 

@@ -122,6 +122,8 @@ class FieldMap:
         self.pass_gap_s = float(pass_gap_s)
         self.epoch_s = float(epoch_s)
         self.tiles: dict[tuple[int, int], Tile] = {}
+        self.last_run: dict = {}
+        """What the run that last wrote the map counted (samples mapped, not mapped by reason)."""
         self._tracks: list[array.array] = []
         self._bounds = [math.inf, math.inf, -math.inf, -math.inf]   # columns, rows of cells
         self.projection = FieldProjection(crs, self.origin_m)
@@ -246,7 +248,8 @@ class FieldMap:
                 "compression_index": None if line is None else line.compression_index,
                 "initial_bulk_density_kg_m3":
                     None if line is None else line.initial_bulk_density_kg_m3,
-                "pass_gap_s": self.pass_gap_s, "epoch_s": self.epoch_s}
+                "pass_gap_s": self.pass_gap_s, "epoch_s": self.epoch_s,
+                "last_run": self.last_run}
 
     def save(self, path) -> Path:
         """Write the map to ``path`` (.npz, replaced atomically); return the path."""
@@ -315,6 +318,7 @@ class FieldMap:
         for i, key in enumerate(map(tuple, arrays["keys"].tolist())):
             result.tiles[key] = Tile(*(arrays[n][i] for n in ("ratio", "pc", "passes",
                                                              "last_s")))
+        result.last_run = dict(meta.get("last_run", {}))
         result._bounds = [float(b) if not math.isfinite(b) else int(b)
                           for b in arrays["bounds"]]
         track = arrays["track"]

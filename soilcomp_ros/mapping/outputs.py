@@ -306,7 +306,7 @@ def picture(field_map: FieldMap, classes, ax) -> None:
     ax.set_title(f"field {field_map.field!r}, {field_map.crs}: worst level per cell")
     ax.legend(handles=[Patch(color=c, label=n) for c, n in zip(LEVEL_COLOURS, LEVEL_NAMES,
                                                                  strict=True)],
-              loc="upper right", fontsize="small")
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
 
 
 def write_outputs(field_map: FieldMap, classes, folder) -> list[Path]:

@@ -79,7 +79,7 @@ class MapNode(ModelNode):
         self.diagnostics.add("fix", self._fix_status)
         self.diagnostics.add("heading", lambda: self.mapper.heading_health.status(
             self.sample_time(), self.params["fix_timeout"]))
-        self.diagnostics.add("map", lambda: self.mapper.status())
+        self.diagnostics.add("map", self._map_status)
 
     def mapper_call(self, name: str):
         """Return a callback that hands a message to the mapper's ``name`` input."""
@@ -99,6 +99,10 @@ class MapNode(ModelNode):
             return Status(STALE, f"{status.message}: GNSS outage, samples are not mapped; "
                           "verdicts go on without position", status.values)
         return status
+
+    def _map_status(self) -> Status:
+        self.mapper.give_up_before(self.sample_time() - self.settings.max_gap_s)
+        return self.mapper.status()
 
     def publish_map(self) -> None:
         """Publish the OccupancyGrid of the worst level per cell (nothing before a cell)."""
@@ -154,6 +158,7 @@ class MapNode(ModelNode):
         written = outputs.write_outputs(field_map, p["risk_classes"], p["output_dir"]) \
             if p["output_dir"] else []
         if p["field_map"]:
+            field_map.last_run = self.mapper.run_counts()
             written.append(field_map.save(p["field_map"]))
         return written
 

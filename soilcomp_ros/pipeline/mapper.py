@@ -42,11 +42,16 @@ STATUS_NO_FIX = -1
 """sensor_msgs/NavSatStatus.STATUS_NO_FIX (STATUS_UNKNOWN, -2, is taken as a position)."""
 PENDING_LIMIT = 1000
 """Most samples kept waiting for a position (100 s at 10 Hz); the oldest then go unmapped."""
+PAIR_WAIT_S = 10.0
+"""A sample's patches wait this long (s of stamps) for its profiles, and its profiles for its
+patches: they come from two nodes, in either order."""
 GNSS_HISTORY_S = 100.0
 """Fixes and headings kept for samples that come later than they do (s of stamps): behind a
 busy graph the samples lag the GNSS topics, which the player or the receiver sends directly."""
 NO_POSITION = "no position (GNSS outage or no fix)"
 NO_HEADING = "no heading"
+UNMAPPED_KEYS = {NO_POSITION: "no_position", NO_HEADING: "no_heading"}
+"""Key of each reason's count in :meth:`FieldMapper.run_counts` (and on /diagnostics)."""
 
 
 def stamp_of(header) -> float:
@@ -163,8 +168,10 @@ class FieldMapper:
         self.heading_health = InputHealth("heading")
         self._fixes, self._headings = _Series(), _Series(wrap=True)
         self._patches: dict[float, list | None] = {}
+        self._profiles: dict[float, object] = {}
         self._pending: list[tuple[float, list]] = []
         self._latest_s = -math.inf
+        self._give_up_s = -math.inf
         self.mapped = 0
         self.cells_loaded = 0
         self.unmapped: Counter = Counter()
@@ -215,13 +222,21 @@ class FieldMapper:
         """Take a sample's Estimate (its patches' length and width, m)."""
         self._patches[estimate.stamp_s] = None if estimate.patches is None else \
             [(p.length_m, p.width_m) for p in estimate.patches]
+        self._pair(estimate.stamp_s)
 
     def stress(self, stress) -> None:
         """Take the sample's StressEstimate; it is mapped once its position is known."""
-        t = stress.stamp_s
-        patches = self._patches.pop(t, None)
-        for old in [s for s in self._patches if s < t - 10.0]:
-            del self._patches[old]                          # their profiles never came
+        self._profiles[stress.stamp_s] = stress
+        self._pair(stress.stamp_s)
+
+    def _pair(self, t: float) -> None:
+        """Queue sample t once its patches and its profiles have both come (in either order)."""
+        if t not in self._patches or t not in self._profiles:
+            for waiting in (self._patches, self._profiles):
+                for old in [s for s in waiting if s < t - PAIR_WAIT_S]:
+                    del waiting[old]                     # the other half never came
+            return
+        patches, stress = self._patches.pop(t), self._profiles.pop(t)
         if stress.not_assessed_reason or patches is None:
             return
         profiles = stress.profiles[:len(self.gears)]
@@ -237,6 +252,15 @@ class FieldMapper:
         """Map or give up every waiting sample (the end of a run)."""
         self._resolve(final=True)
 
+    def give_up_before(self, t_s: float) -> None:
+        """Map or give up the samples stamped before ``t_s`` (s) that still wait.
+
+        Live, a sample waits for a later fix and heading while the clock is within
+        ``max_gap`` of its stamp, no longer (the map node calls this with its clock).
+        """
+        self._give_up_s = max(self._give_up_s, t_s)
+        self._resolve()
+
     # --- mapping -----------------------------------------------------------------------------
     def _resolve(self, final: bool = False) -> None:
         gap = self.settings.max_gap_s
@@ -244,7 +268,8 @@ class FieldMapper:
             t, work = self._pending[0]
             position = self._fixes.at(t, gap)
             yaw = self._headings.at(t, gap)
-            if "later" in (position, yaw) and not final and self._latest_s <= t + gap:
+            if "later" in (position, yaw) and not final and self._latest_s <= t + gap \
+                    and t >= self._give_up_s:
                 return                                      # wait for the fix or heading
             self._pending.pop(0)
             if position is None or position == "later":
@@ -283,9 +308,9 @@ class FieldMapper:
     # --- health ------------------------------------------------------------------------------
     def status(self) -> Status:
         """Return the mapping's check: WARN for a period with samples not mapped (and why)."""
-        values = {"mapped": self.mapped, "not_mapped": sum(self.unmapped.values()),
+        values = {"not_mapped": sum(self.unmapped.values()),
                   "cells": 0 if self.map is None else self.map.cells().passes.size,
-                  "longest_outage_s": self.longest_outage_s}
+                  **self.run_counts()}
         period, self._period = self._period, Counter()
         if period:
             reasons = ", ".join(f"{n} {reason}" for reason, n in period.items())
@@ -296,12 +321,25 @@ class FieldMapper:
         return Status(OK, f"mapping field {self.map.field!r} in {self.map.crs}", values)
 
     def warnings(self) -> list[str]:
-        """Return the summary's warnings: samples not mapped, fixes and headings refused."""
-        total = self.mapped + sum(self.unmapped.values())
-        return [f"{n} of {total} samples not mapped: {reason} (longest gap "
-                f"{self.longest_outage_s:.1f} s); their verdicts stand, without position"
-                for reason, n in self.unmapped.items()] + \
-            [w for w in (self.fix_health.warning(), self.heading_health.warning()) if w]
+        """Return the summary's warnings about the samples not mapped (see unmapped_warnings)."""
+        return unmapped_warnings(self.run_counts())
+
+    def run_counts(self) -> dict:
+        """Return the run's counts: samples mapped, not mapped by reason, the longest outage."""
+        return {"mapped": self.mapped, "longest_outage_s": self.longest_outage_s,
+                **{key: self.unmapped[reason] for reason, key in UNMAPPED_KEYS.items()}}
+
+
+def unmapped_warnings(counts: dict) -> list[str]:
+    """Return one summary line per reason samples went unmapped (FieldMapper.run_counts).
+
+    One text for the offline analysis (from the mapper) and a replay (from the counts the map
+    node writes into its field-map file), so that both say the same.
+    """
+    total = counts["mapped"] + sum(counts[key] for key in UNMAPPED_KEYS.values())
+    return [f"{counts[key]} of {total} samples not mapped: {reason} (longest gap "
+            f"{counts['longest_outage_s']:.1f} s); their verdicts stand, without position"
+            for reason, key in UNMAPPED_KEYS.items() if counts[key]]
 
 
 def open_mapper(model, settings: MapSettings, field_map_path: str = "") -> FieldMapper:

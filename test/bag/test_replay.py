@@ -35,12 +35,16 @@ from soilcomp_ros.bag.replay import (
     graph_topology,
     replay,
     replay_bag,
+    replayed_run,
 )
 from soilcomp_ros.bag.summary import summarize
 from soilcomp_ros.graph import executable_path, start_process
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 NAMES = sorted(p.name for p in BAGS.iterdir() if (p / "scenario.yaml").exists())
+LIVE = [n for n in NAMES if n != "field_day"]
+"""Bags replayed through the live graph here; the field day (210 s) is mapped offline in
+test/mapping and replayed live by the soak bench."""
 LEVELS = {"no_risk": 0, "risk": 1, "high_risk": 2}
 MIN_GAUGE_R, MIN_MEAN_R = 0.6, 0.7
 
@@ -51,12 +55,12 @@ Keller's fitted pressure ratio (extrapolated), with the draught's wander lifting
 
 
 def test_the_bundled_scenarios_are_all_there():
-    assert NAMES == ["seed000_3kmh", "seed000_6kmh", "seed000_9kmh", "seed000_accel",
+    assert NAMES == ["field_day", "seed000_3kmh", "seed000_6kmh", "seed000_9kmh", "seed000_accel",
                      "seed000_faults", "seed000_lateral", "seed000_liftoff", "seed000_overload",
                      "t170_0kN", "t170_80kN"]
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", LIVE)
 def test_bag_through_the_live_graph(ros, name, tmp_path):
     bag = BAGS / name
     scenario = yaml.safe_load((bag / "scenario.yaml").read_text())
@@ -68,7 +72,7 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     assert result.expected == reference.output_counts() and result.expected["soilcomp/risk"]
     assert result.lost == {}
 
-    run = from_recorded([result.recording, bag])
+    run = replayed_run(result, bag, reference)
     summary = summarize(run)
     assert summary.worst_level["overall"] == LEVELS[scenario["expected_risk"]], \
         summary.worst_level
@@ -84,6 +88,9 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     assert bool(summary.gaps) == (name == "seed000_faults")
     for name_, seconds in summary.time_at_level_s.items():
         np.testing.assert_allclose(seconds, offline_summary.time_at_level_s[name_])
+    # with GNSS, the map node's field map is the offline run's (no warning says otherwise)
+    assert (run.field_map is None) == ("/vehicle/fix" not in in_bag)
+    assert summary.field_map == offline_summary.field_map
 
     with AnyReader([result.recording]) as reader:    # the recording reads back as recorded
         recorded = {c.topic: c.msgcount for c in reader.connections}
@@ -117,7 +124,7 @@ def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_
              "soilcomp/stress_profiles": StressProfiles, "soilcomp/risk": CompactionRisk,
              "soilcomp/gauge_prediction": EarthPressureScan}
     subscribers, publishers = graph_topology({**monitor_params(), "gauge_layout": ""})
-    assert subscribers["soilcomp/contact_patches"] == 2       # stress and the recorder
+    assert subscribers["soilcomp/contact_patches"] == 3   # stress, map and the recorder
     node, graph, recorder_node = Node("ready_test"), Node("graph"), Node("ready_recorder")
     executor = SingleThreadedExecutor()
     namespace = "/ready"
@@ -130,9 +137,10 @@ def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_
         for topic, cls in types.items():
             if topic != late:
                 graph.create_publisher(cls, f"{namespace}/{topic}", 10)
-        graph.create_subscription(ContactPatches, f"{namespace}/soilcomp/contact_patches",
-                                  lambda _: None, 10)
-        graph.create_subscription(StressProfiles, f"{namespace}/{late}", lambda _: None, 10)
+        for _ in range(2):       # patches: stress and map; profiles: comparator and map
+            graph.create_subscription(ContactPatches, f"{namespace}/soilcomp/contact_patches",
+                                      lambda _: None, 10)
+            graph.create_subscription(StressProfiles, f"{namespace}/{late}", lambda _: None, 10)
         deadline = time.monotonic() + 10.0
         while node.count_publishers(f"{namespace}/soilcomp/risk") < 1:
             assert time.monotonic() < deadline, "the graph's endpoints never showed"

@@ -78,7 +78,8 @@ def drive(mapper, start_s: float, east_m: float, north_m: float, yaw: float, len
     """Drive straight from (east, north) along ENU ``yaw`` for ``length_m`` at 10 Hz.
 
     ``outage``: (from, to) in s after ``start_s`` without fixes. ``order``: "fix first" hands
-    each fix and heading before the sample, "sample first" after it; ``lag``: each sample
+    each fix and heading before the sample, "sample first" after it, "profiles first" also
+    the sample's stress profiles before its patches (two nodes send them); ``lag``: each sample
     comes that many fixes after its own (as behind a busy graph). Returns the end time.
     """
     loads, patches, profiles = sample(load_factor)
@@ -90,7 +91,8 @@ def drive(mapper, start_s: float, east_m: float, north_m: float, yaw: float, len
         lat, lon = latlon(east_m + d * math.cos(yaw), north_m + d * math.sin(yaw))
         gnss = [] if outage and outage[0] <= k / 10 < outage[1] else [fix(t, lat, lon)]
         gnss.append(heading(t, yaw))
-        late.append([Estimate(t, loads, patches, {}), StressEstimate(t, profiles)])
+        pair = [Estimate(t, loads, patches, {}), StressEstimate(t, profiles)]
+        late.append(pair[::-1] if order == "profiles first" else pair)
         chain = late.pop(0) if len(late) > lag else []
         if k == steps:
             chain += [item for items in late for item in items]

@@ -179,7 +179,8 @@ def test_a_fix_far_from_the_field_is_refused():
 def test_the_map_does_not_depend_on_the_order_the_topics_arrive_in():
     # a sample 5 s (50 fixes) behind its fix: a fast replay's graph lags its player so
     maps = []
-    for order, lag in (("fix first", 0), ("sample first", 0), ("fix first", 50)):
+    for order, lag in (("fix first", 0), ("sample first", 0), ("profiles first", 0),
+                       ("fix first", 50)):
         m = mapper()
         drive.drive(m, drive.T0, 0.0, 0.0, EAST, 20.0, order=order, lag=lag)
         m.flush()
