@@ -84,3 +84,24 @@ def test_report_overwrites_an_existing_directory(tmp_path, name):
     (tmp_path / FILES[name]).write_text("old")
     write_report(run, summarize(run), tmp_path)
     assert (tmp_path / FILES[name]).read_text() != "old"
+
+
+def test_a_run_with_gnss_reports_its_field_map(tmp_path):
+    # the 6 km/h bag carries fixes and headings: the page, the text, a picture and the GIS files
+    from pathlib import Path
+
+    import rasterio
+
+    bag = Path(__file__).resolve().parents[2] / "bags" / "seed000_6kmh"
+    run = offline(bag, progress=False)
+    summary = summarize(run)
+    paths = {p.name: p for p in write_report(run, summary, tmp_path)}
+    assert {FILES["map"], "field.geojson", "field.tif"} <= set(paths)
+    width, height = png_size(paths[FILES["map"]])
+    assert width > 2 * height                     # one straight pass east: a wide strip
+    text = paths[FILES["text"]].read_text()
+    assert "Field map:\nfield map 'field' (EPSG:32653, 0.5 m cells)" in text
+    assert "risk" in summary.field_map[1] and "<h2>Field map</h2>" in paths[FILES["html"]] \
+        .read_text()
+    with rasterio.open(paths["field.tif"]) as tif:
+        assert tif.count == len(run.field_map.depths_m) and tif.crs.to_epsg() == 32653
