@@ -334,16 +334,16 @@ def _healths(chain: OfflineChain) -> dict:
 
 
 def missing_input_warnings(bag, found: dict, chain: OfflineChain) -> list[str]:
-    """Return a warning for every input the chain uses that the bag lacks."""
+    """Return a warning for every input the chain uses that the bag lacks.
+
+    Not for the GNSS topics: without them the run has no field map (and no summary lines of
+    one), which is no fault of the verdicts; the map node's /diagnostics say it live.
+    """
     warnings = []
-    for topic in {**INPUT_TOPICS, **GNSS_TOPICS}:
+    for topic in INPUT_TOPICS:
         if topic == "vehicle/tire_pressure" and not chain.loads.inputs.tires:
             continue
         if topic == "soil/earth_pressure" and chain.gauges is None:
-            continue
-        if topic in GNSS_TOPICS:
-            if chain.mapper is not None and not any(c.msgcount for c in found.get(topic, [])):
-                warnings.append(f"bag {bag} has no {topic}: no field map")
             continue
         if not any(c.msgcount for c in found.get(topic, [])):
             warnings.append(f"bag {bag} has no {topic}: " + (

@@ -50,7 +50,8 @@ MAP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 class MapNode(ModelNode):
     """The field's compaction map from position, heading, contact patches and stress."""
 
-    PARAMS = NODE_PARAMS["map"]
+    NAME = "map"
+    PARAMS = NODE_PARAMS[NAME]
     TOPICS = (Topic("in", "vehicle/fix", NavSatFix, "GNSS antenna position, WGS 84"),
               Topic("in", "vehicle/heading", QuaternionStamped, "heading of travel, ENU yaw"),
               Topic("in", "soilcomp/contact_patches", ContactPatches, "from dynamics_node"),
@@ -60,7 +61,7 @@ class MapNode(ModelNode):
               DIAGNOSTICS)
 
     def __init__(self):
-        super().__init__("map")
+        super().__init__(self.NAME)
         p = self.params
         self.settings = map_settings(p)
         self.mapper = open_mapper(self.model, self.settings, p["field_map"])

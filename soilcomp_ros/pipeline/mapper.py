@@ -321,8 +321,11 @@ class FieldMapper:
         return Status(OK, f"mapping field {self.map.field!r} in {self.map.crs}", values)
 
     def warnings(self) -> list[str]:
-        """Return the summary's warnings about the samples not mapped (see unmapped_warnings)."""
-        return unmapped_warnings(self.run_counts())
+        """Return the summary's warnings about the samples not mapped (see unmapped_warnings).
+
+        None without any fix: a run without GNSS has no map, and nothing is missing from it.
+        """
+        return [] if self.map is None else unmapped_warnings(self.run_counts())
 
     def run_counts(self) -> dict:
         """Return the run's counts: samples mapped, not mapped by reason, the longest outage."""

@@ -99,6 +99,19 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
         {t: n for t, n in result.recorded.items() if n}
 
 
+def test_the_estimation_nodes_in_one_process_give_what_they_give_apart(ros, tmp_path):
+    # soilcomp replay --one-process: one executor for all, the same outputs and map
+    bag = BAGS / "seed000_6kmh"
+    result, reference, _ = replay_bag(bag, tmp_path, fast=True, progress=False,
+                                      one_process=True)
+    assert set(result.cpu_s) == {"estimation_graph", "recorder", "player"}
+    assert result.lost == {}
+    run = replayed_run(result, bag, reference)
+    summary, offline_summary = summarize(run), summarize(reference)
+    assert summary.warnings == offline_summary.warnings     # no map difference either
+    assert summary.field_map == offline_summary.field_map and summary.field_map
+
+
 def test_default_bag_with_its_recorded_timing_loses_nothing(ros, tmp_path):
     """Timed playback (twice real time) into the live QoS: sensor-data, best effort."""
     result, _, _ = replay_bag(BAGS / "seed000_6kmh", tmp_path, rate=2.0, progress=False)
@@ -108,6 +121,7 @@ def test_default_bag_with_its_recorded_timing_loses_nothing(ros, tmp_path):
 
 def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_path):
     # subscribers the graph's nodes and the recorder must have, publishers of every output
+    from nav_msgs.msg import OccupancyGrid
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
@@ -122,7 +136,7 @@ def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_
 
     types = {"soilcomp/loads": VehicleLoads, "soilcomp/contact_patches": ContactPatches,
              "soilcomp/stress_profiles": StressProfiles, "soilcomp/risk": CompactionRisk,
-             "soilcomp/gauge_prediction": EarthPressureScan}
+             "soilcomp/gauge_prediction": EarthPressureScan, "soilcomp/risk_map": OccupancyGrid}
     subscribers, publishers = graph_topology({**monitor_params(), "gauge_layout": ""})
     assert subscribers["soilcomp/contact_patches"] == 3   # stress, map and the recorder
     node, graph, recorder_node = Node("ready_test"), Node("graph"), Node("ready_recorder")
