@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import importlib
 import logging
+import re
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -19,7 +20,6 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2.errors import ReaderError
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
@@ -76,6 +76,10 @@ class SubscribersMissingError(BagError):
 def open_bag(path: Path | str) -> AnyReader:
     """Open a rosbag2 (directory with metadata.yaml, or one .mcap/.db3 file) for reading.
 
+    The bag is checked whole first (``soilcomp_ros.bag.integrity``): its files, its
+    metadata against its files, every MCAP record and CRC, its definitions against the
+    installed ones.
+
     Parameters
     ----------
     path : Path or str
@@ -89,44 +93,58 @@ def open_bag(path: Path | str) -> AnyReader:
     Raises
     ------
     BagReadError
-        The path is missing, or rosbags cannot read it (message names the path and the cause).
+        The path is missing, or the bag is truncated, corrupt or inconsistent (one line
+        naming the path and the cause).
     """
+    from soilcomp_ros.bag.integrity import check_contents, check_files, one_line
+
     path = Path(path)
     if not path.exists():
         raise BagReadError(f"bag {path} does not exist")
-    reader = AnyReader([path])
+    contents = check_files(path)
     try:
+        reader = AnyReader([path])
         reader.open()
-    except (AnyReaderError, ReaderError, OSError, KeyError, ValueError) as err:
-        raise BagReadError(f"bag {path} is unreadable (truncated or corrupt?): {err}") from err
+    except Exception as err:  # rosbags raises many kinds on what it cannot read
+        raise BagReadError(f"bag {path} cannot be read: {one_line(err)}") from err
+    try:
+        check_contents(reader, path, contents, build_typestore())
+    except BaseException:
+        reader.close()
+        raise
     return reader
 
 
-def message_class(msgtype: str):
-    """Import the rclpy class of ``msgtype`` ("pkg/msg/Name").
+TYPE_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*/msg/[A-Za-z][A-Za-z0-9_]*")
+"""A message type name: ``package/msg/Name``."""
+
+
+def message_class(msgtype: str, store: Typestore):
+    """Import the rclpy class of ``msgtype`` ("pkg/msg/Name"), a type of ``store``.
+
+    Only the types of the known store (:func:`build_typestore`: ROS 2 Jazzy's and
+    soilcomp_ros's) are imported: a type name read from a bag or from the graph never chooses
+    a module that is not an interface package.
 
     Raises
     ------
     ValueError
-        The type name is malformed, or its package or class cannot be imported.
+        The type name is malformed, not in ``store``, or cannot be imported.
     """
-    parts = msgtype.split("/")
-    if len(parts) != 3 or not all(parts):
+    if not TYPE_NAME.fullmatch(msgtype):
         raise ValueError(f"message type {msgtype!r} is not of the form pkg/msg/Name")
+    if msgtype not in store.fielddefs:
+        raise ValueError(f"message type {msgtype!r} is not a known ROS 2 Jazzy or soilcomp_ros "
+                         "type: not imported")
+    package, _, name = msgtype.split("/")
     try:
-        return getattr(importlib.import_module(f"{parts[0]}.{parts[1]}"), parts[2])
+        return getattr(importlib.import_module(f"{package}.msg"), name)
     except (ImportError, AttributeError) as err:
         raise ValueError(f"message type {msgtype!r} cannot be imported: {err}") from err
 
 
-def build_typestore(msgtypes=()) -> Typestore:
-    """Return the ROS 2 Jazzy typestore plus soilcomp_ros's messages and ``msgtypes``.
-
-    Parameters
-    ----------
-    msgtypes : iterable of str
-        Further type names ("pkg/msg/Name") to define from their installed .msg files; types
-        that cannot be found are left out (``has_type`` tells).
+def build_typestore() -> Typestore:
+    """Return the known types: the ROS 2 Jazzy typestore plus soilcomp_ros's messages.
 
     Returns
     -------
@@ -138,54 +156,7 @@ def build_typestore(msgtypes=()) -> Typestore:
 
     msg_dir = share_dir() / "msg"  # colcon share (rosidl installs the .msg), pip copy, source
     _register_msg_files(store, "soilcomp_ros", sorted(msg_dir.glob("*.msg")))
-    for msgtype in msgtypes:
-        define_type(store, msgtype)
     return store
-
-
-def define_type(store: Typestore, msgtype: str) -> bool:
-    """Define ``msgtype`` (and the types it uses) in ``store`` from installed .msg files.
-
-    Parameters
-    ----------
-    store : Typestore
-        Typestore to extend.
-    msgtype : str
-        Type name, "pkg/msg/Name".
-
-    Returns
-    -------
-    bool
-        True when the type is (now) in the store.
-    """
-    if msgtype in store.fielddefs:
-        return True
-    package, kind, name = (msgtype.split("/") + ["", ""])[:3]
-    if kind != "msg" or not name:
-        return False
-    share = _share_dir(package)
-    path = share / "msg" / f"{name}.msg" if share else None
-    if path is None or not path.exists():
-        return False
-    types = get_types_from_msg(path.read_text(), msgtype)
-    for fields in types[msgtype][1]:
-        nested = _nested_type_names(fields[1])
-        if any(not define_type(store, dep) for dep in nested if dep not in types):
-            return False
-    store.register(types)
-    return True
-
-
-def _share_dir(package: str) -> Path | None:
-    try:
-        from ament_index_python.packages import (
-            PackageNotFoundError,
-            get_package_share_directory,
-        )
-
-        return Path(get_package_share_directory(package))
-    except (ImportError, PackageNotFoundError, ValueError):
-        return None
 
 
 def _nested_type_names(fieldtype) -> list[str]:

@@ -20,8 +20,6 @@ from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosbags.highlevel import AnyReaderError
-from rosbags.rosbag2.errors import ReaderError
 from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
@@ -35,6 +33,7 @@ from soilcomp_ros.bag.common import (
     NothingToPlayError,
     SubscribersMissingError,
     UnknownTypesError,
+    build_typestore,
     header_stamp_ns,
     message_class,
     open_bag,
@@ -124,6 +123,9 @@ class PlayOptions:
 class PlayResult:
     """What a playback did: messages published per topic, wall time, warnings.
 
+    ``skipped_messages`` counts per topic the messages not published because their bytes do
+    not decode as the topic's type (a subscriber could not take them).
+
     ``started_s`` is the monotonic time (s) at which publishing began, once the subscribers
     had matched and settled; ``wall_s`` is the playing time from then on (s).
     """
@@ -135,6 +137,7 @@ class PlayResult:
     skipped_topics: dict[str, str] = field(default_factory=dict)
     gaps: int = 0
     backwards_stamps: dict[str, int] = field(default_factory=dict)
+    skipped_messages: dict[str, int] = field(default_factory=dict)
 
     @property
     def total(self) -> int:
@@ -176,6 +179,7 @@ class Player:
         self.bag = Path(bag)
         self.options = options or PlayOptions()
         self.result = PlayResult()
+        self._store = build_typestore()
         self._reader = open_bag(self.bag)
         try:
             self._connections = self._select_connections()
@@ -210,7 +214,7 @@ class Player:
         publishers, kept = {}, []
         for conn in self._connections:
             try:
-                cls = message_class(conn.msgtype)
+                cls = message_class(conn.msgtype, self._store)
             except ValueError as err:
                 self.result.skipped_topics[conn.topic] = str(err)
                 LOG.warning("bag %s: topic %s skipped: %s", self.bag, conn.topic, err)
@@ -339,15 +343,37 @@ class Player:
             if opts.batch:
                 self._flush()
         self.result.wall_s = time.monotonic() - started
+        for topic, count in sorted(self.result.skipped_messages.items()):
+            LOG.warning("bag %s: skipped %d message(s) of %s that do not decode", self.bag,
+                        count, topic)
         return self.result
 
     def _messages(self):
         start = self._reader.start_time + round(self.options.start_offset_s * _NS)
         try:
-            yield from self._reader.messages(connections=self._connections, start=start)
-        except (ReaderError, AnyReaderError, ValueError, KeyError, OSError) as err:
+            for conn, stamp, raw in self._reader.messages(connections=self._connections,
+                                                          start=start):
+                if self._decodes(conn, raw):
+                    yield conn, stamp, raw
+        except BagError:
+            raise
+        except Exception as err:  # rosbags raises many kinds on corrupt records
             raise BagReadError(f"bag {self.bag} is corrupt after {self.result.total} messages: "
-                               f"{err}") from err
+                               f"{' '.join(str(err).split())}") from err
+
+    def _decodes(self, conn, raw) -> bool:
+        """Whether ``raw`` decodes as the topic's type; count and warn (once) when not."""
+        try:
+            self._store.deserialize_cdr(raw, conn.msgtype)
+            return True
+        except Exception as err:  # rosbags raises several kinds on bytes it cannot decode
+            skipped = self.result.skipped_messages
+            skipped[conn.topic] = skipped.get(conn.topic, 0) + 1
+            if skipped[conn.topic] == 1:
+                LOG.warning("bag %s: skipping the messages of %s that do not decode as %s "
+                            "(first: %s)", self.bag, conn.topic, conn.msgtype,
+                            " ".join(str(err).split()))
+            return False
 
     def _play_once(self, bar) -> None:
         opts, result = self.options, self.result

@@ -91,15 +91,17 @@ class _NoBar:
 
 
 def messages(reader, found: dict, path, store, counts, progress: bool | None = None,
-             start_ns: int | None = None):
+             start_ns: int | None = None, *, skipped):
     """Yield (relative topic, message) in log-time order, from log time ``start_ns`` on.
 
-    ``counts`` (a Counter) counts the messages per relative topic.
+    ``counts`` (a Counter) counts the messages per relative topic; a message whose bytes do
+    not decode as its topic's type is left out and counted in ``skipped`` (a Counter, by
+    "<topic> (not decodable as <type>)").
 
     Raises
     ------
     BagReadError
-        A record cannot be read or decoded (names the bag and the message).
+        A record cannot be read (names the bag and the message).
     """
     conns = [c for cs in found.values() for c in cs]
     if not conns:                    # rosbags reads every connection when given none
@@ -110,15 +112,20 @@ def messages(reader, found: dict, path, store, counts, progress: bool | None = N
     try:
         for conn, _, raw in reader.messages(connections=conns, start=start_ns):
             topic = names[conn.topic]
-            msg = store.deserialize_cdr(raw, conn.msgtype)
-            counts[topic] += 1
             bar.update()
+            try:
+                msg = store.deserialize_cdr(raw, conn.msgtype)
+            except Exception:  # rosbags raises several kinds on bytes it cannot decode
+                skipped[f"{topic} (not decodable as {conn.msgtype})"] += 1
+                continue
+            counts[topic] += 1
             yield topic, msg
     except BagError:
         raise
     except Exception as err:  # rosbags raises many kinds on corrupt records
         after = f", after one of {topic}" if topic else ""
         raise BagReadError(f"bag {path} is corrupt: cannot read message "
-                           f"{sum(counts.values()) + 1}{after}: {err}") from err
+                           f"{sum(counts.values()) + 1}{after}: "
+                           f"{' '.join(str(err).split())}") from err
     finally:
         bar.close()

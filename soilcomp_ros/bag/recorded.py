@@ -61,10 +61,11 @@ def from_recorded(bags, progress: bool | None = None, namespace: str = "/") -> R
     for path in bags:
         with closing(open_bag(path)) as reader:
             found = connections(reader, path, expected, namespace=namespace)
-            for topic, msg in messages(reader, found, path, store, builder.counts, progress):
+            for topic, msg in messages(reader, found, path, store, builder.counts, progress,
+                                       skipped=builder.skipped):
                 builder.stamp(stamp_seconds(msg.header))
                 handlers[topic](builder, msg)
-            last_diagnostics.update(_last_input_checks(reader, path, store))
+            last_diagnostics.update(_last_input_checks(reader, store, builder.skipped))
     for topic in ("soilcomp/stress_profiles", "soilcomp/risk"):
         if not builder.counts[topic]:
             if not any(builder.counts[t] for t in OUTPUT_TOPICS):
@@ -118,14 +119,22 @@ def _gauges(kind: str):
     return handle
 
 
-def _last_input_checks(reader, path, store) -> dict[str, tuple[int, str]]:
-    """Return (rejected, last reason) per input from the last /diagnostics of the nodes."""
+def _last_input_checks(reader, store, skipped) -> dict[str, tuple[int, str]]:
+    """Return (rejected, last reason) per input from the last /diagnostics of the nodes.
+
+    A message that does not decode is counted in ``skipped`` and left out.
+    """
     conns = [c for c in reader.connections if c.topic == DIAGNOSTICS and c.msgcount]
     checks = {}
     if not conns:                    # rosbags reads every connection when given none
         return checks
     for _, _, raw in reader.messages(connections=conns):
-        for status in store.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray").status:
+        try:
+            array = store.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray")
+        except Exception:  # rosbags raises several kinds on bytes it cannot decode
+            skipped[f"{DIAGNOSTICS} (not decodable as diagnostic_msgs/msg/DiagnosticArray)"] += 1
+            continue
+        for status in array.status:
             node, _, check = status.name.rpartition(": ")
             if node.rsplit("/", 1)[-1] not in INPUT_CHECKS:
                 continue

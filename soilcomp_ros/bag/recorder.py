@@ -36,7 +36,6 @@ from soilcomp_ros.bag.common import (
     BagError,
     BagReadError,
     build_typestore,
-    define_type,
     message_class,
     message_definition,
     open_bag,
@@ -459,9 +458,7 @@ class Recorder:
         if len(types) > 1:
             LOG.warning("topic %s has several types %s; recording %s", topic, types, msgtype)
         try:
-            cls = message_class(msgtype)
-            if not define_type(self.typestore, msgtype):
-                raise ValueError(f"no message definition found for {msgtype}")
+            cls = message_class(msgtype, self.typestore)
         except ValueError as err:
             LOG.warning("topic %s not recorded: %s", topic, err)
             self._rejected.add(topic)

@@ -425,7 +425,9 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
     scenario_file = find_scenario(bag)
     scenario = load_scenario(scenario_file) if scenario_file else {}
     reference = offline(bag, scenario_file, progress=False, start_offset_s=start_offset_s)
-    print("soilcomp replay: starting the graph", file=sys.stderr)
+    print(f"soilcomp replay: {bag} through the live graph "
+          f"({'as fast as possible' if fast else f'rate {rate:g}'}): starting the graph",
+          file=sys.stderr)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
                     rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
@@ -443,9 +445,6 @@ def run(args) -> int:
         namespace = check_namespace(args.namespace)
         bag = resolve_bag(args.bag)
         out_dir = output_dir(Path(args.out), bag)
-        print(f"soilcomp replay: {bag} through the live graph "
-              f"({'as fast as possible' if args.fast else f'rate {args.rate:g}'})",
-              file=sys.stderr)
         result, _, scenario = replay_bag(
             bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
             progress=args.progress, namespace=namespace, timeout_s=args.timeout,

@@ -359,7 +359,8 @@ def test_bag_corrupt_inside_a_chunk(tmp_path):
     assert len(records) == 30, "layout of the test bag changed"
     data[records[20] + 1:records[20] + 9] = (2**40).to_bytes(8, "little")
     mcap(bag).write_bytes(bytes(data))
-    with pytest.raises(BagReadError, match="corrupt: cannot read message 1: Truncated record"):
+    # the reader of the check takes the broken record for the chunk's last: 21 of 30 are left
+    with pytest.raises(BagReadError, match=r"counts 30 messages, its file\(s\) hold 21"):
         from_recorded(bag)
 
 

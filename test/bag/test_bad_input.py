@@ -40,11 +40,10 @@ def test_truncated_bag_is_refused_naming_the_file(tmp_path, caplog):
     with pytest.raises(BagReadError, match="truncated"):
         player_module.open_bag(bag).close()
     assert run_player(bag) == EXIT_BAG_UNREADABLE
-    assert str(bag) in caplog.text and "end magic is invalid" in caplog.text
+    assert str(bag) in caplog.text and "no MCAP magic at its end" in caplog.text
 
 
-def test_bag_corrupt_inside_a_chunk_stops_playback_with_an_error_naming_it(node, tmp_path,
-                                                                         caplog):
+def test_bag_corrupt_inside_a_chunk_is_refused_before_playing_naming_it(node, tmp_path, caplog):
     bag = tmp_path / "corrupt"
     write_bag(bag, duration_s=3.0, streams=GAUGE)
     path = mcap_file(bag)
@@ -58,12 +57,10 @@ def test_bag_corrupt_inside_a_chunk_stops_playback_with_an_error_naming_it(node,
     assert len(records) == 30, "layout of the test bag changed"
     data[records[20] + 1:records[20] + 9] = (2**40).to_bytes(8, "little")
     path.write_bytes(bytes(data))
-    with Player(node, bag, PlayOptions(fast=True)) as player:
-        with pytest.raises(BagReadError, match=str(bag)):
-            player.play()
-        assert player.result.counts == {"/gauge": 0}  # the chunk is read before playing it
+    with pytest.raises(BagReadError, match=f"{bag}: metadata.yaml counts 30 messages, its "
+                                           r"file\(s\) hold 21"):
+        Player(node, bag, PlayOptions(fast=True))   # every record is read before playing
     assert run_player(bag, "--fast") == EXIT_BAG_UNREADABLE
-    assert "corrupt" in caplog.text
 
 
 def unknown_type_bag(path, with_gauge: bool):

@@ -1,4 +1,6 @@
 """Typestore, QoS and header helpers shared by the player and recorder."""
+import sys
+
 import pytest
 from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 from rosbags.typesys import Stores, get_typestore
@@ -6,7 +8,6 @@ from rosbags.typesys import Stores, get_typestore
 from soilcomp_ros.bag.common import (
     RELIABLE_QOS,
     build_typestore,
-    define_type,
     header_stamp_ns,
     message_class,
     playback_qos,
@@ -16,12 +17,12 @@ from soilcomp_ros.bag.common import (
 from .bags import START_NS, STORE, sample
 
 
-def test_types_are_defined_from_the_installed_msg_files():
-    store = get_typestore(Stores.EMPTY)
-    assert define_type(store, "sensor_msgs/msg/Imu")
-    assert {"std_msgs/msg/Header", "geometry_msgs/msg/Vector3"} <= set(store.fielddefs)
-    assert not define_type(store, "nonexistent_msgs/msg/Thing")
-    assert not define_type(store, "not a type")
+def test_the_known_types_are_jazzy_s_and_soilcomp_ros_s():
+    store = build_typestore()
+    jazzy = set(get_typestore(Stores.ROS2_JAZZY).fielddefs)
+    ours = {t for t in store.fielddefs if t.startswith("soilcomp_ros/")}
+    assert set(store.fielddefs) == jazzy | ours
+    assert "soilcomp_ros/msg/EarthPressureScan" in ours and "sensor_msgs/msg/Imu" in jazzy
 
 
 def test_soilcomp_definitions_carry_the_hash_rosidl_computes():
@@ -32,10 +33,28 @@ def test_soilcomp_definitions_carry_the_hash_rosidl_computes():
 
 
 def test_message_classes_are_imported_by_type_name():
-    assert message_class("sensor_msgs/msg/Imu").__name__ == "Imu"
-    for bad in ("nonexistent_msgs/msg/Thing", "sensor_msgs/msg/NoSuch", "Imu"):
-        with pytest.raises(ValueError, match=bad):
-            message_class(bad)
+    assert message_class("sensor_msgs/msg/Imu", STORE).__name__ == "Imu"
+    assert message_class("soilcomp_ros/msg/CompactionRisk", STORE).__name__ == "CompactionRisk"
+    for bad in ("nonexistent_msgs/msg/Thing", "sensor_msgs/msg/NoSuch", "Imu",
+                "../msg/Imu", "sensor_msgs/srv/Imu", "os.path/msg/Imu"):
+        with pytest.raises(ValueError, match="Imu|Thing|NoSuch"):
+            message_class(bad, STORE)
+
+
+def test_a_type_name_never_chooses_a_module_to_import(tmp_path, monkeypatch):
+    """A bag declaring ``this/msg/Imu`` ran ``import this``; any package outside the store."""
+    marker = tmp_path / "imported"
+    package = tmp_path / "hostile_pkg"
+    (package / "msg").mkdir(parents=True)
+    (package / "__init__.py").write_text(f"open({str(marker)!r}, 'w').close()\n")
+    (package / "msg" / "__init__.py").write_text("class Imu:\n    pass\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    sys.modules.pop("this", None)
+    for name in ("this/msg/Imu", "hostile_pkg/msg/Imu"):
+        with pytest.raises(ValueError, match="not a known ROS 2 Jazzy or soilcomp_ros type"):
+            message_class(name, STORE)
+    assert "this" not in sys.modules and "hostile_pkg" not in sys.modules
+    assert not marker.exists()
 
 
 def test_playback_qos_follows_the_recording_unless_lossless():
