@@ -250,10 +250,10 @@ def main(argv=None) -> int:
         command = node_command(spec)
         if args.profile:
             Path(args.profile).mkdir(parents=True, exist_ok=True)
-            command = [sys.executable, "-m", "cProfile", "-o",
+            command = [sys.executable, "-P", "-m", "cProfile", "-o",
                        str(Path(args.profile) / f"{name}.prof"), *command]
         commands.append((name, command))
-    relays = [(f"relay{i + 1}", [sys.executable, __file__, "--relay", RELAY_TOPICS[i],
+    relays = [(f"relay{i + 1}", [sys.executable, "-P", __file__, "--relay", RELAY_TOPICS[i],
                                  RELAY_TOPICS[i + 1]]) for i in range(3)]
     env = dict(os.environ, **dict(item.split("=", 1) for item in args.node_env))
     processes = {name: subprocess.Popen(command, stdout=subprocess.DEVNULL,

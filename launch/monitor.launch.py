@@ -1,7 +1,9 @@
 """ros2 launch soilcomp_ros monitor.launch.py: the soilcomp_ros graph.
 
-Arguments: bridges:=true, use_sim_time:=true, namespace:=NS, one_process:=true. Starts the
-nodes described in config/graph.yaml (the same description `soilcomp monitor` reads). The
+Arguments: bridges:=true, use_sim_time:=true, namespace:=NS, one_process:=true,
+discovery:=subnet. Starts the nodes described in config/graph.yaml (the same description
+`soilcomp monitor` reads), with DDS discovery on this host only unless discovery:=subnet or
+ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise (docs/security.md). The
 bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
 activate once it reached inactive from configuring; one that fails to configure is logged.
 """
@@ -12,6 +14,7 @@ from launch.actions import (
     LogInfo,
     OpaqueFunction,
     RegisterEventHandler,
+    SetEnvironmentVariable,
 )
 from launch.events import matches_action
 from launch.substitutions import LaunchConfiguration
@@ -20,7 +23,7 @@ from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 from lifecycle_msgs.msg import Transition
 
-from soilcomp_ros.graph import PACKAGE, load_graph
+from soilcomp_ros.graph import DISCOVERY, DISCOVERY_VARIABLE, PACKAGE, load_graph, set_discovery
 
 
 def _change_state(node, transition):
@@ -42,9 +45,12 @@ def _bridge(spec, namespace, parameters):
 
 
 def _nodes(context):
+    discovery = LaunchConfiguration("discovery").perform(context)
+    if discovery and discovery not in DISCOVERY:
+        raise ValueError(f"discovery:={discovery}: one of {', '.join(DISCOVERY)}")
+    actions = [SetEnvironmentVariable(DISCOVERY_VARIABLE, set_discovery(discovery or None))]
     use_sim_time = LaunchConfiguration("use_sim_time").perform(context).lower() == "true"
     namespace = LaunchConfiguration("namespace").perform(context)
-    actions = []
     one_process = LaunchConfiguration("one_process").perform(context).lower() == "true"
     for spec in load_graph(["monitor_one_process" if one_process else "monitor"]):
         actions.append(Node(package=PACKAGE, executable=spec.executable, name=spec.name or None,
@@ -71,5 +77,8 @@ def generate_launch_description():
         DeclareLaunchArgument("namespace", default_value="",
                               description="namespace of the nodes and their relative topics, "
                                           "e.g. /tractor1"),
+        DeclareLaunchArgument("discovery", default_value="",
+                              description="DDS discovery: localhost (the default unless "
+                                          f"{DISCOVERY_VARIABLE} is set) or subnet"),
         OpaqueFunction(function=_nodes),
     ])

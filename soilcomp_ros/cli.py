@@ -81,6 +81,15 @@ def _analyze(args) -> int:
     return run_command(args)
 
 
+def _discovery_argument(parser: argparse.ArgumentParser) -> None:
+    from soilcomp_ros.graph import DISCOVERY, DISCOVERY_VARIABLE
+
+    parser.add_argument("--discovery", choices=tuple(DISCOVERY),
+                        help="DDS discovery of the graph's processes: localhost (the default "
+                             f"unless {DISCOVERY_VARIABLE} is set) keeps every other host out; "
+                             "subnet lets the machines of the local network in (docs/security.md)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``soilcomp``."""
     from soilcomp_ros.bag.analysis import add_arguments as analysis_arguments
@@ -111,6 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
     monitor.add_argument("--one-process", action="store_true",
                          help="run dynamics, stress and comparator in one process on one "
                               "executor (small tractor computers)")
+    _discovery_argument(monitor)
     monitor.set_defaults(run=_monitor)
 
     replay = commands.add_parser(
@@ -145,6 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "no verdict (default 0.1)")
     replay.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar on stderr (default: when stderr is a terminal)")
+    _discovery_argument(replay)
     replay.set_defaults(run=_replay)
 
     analyze = commands.add_parser(
@@ -160,17 +171,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run ``soilcomp`` with ``argv`` (default: the command line); return the exit code."""
+    """Run ``soilcomp`` with ``argv`` (default: the command line); return the exit code.
+
+    DDS discovery stays on this host unless ``--discovery subnet`` (monitor, replay) or
+    ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise (:func:`soilcomp_ros.graph.set_discovery`).
+    """
+    from soilcomp_ros.graph import set_discovery
+
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in PASSED_ON:
         import importlib
 
+        set_discovery(None)
         return importlib.import_module(PASSED_ON[argv[0]][0]).main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
+    set_discovery(getattr(args, "discovery", None))
     try:
         return args.run(args)
     except ValueError as err:

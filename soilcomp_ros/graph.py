@@ -177,12 +177,47 @@ def die_with_parent() -> None:
     libc.prctl(pr_set_pdeathsig, signal.SIGTERM, 0, 0, 0)
 
 
+def child_environment(env=None) -> dict:
+    """Return the environment of a child process: no working directory on its module path.
+
+    ``env`` (default: this process's) with PYTHONSAFEPATH=1 (a ``python -m`` or ``-c`` child
+    does not put its working directory first on sys.path) and without the PYTHONPATH entries
+    that are empty or relative (Python reads those as the working directory, or below it).
+    """
+    env = dict(os.environ if env is None else env)
+    env["PYTHONSAFEPATH"] = "1"
+    if "PYTHONPATH" in env:
+        env["PYTHONPATH"] = os.pathsep.join(
+            p for p in env["PYTHONPATH"].split(os.pathsep) if os.path.isabs(p))
+    return env
+
+
+DISCOVERY_VARIABLE = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+DISCOVERY = {"localhost": "LOCALHOST", "subnet": "SUBNET"}
+"""``--discovery`` (and the launch argument ``discovery``) -> ROS_AUTOMATIC_DISCOVERY_RANGE."""
+
+
+def set_discovery(discovery: str | None) -> str:
+    """Set this process's (and so its children's) DDS discovery range; return it.
+
+    ``discovery`` "localhost" or "subnet"; None keeps ROS_AUTOMATIC_DISCOVERY_RANGE as the user
+    set it, LOCALHOST when it is not set: by default no other host can join the graph.
+    """
+    if discovery is not None:
+        os.environ[DISCOVERY_VARIABLE] = DISCOVERY[discovery]
+    return os.environ.setdefault(DISCOVERY_VARIABLE, DISCOVERY["localhost"])
+
+
 def start_process(command, stdout=None, stderr=None, env=None, text=False):
-    """Start ``command`` as a child that dies with this process (see :func:`die_with_parent`)."""
+    """Start ``command`` as a child that dies with this process (see :func:`die_with_parent`).
+
+    Its environment is ``env`` (default: this process's) made safe by
+    :func:`child_environment`.
+    """
     import subprocess
 
-    return subprocess.Popen(command, stdout=stdout, stderr=stderr, env=env, text=text,
-                            preexec_fn=die_with_parent)
+    return subprocess.Popen(command, stdout=stdout, stderr=stderr, env=child_environment(env),
+                            text=text, preexec_fn=die_with_parent)
 
 
 def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,

@@ -24,7 +24,7 @@ def test_every_executable_has_a_main_and_help():
     executables = [line.split() for line in lines if re.match(r"^[a-z]", line)]
     assert executables
     for name, module in executables:
-        result = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
+        result = subprocess.run([sys.executable, "-P", "-m", module, "--help"], capture_output=True,
                                 text=True, timeout=60)
         assert result.returncode == 0, f"{name}: {result.stderr}"
         assert "usage:" in result.stdout

@@ -23,7 +23,7 @@ print("ok")
 
 
 def test_ros_free_parts_import_without_rclpy():
-    result = subprocess.run([sys.executable, "-c", PROBE, *ROS_FREE], capture_output=True,
+    result = subprocess.run([sys.executable, "-P", "-c", PROBE, *ROS_FREE], capture_output=True,
                             text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "ok"

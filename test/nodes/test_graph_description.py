@@ -53,6 +53,9 @@ def test_launch_file_builds_its_nodes_from_the_graph_description():
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in functions
     assert "load_graph" in source
+    # DDS discovery as `soilcomp monitor` has it: this host unless discovery:=subnet
+    assert 'DeclareLaunchArgument("discovery"' in source
+    assert "SetEnvironmentVariable(DISCOVERY_VARIABLE, set_discovery(discovery or None))" in source
     compile(source, "monitor.launch.py", "exec")
 
 
