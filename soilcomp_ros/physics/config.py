@@ -20,6 +20,28 @@ from soilcomp_ros.physics.vehicle import Hitch, Implement, Mount, Track, Vehicle
 
 _MISSING = object()
 
+# Physical ranges (SI, exclusive bounds) of what a description may say: beyond them a value is
+# a typo or a unit slip ("1e30 kg", "180 bar"), not a machine or a soil.
+MAX_MASS_KG = 300e3
+"""Heavier than any field machine (the largest combines and beet harvesters are near 60 t)."""
+MAX_IMPLEMENT_MASS_KG = 100e3
+MAX_REACH_M = 20.0
+"""Largest |x| of a point of the machine from the reference (m): the vehicle's length."""
+MAX_HALF_WIDTH_M = 10.0
+"""Largest |y| of a running gear or a gauge line from the centreline (m)."""
+MAX_HEIGHT_M = 10.0
+MAX_INFLATION_PA = 1.2e6
+"""Tire inflation beyond 12 bar: no agricultural or construction tire."""
+MAX_TRACK_LENGTH_M = 20.0
+MAX_TRACK_WIDTH_M = 5.0
+MAX_ANGLE_RAD = 6.3
+"""A full turn, for the IMU mounting angles."""
+MAX_DEPTH_M = 5.0
+"""Deepest soil depth a description may give (precompression, gauges)."""
+MAX_PC_PA = 10e6
+"""Precompression stress beyond 10 MPa: rock, not a field soil."""
+MAX_ALONG_TRACK_M = 10e3
+
 
 class ConfigError(ValueError):
     """A description file is invalid; the message names the file and the key path."""
@@ -71,7 +93,7 @@ class _Section:
         """Return a quantity with a unit in SI; ``low``/``high`` are exclusive bounds."""
         value = self.convert(name, lambda v: parse_quantity(v, dimension), default)
         if isinstance(value, float):
-            self._check_range(name, value, low, high)
+            self.check_range(name, value, low, high)
         return value
 
     def number(self, name: str, *, low: float | None = None, high: float | None = None,
@@ -85,8 +107,9 @@ class _Section:
             raise self.error(name, f"{value!r} outside [{low}, {high}]")
         return float(value)
 
-    def _check_range(self, name: str, value: float, low: float | None,
-                     high: float | None) -> None:
+    def check_range(self, name: str, value: float, low: float | None,
+                    high: float | None) -> None:
+        """ConfigError for ``name`` unless low < value < high (None: no bound)."""
         if low is not None and not value > low:
             raise self.error(name, f"must be > {low:g} (SI), got {value:g}")
         if high is not None and not value < high:
@@ -162,24 +185,21 @@ def _wheel(gear: _Section, name: str, x: float, y: float) -> Wheel:
     from soilcomp_ros.physics.tires import parse_tire_size
 
     tire = gear.convert("tire", parse_tire_size)
-    inflation = gear.quantity("inflation", "pressure", low=0.0)
+    inflation = gear.quantity("inflation", "pressure", low=0.0, high=MAX_INFLATION_PA)
     recommended = gear.quantity("recommended_inflation", "pressure", low=0.0,
-                                default=inflation)
+                                high=MAX_INFLATION_PA, default=inflation)
     return _build(gear, Wheel, name, x, y, tire, inflation, recommended,
                   gear.flag("pendulum_axle", default=False), gear.text("frame", default=""))
 
 
 def _track(gear: _Section, name: str, x: float, y: float) -> Track:
-    length = gear.quantity("length", "length", low=0.0)
-    rollers = []
-    for i, text in enumerate(gear.sequence("rollers")):
-        try:
-            rollers.append(parse_quantity(text, "length"))
-        except ValueError as exc:
-            raise gear.error(f"rollers[{i}]", str(exc)) from None
-    return _build(gear, Track, name, x, y, length, gear.quantity("width", "length", low=0.0),
-                  tuple(rollers), gear.text("support", ("flat", "elliptic"), default="flat"),
-                  gear.quantity("frame_height", "length", low=0.0, default=0.5),
+    length = gear.quantity("length", "length", low=0.0, high=MAX_TRACK_LENGTH_M)
+    rollers = _quantity_list(gear, "rollers", "length", -MAX_REACH_M, MAX_REACH_M)
+    return _build(gear, Track, name, x, y, length,
+                  gear.quantity("width", "length", low=0.0, high=MAX_TRACK_WIDTH_M),
+                  rollers, gear.text("support", ("flat", "elliptic"), default="flat"),
+                  gear.quantity("frame_height", "length", low=0.0, high=MAX_HEIGHT_M,
+                                default=0.5),
                   gear.text("frame", default=""))
 
 
@@ -187,11 +207,22 @@ def _gear(section: _Section, index: int, cog_x: float) -> Wheel | Track:
     gear = _Section(section.path, section.sequence("gears")[index], f"gears[{index}]")
     kind = gear.text("type", ("wheel", "track"))
     name = gear.text("name")
-    x = gear.quantity("x", "length") - cog_x
-    y = gear.quantity("y", "length")
+    x = gear.quantity("x", "length", low=-MAX_REACH_M, high=MAX_REACH_M) - cog_x
+    y = gear.quantity("y", "length", low=-MAX_HALF_WIDTH_M, high=MAX_HALF_WIDTH_M)
     result = (_wheel if kind == "wheel" else _track)(gear, name, x, y)
     gear.done()
     return result
+
+
+def _x(section: _Section, default: object = _MISSING) -> float:
+    """Return the ``x`` of a point of the machine (m, within MAX_REACH_M of the reference)."""
+    return section.quantity("x", "length", low=-MAX_REACH_M, high=MAX_REACH_M, default=default)
+
+
+def _height(section: _Section, default: object = _MISSING) -> float:
+    """Return the ``height`` of a point above ground (m), down to -MAX_DEPTH_M (a buried tool)."""
+    return section.quantity("height", "length", low=-MAX_DEPTH_M, high=MAX_HEIGHT_M,
+                            default=default)
 
 
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
@@ -214,34 +245,37 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
     Raises
     ------
     ConfigError
-        Unknown key, missing field, wrong unit or impossible value; names file and key path.
+        Unknown key, missing field, wrong unit, impossible value or one outside its physical
+        range (mass up to MAX_MASS_KG, positions within MAX_REACH_M, ...); names file and key
+        path.
     """
     top = _read_yaml(path)
     name = top.text("name")
-    mass = top.quantity("mass", "mass", low=0.0)
+    mass = top.quantity("mass", "mass", low=0.0, high=MAX_MASS_KG)
     cog = top.section("cog")
-    cog_x = cog.quantity("x", "length")
-    cog_height = cog.quantity("height", "length", low=0.0)
+    cog_x = _x(cog)
+    cog_height = cog.quantity("height", "length", low=0.0, high=MAX_HEIGHT_M)
     cog.done()
     hitch = implement = None
     hitch_frame = "hitch"
     if (sec := top.section("hitch", optional=True)) is not None:
-        hitch = _build(sec, Hitch, sec.quantity("x", "length") - cog_x,
-                       sec.quantity("height", "length"))
+        hitch = _build(sec, Hitch, _x(sec) - cog_x, _height(sec))
         hitch_frame = sec.text("frame", default="hitch")
         sec.done()
     imu = Mount("imu_link")
     if (sec := top.section("imu", optional=True)) is not None:
-        position = (sec.quantity("x", "length", default=cog_x) - cog_x,
-                    sec.quantity("y", "length", default=0.0),
-                    sec.quantity("height", "length", default=0.0))
-        angles = tuple(sec.quantity(a, "angle", default=0.0) for a in ("roll", "pitch", "yaw"))
+        position = (_x(sec, default=cog_x) - cog_x,
+                    sec.quantity("y", "length", low=-MAX_HALF_WIDTH_M, high=MAX_HALF_WIDTH_M,
+                                 default=0.0),
+                    _height(sec, default=0.0))
+        angles = tuple(sec.quantity(a, "angle", low=-MAX_ANGLE_RAD, high=MAX_ANGLE_RAD,
+                                    default=0.0) for a in ("roll", "pitch", "yaw"))
         imu = _build(sec, Mount, sec.text("frame", default="imu_link"), position, angles)
         sec.done()
     if (sec := top.section("implement", optional=True)) is not None:
-        implement = _build(sec, Implement, sec.quantity("mass", "mass", low=0.0),
-                           sec.quantity("x", "length") - cog_x,
-                           sec.quantity("height", "length"),
+        implement = _build(sec, Implement,
+                           sec.quantity("mass", "mass", low=0.0, high=MAX_IMPLEMENT_MASS_KG),
+                           _x(sec) - cog_x, _height(sec),
                            sec.number("carried_fraction", low=0.0, high=1.0, default=1.0))
         sec.done()
     gears = tuple(_gear(top, i, cog_x) for i in range(len(top.sequence("gears"))))
@@ -251,29 +285,33 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
 
 
 _SOIL_FIELDS = (
-    # (Soil field, YAML key, dimension or None for a plain number)
-    ("kc", "kc", "stiffness_c"),
-    ("kphi", "kphi", "stiffness_phi"),
-    ("n", "n", None),
-    ("cohesion_pa", "cohesion", "pressure"),
-    ("friction_angle_rad", "friction_angle", "angle"),
-    ("shear_modulus_k_m", "shear_modulus_k", "length"),
-    ("concentration_factor", "concentration_factor", None),
-    ("bulk_density_kg_m3", "bulk_density", "density"),
-    ("clay_fraction", "clay_fraction", None),
-    ("matric_suction_pa", "matric_suction", "pressure"),
-    ("shear_limit_m", "shear_limit", "length"),
+    # (Soil field, YAML key, dimension or None for a plain number, physical range in SI:
+    # exclusive for quantities, inclusive for numbers; the Soil checks its own limits too)
+    ("kc", "kc", "stiffness_c", (-1e7, 1e7)),
+    ("kphi", "kphi", "stiffness_phi", (0.0, 1e9)),
+    ("n", "n", None, (0.05, 3.0)),
+    ("cohesion_pa", "cohesion", "pressure", (None, 1e6)),
+    ("friction_angle_rad", "friction_angle", "angle", (None, None)),
+    ("shear_modulus_k_m", "shear_modulus_k", "length", (0.0, 1.0)),
+    ("concentration_factor", "concentration_factor", None, (1.0, 20.0)),
+    ("bulk_density_kg_m3", "bulk_density", "density", (100.0, None)),
+    ("clay_fraction", "clay_fraction", None, (None, None)),
+    ("matric_suction_pa", "matric_suction", "pressure", (0.0, 1e9)),
+    ("shear_limit_m", "shear_limit", "length", (0.0, 1.0)),
 )
 _REQUIRED_SOIL_FIELDS = ("kc", "kphi", "n", "cohesion_pa", "friction_angle_rad")
 
 
-def _quantity_list(section: _Section, name: str, dimension: str) -> tuple[float, ...]:
+def _quantity_list(section: _Section, name: str, dimension: str, low: float | None = None,
+                   high: float | None = None) -> tuple[float, ...]:
+    """Return a non-empty list of quantities in SI; ``low``/``high`` are exclusive bounds."""
     values = []
     for i, text in enumerate(section.sequence(name)):
         try:
             values.append(parse_quantity(text, dimension))
         except ValueError as exc:
             raise section.error(f"{name}[{i}]", str(exc)) from None
+        section.check_range(f"{name}[{i}]", values[-1], low, high)
     return tuple(values)
 
 
@@ -284,14 +322,14 @@ def _precompression(top: _Section, fields: dict[str, Any]):
     sec = top.section("precompression", optional=True)
     if sec is None:
         return None
-    depths = _quantity_list(sec, "depths", "length")
+    depths = _quantity_list(sec, "depths", "length", high=MAX_DEPTH_M)
     if "pedotransfer" in sec.data:
         model = sec.text("pedotransfer", PEDOTRANSFER_MODELS)
         sec.done()
         return _build(sec, StrengthProfile.from_pedotransfer, depths,
                       fields.get("clay_fraction"), fields.get("matric_suction_pa"),
                       fields.get("bulk_density_kg_m3"), model)
-    pc = _quantity_list(sec, "pc", "pressure")
+    pc = _quantity_list(sec, "pc", "pressure", 0.0, MAX_PC_PA)
     sec.done()
     return _build(sec, StrengthProfile, depths, pc)
 
@@ -321,12 +359,13 @@ def load_soil(path: str | os.PathLike):
 
     top = _read_yaml(path)
     fields: dict[str, Any] = {"name": top.text("name")}
-    for field, key, dimension in _SOIL_FIELDS:
+    for field, key, dimension, (low, high) in _SOIL_FIELDS:
         default = _MISSING if field in _REQUIRED_SOIL_FIELDS else None
         if dimension is None:
-            value = top.number(key) if key in top.data or default is _MISSING else None
+            value = top.number(key, low=low, high=high) \
+                if key in top.data or default is _MISSING else None
         else:
-            value = top.quantity(key, dimension, default=default)
+            value = top.quantity(key, dimension, low=low, high=high, default=default)
         if value is not None:
             fields[field] = value
     fields["precompression"] = _precompression(top, fields)
@@ -336,7 +375,7 @@ def load_soil(path: str | os.PathLike):
 
 def _soil_factory(soil_class: type) -> Callable[[dict[str, Any]], Any]:
     """Build a Soil from a field dict, naming YAML keys in its ValueError messages."""
-    keys = {field: key for field, key, _ in _SOIL_FIELDS}
+    keys = {field: key for field, key, _, _ in _SOIL_FIELDS}
 
     def build(fields: dict[str, Any]):
         try:

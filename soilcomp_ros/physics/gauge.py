@@ -196,6 +196,12 @@ class GaugeLayout:
 _YAML_KEYS = {"k_pa_per_hz2": "k_mpa_per_hz2", "kt_pa_per_degc": "kt_mpa_per_degc"}
 
 
+GAUGE_CONSTANT_RANGES = {"k_mpa_per_hz2": (None, 1e-3), "f0_hz": (None, 20e3),
+                         "kt_mpa_per_degc": (-1.0, 1.0), "t0_degc": (-60.0, 100.0)}
+"""Physical ranges (inclusive) of the eq. 22 constants in a field set-up; the calibration
+checks their signs. A vibrating-wire gauge sings at 400-6000 Hz with K near 3e-7 MPa/Hz^2."""
+
+
 def load_gauge_layout(path) -> GaugeLayout:
     """Read a field set-up of vibrating-wire gauges (layout and seed 000 eq. 22 constants).
 
@@ -221,13 +227,22 @@ def load_gauge_layout(path) -> GaugeLayout:
         Unknown or missing key, wrong unit, impossible value, duplicate id or channel,
         unknown line; the message names the file and the key path (e.g. ``gauges[2].line``).
     """
-    from soilcomp_ros.physics.config import _read_yaml, _Section
+    from soilcomp_ros.physics.config import (
+        MAX_ALONG_TRACK_M,
+        MAX_DEPTH_M,
+        MAX_HALF_WIDTH_M,
+        _read_yaml,
+        _Section,
+    )
 
     top = _read_yaml(path)
     name, gear = top.text("name"), top.text("gear")
-    along_track = top.quantity("along_track", "length")
+    along_track = top.quantity("along_track", "length", low=-MAX_ALONG_TRACK_M,
+                               high=MAX_ALONG_TRACK_M)
     lines_section = top.section("lines")
-    lines = {str(key): lines_section.quantity(key, "length") for key in lines_section.data}
+    lines = {str(key): lines_section.quantity(key, "length", low=-MAX_HALF_WIDTH_M,
+                                              high=MAX_HALF_WIDTH_M)
+             for key in lines_section.data}
     sites, seen = [], {"id": set(), "channel": set()}
     for index, entry in enumerate(top.sequence("gauges")):
         gauge = _Section(path, entry, f"gauges[{index}]")
@@ -236,9 +251,9 @@ def load_gauge_layout(path) -> GaugeLayout:
         if isinstance(channel, bool) or not isinstance(channel, int) or not 1 <= channel <= 32:
             raise gauge.error("channel", f"expected an integer 1..32, got {channel!r}")
         line = gauge.text("line", tuple(lines))
-        depth = gauge.quantity("depth", "length", low=0.0)
-        constants = [gauge.number(key) for key in
-                     ("k_mpa_per_hz2", "f0_hz", "kt_mpa_per_degc", "t0_degc")]
+        depth = gauge.quantity("depth", "length", low=0.0, high=MAX_DEPTH_M)
+        constants = [gauge.number(key, low=low, high=high) for key, (low, high) in
+                     GAUGE_CONSTANT_RANGES.items()]
         gauge.done()
         for key, value in (("id", gauge_id), ("channel", channel)):
             if value in seen[key]:

@@ -134,7 +134,7 @@ def test_soil_pedotransfer_block(tmp_path):
     (lambda d: d.update(porosity=0.4), "porosity"),
     (lambda d: d.pop("kc"), "kc"),
     (lambda d: d.update(n="1.09"), "n"),
-    (lambda d: d["precompression"]["pc"].__setitem__(1, "-5 kPa"), "precompression.pc"),
+    (lambda d: d["precompression"]["pc"].__setitem__(1, "-5 kPa"), "precompression.pc[1]"),
     (lambda d: d["precompression"]["depths"].__setitem__(0, "0 kPa"),
      "precompression.depths[0]"),
 ])
