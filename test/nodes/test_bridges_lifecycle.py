@@ -16,7 +16,7 @@ from lifecycle_msgs.msg import Transition
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
-from soilcomp_ros.graph import load_graph, start_process
+from soilcomp_ros.graph import DISCOVERY_VARIABLE, load_graph, start_process
 from soilcomp_ros.nodes.gauge_bridge import GaugeBridge
 from soilcomp_ros.nodes.hitch_bridge import HitchBridge
 from soilcomp_ros.nodes.lifecycle import bring_up
@@ -108,7 +108,7 @@ def launch_modules():
     for name, members in {
         "launch": ["LaunchDescription"],
         "launch.actions": ["DeclareLaunchArgument", "EmitEvent", "LogInfo", "OpaqueFunction",
-                           "RegisterEventHandler"],
+                           "RegisterEventHandler", "SetEnvironmentVariable"],
         "launch.events": [], "launch.substitutions": ["LaunchConfiguration"],
         "launch_ros": [], "launch_ros.actions": ["LifecycleNode", "Node"],
         "launch_ros.event_handlers": ["OnStateTransition"],
@@ -143,10 +143,19 @@ def test_launch_file_starts_the_bridges_as_lifecycle_nodes_configured_then_activ
     description = space["generate_launch_description"]()
     arguments = {a.args[0]: a.kwargs["default_value"] for a in description.args[0]
                  if type(a).__name__ == "DeclareLaunchArgument"}
-    assert arguments == {"bridges": "false", "use_sim_time": "false", "namespace": ""}
+    assert arguments == {"bridges": "false", "use_sim_time": "false", "namespace": "",
+                         "one_process": "false", "discovery": ""}
     monkeypatch.setattr(sys.modules["launch.substitutions"].LaunchConfiguration, "perform",
                         lambda self, context: context.arguments[self.args[0]], raising=False)
-    actions = space["_nodes"](Context(bridges="true", use_sim_time="false", namespace="/t1"))
+    monkeypatch.delenv(DISCOVERY_VARIABLE, raising=False)
+    actions = space["_nodes"](Context(bridges="true", use_sim_time="false", namespace="/t1",
+                                      one_process="false", discovery=""))
+    # DDS discovery on this host unless discovery:=subnet, as soilcomp monitor has it
+    assert actions[0].args == (DISCOVERY_VARIABLE, "LOCALHOST")
+    opened = space["_nodes"](Context(bridges="false", use_sim_time="false", namespace="",
+                                     one_process="false", discovery="subnet"))
+    assert opened[0].args == (DISCOVERY_VARIABLE, "SUBNET")
+    assert type(opened[0]).__name__ == "SetEnvironmentVariable"
     nodes = [a for a in actions if type(a).__name__ in ("Node", "LifecycleNode")]
     lifecycle = {a.kwargs["name"]: a for a in nodes if type(a).__name__ == "LifecycleNode"}
     assert set(lifecycle) == {s.name for s in load_graph(["bridges"])}
@@ -165,5 +174,6 @@ def test_launch_file_starts_the_bridges_as_lifecycle_nodes_configured_then_activ
         (activate,) = on_inactive.kwargs["entities"]
         assert activate.kwargs["event"].kwargs["transition_id"] == Transition.TRANSITION_ACTIVATE
         assert any(h.kwargs["goal_state"] == "unconfigured" for h in handlers), name
-    without = space["_nodes"](Context(bridges="false", use_sim_time="true", namespace=""))
+    without = space["_nodes"](Context(bridges="false", use_sim_time="true", namespace="",
+                                      one_process="true", discovery="localhost"))
     assert not any(type(a).__name__ == "LifecycleNode" for a in without)
