@@ -3,7 +3,8 @@
 Arguments: bridges:=true, use_sim_time:=true, namespace:=NS, one_process:=true,
 discovery:=subnet. Starts the nodes described in config/graph.yaml (the same description
 `soilcomp monitor` reads), with DDS discovery on this host only unless discovery:=subnet or
-ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise (docs/security.md). The
+ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise, each in its SROS2 enclave when
+ROS_SECURITY_ENABLE=true (docs/security.md). The
 bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
 activate once it reached inactive from configuring; one that fails to configure is logged.
 """
@@ -23,7 +24,15 @@ from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 from lifecycle_msgs.msg import Transition
 
-from soilcomp_ros.graph import DISCOVERY, DISCOVERY_VARIABLE, PACKAGE, load_graph, set_discovery
+from soilcomp_ros.graph import (
+    DISCOVERY,
+    DISCOVERY_VARIABLE,
+    PACKAGE,
+    enclave_of,
+    load_graph,
+    security_args,
+    set_discovery,
+)
 
 
 def _change_state(node, transition):
@@ -34,7 +43,8 @@ def _change_state(node, transition):
 def _bridge(spec, namespace, parameters):
     """Return a bridge as a LifecycleNode, configured at start and activated once inactive."""
     node = LifecycleNode(package=PACKAGE, executable=spec.executable, name=spec.name,
-                         namespace=namespace, parameters=parameters, output="screen")
+                         namespace=namespace, parameters=parameters, output="screen",
+                         ros_arguments=security_args(enclave_of(spec))[1:])
     activate = RegisterEventHandler(OnStateTransition(
         target_lifecycle_node=node, start_state="configuring", goal_state="inactive",
         entities=[_change_state(node, Transition.TRANSITION_ACTIVATE)]))
@@ -56,6 +66,7 @@ def _nodes(context):
         actions.append(Node(package=PACKAGE, executable=spec.executable, name=spec.name or None,
                             namespace=namespace,
                             parameters=[*spec.parameters, {"use_sim_time": use_sim_time}],
+                            ros_arguments=security_args(enclave_of(spec))[1:],
                             output="screen"))
     if LaunchConfiguration("bridges").perform(context).lower() == "true":
         for spec in load_graph(["bridges"]):

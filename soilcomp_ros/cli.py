@@ -20,6 +20,7 @@ def _monitor(args) -> int:
     """
     from soilcomp_ros.graph import (
         check_namespace,
+        check_parameter_files,
         interrupt_on_signals,
         load_graph,
         start_nodes,
@@ -31,7 +32,10 @@ def _monitor(args) -> int:
     groups = ["monitor_one_process" if args.one_process else "monitor"]
     groups += ["bridges"] if args.bridges else []
     specs = load_graph(groups)
-    processes = start_nodes(specs, use_sim_time=args.use_sim_time, namespace=namespace)
+    extra = [args.params_file] if args.params_file else []
+    check_parameter_files(specs, extra)      # refused here, not by each node's rcl
+    processes = start_nodes(specs, use_sim_time=args.use_sim_time, namespace=namespace,
+                            params_files=extra)
     print(f"soilcomp monitor: started {', '.join(s.name or s.executable for s in specs)} "
           f"(Ctrl-C stops)", file=sys.stderr)
     try:
@@ -81,6 +85,12 @@ def _analyze(args) -> int:
     return run_command(args)
 
 
+def _params_file_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--params-file", metavar="FILE",
+                        help="ROS 2 parameter file read by every node after its own "
+                             "(config/params/); checked before any node starts")
+
+
 def _discovery_argument(parser: argparse.ArgumentParser) -> None:
     from soilcomp_ros.graph import DISCOVERY, DISCOVERY_VARIABLE
 
@@ -120,6 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     monitor.add_argument("--one-process", action="store_true",
                          help="run dynamics, stress and comparator in one process on one "
                               "executor (small tractor computers)")
+    _params_file_argument(monitor)
     _discovery_argument(monitor)
     monitor.set_defaults(run=_monitor)
 
@@ -155,6 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "no verdict (default 0.1)")
     replay.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar on stderr (default: when stderr is a terminal)")
+    _params_file_argument(replay)
     _discovery_argument(replay)
     replay.set_defaults(run=_replay)
 

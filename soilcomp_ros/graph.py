@@ -91,9 +91,57 @@ def executable_path(executable: str) -> Path:
     return path
 
 
-def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
-                 namespace: str = "") -> list:
+CHAIN_NODES = ("dynamics", "stress", "comparator")
+"""The nodes of the estimation chain (one process each, or all in ``estimation_graph``)."""
+
+
+def spec_nodes(spec: NodeSpec) -> tuple:
+    """Return the names of the nodes ``spec``'s process runs."""
+    return (spec.name,) if spec.name else CHAIN_NODES
+
+
+def check_parameter_files(specs, params_files=()) -> None:
+    """Check every parameter file the processes of ``specs`` will read, before they start.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: what rcl would refuse (missing, not YAML, not node sections)
+        or a node would refuse (a parameter it does not have, a value out of range).
+    """
+    from soilcomp_ros.pipeline.params import params_file_values
+
+    for spec in specs:
+        for file in (*spec.parameters, *params_files):
+            params_file_values(file, spec_nodes(spec))
+
+
+TOOLS_ENCLAVE = "/soilcomp/tools"
+"""SROS2 enclave of the soilcomp commands' own nodes (player, recorder, bridge bring-up)."""
+
+
+def enclave_of(spec: NodeSpec) -> str:
+    """Return the SROS2 enclave of ``spec``'s process (config/security/policy.xml)."""
+    return f"/soilcomp/{spec.name or spec.executable}"
+
+
+def security_args(enclave: str) -> list:
+    """Return the ROS arguments that put a process in ``enclave`` when SROS2 is on.
+
+    Only with ROS_SECURITY_ENABLE=true (docs/security.md): ``["--ros-args", "--enclave",
+    enclave]``; otherwise none.
+    """
+    if os.environ.get("ROS_SECURITY_ENABLE", "").lower() != "true":
+        return []
+    return ["--ros-args", "--enclave", enclave]
+
+
+def node_command(spec: NodeSpec, use_sim_time: bool = False, namespace: str = "",
+                 params_files=()) -> list:
     """Return the command line that starts ``spec`` as ``ros2 run`` would.
+
+    With SROS2 on (ROS_SECURITY_ENABLE=true) the process runs in its enclave,
+    :func:`enclave_of`.
 
     Parameters
     ----------
@@ -101,50 +149,39 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, overrides=None,
         The node.
     use_sim_time : bool
         Follow /clock.
-    overrides : dict, optional
-        Parameters set after the parameter files (``-p name:=value``), for every node.
     namespace : str
         Namespace of the node and its relative topics (e.g. ``/tractor1``); "" for none.
+    params_files : sequence of path
+        Parameter files read after the spec's own (:func:`overrides_file` writes one).
     """
     command = [str(executable_path(spec.executable)), "--ros-args"]
     if spec.name:
         command += ["-r", f"__node:={spec.name}"]
     if namespace and check_namespace(namespace) != "/":
         command += ["-r", f"__ns:={check_namespace(namespace)}"]
-    for file in spec.parameters:
-        command += ["--params-file", file]
-    settings = {"use_sim_time": use_sim_time, **_declared(spec.name, overrides or {})}
-    for name, value in settings.items():
-        command += ["-p", f"{name}:={_override_text(value)}"]  # the process's one node
-    return command
+    for file in (*spec.parameters, *params_files):
+        command += ["--params-file", str(file)]
+    command += security_args(enclave_of(spec))[1:]
+    return command + ["-p", f"use_sim_time:={str(use_sim_time).lower()}"]
 
 
-def _declared(node: str, overrides: dict) -> dict:
-    """Return the ``overrides`` that ``node`` declares (all of them for a node not in the table)."""
-    from soilcomp_ros.pipeline.params import NODE_PARAMS
+def overrides_file(path, specs, overrides: dict) -> Path:
+    """Write ``overrides`` as a parameter file for the nodes of ``specs``; return its path.
 
-    if node not in NODE_PARAMS:
-        return dict(overrides)
-    names = {p.name for p in NODE_PARAMS[node]}
-    return {k: v for k, v in overrides.items() if k in names}
-
-
-def _override_text(value) -> str:
-    """Return ``value`` as a ``-p`` override, which rcl reads as YAML.
-
-    A string that YAML would read as something else (empty, "true", "1.5") is quoted.
+    One section per node, ``/**/<node>`` (any namespace), with the overrides the node
+    declares. Read after the nodes' own files it outranks them: a ``-p name:=value`` would
+    not, being a ``/**`` section, which rcl ranks below a file's ``/**/<node>`` section.
     """
-    if isinstance(value, bool):
-        return str(value).lower()
-    text = str(value)
-    if isinstance(value, str):
-        try:
-            plain = bool(text) and yaml.safe_load(text) == text
-        except yaml.YAMLError:
-            plain = False
-        if not plain:
-            return "'" + text.replace("'", "''") + "'"
-    return text
+    from soilcomp_ros.pipeline.params import NODE_PARAMS, node_section
+
+    sections = {}
+    for node in (n for spec in specs for n in spec_nodes(spec)):
+        names = {p.name for p in NODE_PARAMS[node]}
+        sections[node_section(node)] = {"ros__parameters": {
+            k: v for k, v in overrides.items() if k in names}}
+    path = Path(path)
+    path.write_text(yaml.safe_dump(sections, sort_keys=False))
+    return path
 
 
 def check_namespace(namespace: str) -> str:
@@ -220,15 +257,16 @@ def start_process(command, stdout=None, stderr=None, env=None, text=False):
                             text=text, preexec_fn=die_with_parent)
 
 
-def start_nodes(specs, use_sim_time: bool = False, overrides=None, env=None,
-                stdout=None, namespace: str = "") -> list:
+def start_nodes(specs, use_sim_time: bool = False, env=None, stdout=None, namespace: str = "",
+                params_files=()) -> list:
     """Start every node of ``specs`` as its own process; return the Popen objects.
 
-    The nodes die with this process, also when it is killed (:func:`die_with_parent`).
+    The nodes die with this process, also when it is killed (:func:`die_with_parent`);
+    ``params_files`` are read after each spec's own.
     """
     import subprocess
 
-    return [start_process(node_command(spec, use_sim_time, overrides, namespace), env=env,
+    return [start_process(node_command(spec, use_sim_time, namespace, params_files), env=env,
                           stdout=stdout,
                           stderr=subprocess.STDOUT if stdout is not None else None)
             for spec in specs]

@@ -2,7 +2,7 @@
 # defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m
 # soilcomp_ros.pipeline.params gauge_bridge`). Copy the file to set the device and the frames of a
 # machine.
-gauge_bridge:
+'/**/gauge_bridge':
   ros__parameters:
     # field set-up of the buried gauges (relative to config/); empty: no gauges
     gauge_layout: fields/seed000_gauges.yaml

@@ -64,8 +64,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vehicle", help="vehicle YAML (relative to config/ or cwd)")
     parser.add_argument("--soil", help="soil YAML (relative to config/ or cwd)")
     parser.add_argument("--gauges", help="gauge layout YAML; '' for none")
-    parser.add_argument("--params", help="node parameter file (default "
-                                         f"config/{MONITOR_PARAMS})")
+    parser.add_argument("--params", "--params-file", dest="params",
+                        help=f"node parameter file (default config/{MONITOR_PARAMS})")
     parser.add_argument("--namespace", default="/",
                         help="namespace the graph ran in (default /)")
     parser.add_argument("--out", type=Path,

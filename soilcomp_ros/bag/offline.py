@@ -14,25 +14,23 @@ from pathlib import Path
 
 import yaml
 
-from soilcomp_ros.bag.common import build_typestore, open_bag
+from soilcomp_ros.bag.common import BagReadError, build_typestore, open_bag
 from soilcomp_ros.bag.reading import MissingTopicError, connections, messages
 from soilcomp_ros.bag.recorded import warn_gauges
 from soilcomp_ros.bag.run import INPUT_TOPICS, Run, RunBuilder
-from soilcomp_ros.graph import config_dir, resolve_config
+from soilcomp_ros.graph import CHAIN_NODES, config_dir, resolve_config
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.pipeline.chain import OfflineChain, stamp_seconds
 from soilcomp_ros.pipeline.params import (
     NODE_PARAMS,
-    SHARED_SECTION,
     build_model,
     input_limits,
-    node_section,
+    params_file_values,
 )
 
 MONITOR_PARAMS = "params/monitor.yaml"
 """Node parameters of the estimation chain, relative to config/."""
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
-CHAIN_NODES = ("dynamics", "stress", "comparator")
 
 
 class ScenarioError(ValueError):
@@ -50,9 +48,9 @@ def monitor_params(path=None) -> dict:
     Returns
     -------
     dict
-        The table's defaults of the three nodes, overlaid with the file's ``/**`` section and
-        the sections of ``dynamics``, ``stress`` and ``comparator`` (``/**/dynamics`` or
-        ``dynamics``).
+        The table's defaults of the three nodes, overlaid with what the file sets for
+        ``dynamics``, ``stress`` and ``comparator``, section by section as the nodes read it
+        (:func:`~soilcomp_ros.pipeline.params.params_file_values`).
 
     Raises
     ------
@@ -61,26 +59,13 @@ def monitor_params(path=None) -> dict:
         the nodes do not have, or a value that is not valid.
     """
     path = Path(path) if path else config_dir() / MONITOR_PARAMS
+    params = {p.name: p.default for node in CHAIN_NODES for p in NODE_PARAMS[node]}
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ScenarioError(f"parameter file {path}: {err}") from err
-    if not isinstance(data, dict):
-        raise ScenarioError(f"parameter file {path}: expected node sections, got "
-                            f"{type(data).__name__}")
-    params = {}
+        per_node = params_file_values(path, CHAIN_NODES)   # what the nodes read of it
+    except ValueError as err:
+        raise ScenarioError(str(err)) from err
     for node in CHAIN_NODES:
-        params.update({p.name: p.default for p in NODE_PARAMS[node]})
-    sections = [SHARED_SECTION]
-    for node in CHAIN_NODES:
-        sections += [key for key in (node, node_section(node), f"/{node}") if key in data]
-    for section in sections:
-        block = data.get(section) or {}
-        values = block.get("ros__parameters") if isinstance(block, dict) else None
-        if section in data and not isinstance(values, dict):
-            raise ScenarioError(f"parameter file {path}: section {section!r} has no "
-                                "ros__parameters mapping")
-        params.update(checked_params(values or {}, f"parameter file {path}"))
+        params.update({k: v for k, v in per_node[node].items() if k in params})
     return params
 
 
@@ -108,15 +93,19 @@ def load_scenario(path) -> dict:
 
     Raises
     ------
+    BagReadError
+        The file is not YAML (exit code 3, as any corrupt part of a bag).
     ScenarioError
-        Unreadable file, not a mapping, a config path that is not a string, or parameters
+        Missing file, not a mapping, a config path that is not a string, or parameters
         the chain does not have or cannot take.
     """
     path = Path(path)
     try:
         scenario = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
+    except OSError as err:
         raise ScenarioError(f"scenario {path}: {err}") from err
+    except (UnicodeDecodeError, yaml.YAMLError) as err:    # a bag's own file, corrupt
+        raise BagReadError(f"scenario {path} is not YAML: {' '.join(str(err).split())}") from err
     if not isinstance(scenario, dict):
         raise ScenarioError(f"scenario {path}: expected a mapping, got {type(scenario).__name__}")
     if not isinstance(scenario.get("parameters") or {}, dict):

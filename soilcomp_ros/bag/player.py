@@ -40,6 +40,7 @@ from soilcomp_ros.bag.common import (
     playback_qos,
     starts_with_header,
 )
+from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
 
 _NS = 1_000_000_000
 CLOCK_TOPIC = "/clock"
@@ -506,7 +507,7 @@ def main(argv=None) -> int:
     if args.fast and not any(os.environ.get(name) for name in PROFILE_VARIABLES):
         os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(FAST_ACKS)   # see the file
     context = Context()  # its own context: main() also runs inside a process that uses rclpy
-    rclpy.init(args=[], context=context)
+    rclpy.init(args=security_args(TOOLS_ENCLAVE), context=context)
     node = Node("soilcomp_player", context=context)
     player = None
     try:

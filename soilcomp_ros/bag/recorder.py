@@ -41,6 +41,7 @@ from soilcomp_ros.bag.common import (
     open_bag,
     qos_from_values,
 )
+from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
 
 METADATA = "metadata.yaml"
 ROOT_KEY = "rosbag2_bagfile_information"
@@ -575,6 +576,9 @@ def main(argv=None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    for option, value in (("--split", args.split), ("--duration", args.duration)):
+        if value is not None and not value > 0:       # also NaN
+            parser.error(f"{option} must be a time > 0 s, got {value:g}")
     logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
     if args.reindex:
         try:
@@ -595,7 +599,7 @@ def main(argv=None) -> int:
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=security_args(TOOLS_ENCLAVE), signal_handler_options=SignalHandlerOptions.NO)
     node = Node(NODE_NAME, parameter_overrides=[
         Parameter("use_sim_time", Parameter.Type.BOOL, args.use_sim_time)])
     recorder, code = None, EXIT_OK

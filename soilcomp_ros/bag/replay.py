@@ -26,10 +26,14 @@ from pathlib import Path
 from soilcomp_ros.bag.common import EXIT_INTERRUPTED, EXIT_OK, LOG, BagError
 from soilcomp_ros.bag.run import OUTPUT_TOPICS
 from soilcomp_ros.graph import (
+    TOOLS_ENCLAVE,
     bags_dir,
     check_namespace,
+    check_parameter_files,
     executable_path,
     load_graph,
+    overrides_file,
+    security_args,
     start_nodes,
     start_process,
     stop_nodes,
@@ -170,10 +174,10 @@ class Graph:
     :meth:`check` raises GraphFailed, naming the process, as soon as one has exited.
     """
 
-    def __init__(self, specs, overrides: dict, namespace: str, recording: Path, log) -> None:
+    def __init__(self, specs, params_files, namespace: str, recording: Path, log) -> None:
         self.names = [s.name or s.executable for s in specs]
-        self.nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log,
-                                 namespace=namespace)
+        self.nodes = start_nodes(specs, use_sim_time=True, stdout=log, namespace=namespace,
+                                 params_files=params_files)
         self.recording = None
         self.recording = Recording(recording, [qualified(t, namespace) if t != DIAGNOSTICS
                                                else t for t in RECORDED_TOPICS], log)
@@ -242,8 +246,8 @@ def graph_ready(node, namespace: str, subscribers: dict, publishers: dict,
 
 def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: float = 1.0,
            fast: bool = False, start_offset_s: float = 0.0, progress: bool | None = None,
-           namespace: str = "/", timeout_s: float = 30.0,
-           one_process: bool = False) -> ReplayResult:
+           namespace: str = "/", timeout_s: float = 30.0, one_process: bool = False,
+           params_file=None) -> ReplayResult:
     """Play ``bag`` through the live graph and record its outputs into ``out_dir``/recording.
 
     Parameters
@@ -251,11 +255,12 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     bag : Path
         The bag of sensor inputs.
     out_dir : Path
-        Where the recording and the graph log go (created).
+        Where the recording, the graph log and the nodes' parameters.yaml go (created).
     expected : dict
         Messages per output topic (relative name) the graph must produce (the offline run's).
     overrides : dict
-        Node parameters beyond config/params/monitor.yaml (the scenario's).
+        Node parameters beyond config/params/monitor.yaml and ``params_file`` (the
+        scenario's), written to ``out_dir``/parameters.yaml, which the nodes read last.
     rate, fast, start_offset_s, progress
         Playback options (:class:`~soilcomp_ros.bag.player.PlayOptions`).
     namespace : str
@@ -264,11 +269,15 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         The replay ends when no expected output arrived for this long (s, wall time).
     one_process : bool
         Run the three estimation nodes in one process (config/graph.yaml monitor_one_process).
+    params_file : path, optional
+        Parameter file the nodes read after config/params/monitor.yaml.
 
     Raises
     ------
     BagError
         The bag cannot be played (corrupt, empty, unknown types).
+    ValueError
+        A parameter file the nodes would refuse.
     GraphFailed, TimeoutError
         A node or the recorder failed, or the graph did not come up.
     """
@@ -277,18 +286,21 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
 
     from soilcomp_ros.bag.player import Player, PlayOptions
 
-    out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
     specs = load_graph(["monitor_one_process" if one_process else "monitor"])
+    params_files = [params_file] if params_file else []
+    check_parameter_files(specs, params_files)
     overrides = {**overrides, "lossless": fast}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    params_files.append(overrides_file(out_dir / "parameters.yaml", specs, overrides))
     result = ReplayResult(recording=recording, expected=dict(expected))
     started = time.monotonic()
     from soilcomp_ros.bag.offline import monitor_params
 
-    subscribers, publishers = graph_topology({**monitor_params(), **overrides})
+    subscribers, publishers = graph_topology({**monitor_params(params_file), **overrides})
     own_context = not rclpy.ok()       # a caller (a test) may have initialised rclpy
     if own_context:
-        rclpy.init()
+        rclpy.init(args=security_args(TOOLS_ENCLAVE))
     node = Node("soilcomp_replay")
     options = PlayOptions(
         rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
@@ -301,7 +313,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         with Player(node, bag, options) as player, \
                 open(out_dir / "graph.log", "w") as log:
             _fresh_recording(recording, out_dir)
-            graph = Graph(specs, overrides, namespace, recording, log)
+            graph = Graph(specs, params_files, namespace, recording, log)
             deadline = time.monotonic() + STARTUP_TIMEOUT_S
             while not graph_ready(node, namespace, subscribers, publishers, GRAPH_NODES):
                 graph.check()
@@ -411,8 +423,12 @@ def _final_diagnostics(player, graph: Graph, nodes: int, timeout_s: float = 5.0)
 def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = False,
                start_offset_s: float = 0.0, progress: bool | None = None,
                namespace: str = "/", timeout_s: float = 30.0,
-               one_process: bool = False) -> tuple:
+               one_process: bool = False, params_file=None) -> tuple:
     """Replay ``bag`` with its scenario's parameters, against its offline run.
+
+    The parameters are those of the offline run: config/params/monitor.yaml (or
+    ``params_file`` after it), then the scenario's ``parameters`` and configs, which the nodes
+    read from the file :func:`replay` writes.
 
     Returns
     -------
@@ -424,14 +440,16 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
 
     scenario_file = find_scenario(bag)
     scenario = load_scenario(scenario_file) if scenario_file else {}
-    reference = offline(bag, scenario_file, progress=False, start_offset_s=start_offset_s)
+    reference = offline(bag, scenario_file, params_file=params_file, progress=False,
+                        start_offset_s=start_offset_s)
     print(f"soilcomp replay: {bag} through the live graph "
           f"({'as fast as possible' if fast else f'rate {rate:g}'}): starting the graph",
           file=sys.stderr)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
                     rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
-                    namespace=namespace, timeout_s=timeout_s, one_process=one_process)
+                    namespace=namespace, timeout_s=timeout_s, one_process=one_process,
+                    params_file=params_file)
     return result, reference, scenario
 
 
@@ -448,7 +466,7 @@ def run(args) -> int:
         result, _, scenario = replay_bag(
             bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
             progress=args.progress, namespace=namespace, timeout_s=args.timeout,
-            one_process=args.one_process)
+            one_process=args.one_process, params_file=args.params_file)
     except BagError as err:
         LOG.error("%s", err)
         return err.exit_code

@@ -140,11 +140,28 @@ class DynamicParams:
         return SetParametersResult(successful=True)
 
 
+def unknown_parameters(node) -> list[str]:
+    """Return the parameters set for ``node`` (a parameter file, ``-p``) that it does not have.
+
+    Names another soilcomp_ros node has are left out: a shared file section (``/**``) sets
+    them for every node that reads it.
+    """
+    from soilcomp_ros.pipeline.params import NODE_PARAMS
+
+    ours = {p.name for params in NODE_PARAMS.values() for p in params}
+    overrides = node._parameter_overrides   # rclpy keeps the file's and -p values here
+    return sorted(name for name in overrides if not node.has_parameter(name)
+                  and name not in ours and not name.startswith("qos_overrides."))
+
+
 class Diagnostics:
     """Publishes a node's checks on /diagnostics once a second (node clock), as diagnostic_updater.
 
     Each check is a callable returning a :class:`Status`, evaluated at every publication.
-    A check that gets worse is logged once (WARN or ERROR) with its message.
+    A check that gets worse is logged once (WARN or ERROR) with its message. Created once the
+    node has declared its parameters, it has a check ``parameters``: WARN (and a log line)
+    naming the parameters set for the node that no soilcomp_ros node has (a misspelt name in
+    a parameter file or ``-p``), which are ignored.
 
     Parameters
     ----------
@@ -161,6 +178,15 @@ class Diagnostics:
         self._levels: dict[str, int] = {}
         self._publisher = node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         node.create_timer(DIAGNOSTICS_PERIOD_S, self.publish)
+        unknown = unknown_parameters(node)
+        if unknown:
+            message = (f"unknown parameter(s) {', '.join(unknown)}: ignored (no soilcomp_ros "
+                       "node has them; misspelt?)")
+            self.set("parameters", WARN, message, unknown=", ".join(unknown))
+            self._levels["parameters"] = WARN        # logged now, not at the first publication
+            node.get_logger().warning(f"parameters: {message}")
+        else:
+            self.set("parameters", OK, "every parameter set is known")
 
     def add(self, check: str, status: Callable[[], Status]) -> None:
         """Add ``check``, whose status ``status()`` gives at each publication."""

@@ -15,6 +15,8 @@ from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.executors import SingleThreadedExecutor
 
+from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
+
 #: The transitions that lead from a state to active.
 STEPS = {State.PRIMARY_STATE_UNCONFIGURED: ((Transition.TRANSITION_CONFIGURE, "configure"),
                                             (Transition.TRANSITION_ACTIVATE, "activate")),
@@ -43,7 +45,7 @@ def bring_up(names, namespace: str = "/", timeout_s: float = 30.0) -> dict[str, 
         Why each node that did not come up failed (empty when all are active).
     """
     context = rclpy.Context()
-    rclpy.init(context=context)
+    rclpy.init(args=security_args(TOOLS_ENCLAVE), context=context)
     node = rclpy.create_node(f"soilcomp_bring_up_{os.getpid()}", context=context,
                              start_parameter_services=False)
     executor = SingleThreadedExecutor(context=context)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import textwrap
 from dataclasses import dataclass
+from pathlib import Path
 
 from soilcomp_ros.graph import resolve_config
 from soilcomp_ros.physics.config import load_soil, load_vehicle
@@ -315,6 +316,95 @@ SHARED_SECTION = "/**"
 def node_section(node: str) -> str:
     """Return the YAML section of ``node`` in every namespace (``/**/dynamics``)."""
     return f"{SHARED_SECTION}/{node}"
+
+
+ROS_PARAMS = ("use_sim_time",)
+"""Parameters rclpy declares on every node that a parameter file may set."""
+
+
+def params_file_values(path, nodes) -> dict[str, dict]:
+    """Read a ROS 2 parameter file for ``nodes``: the values it sets for each, checked.
+
+    A section applies to a node by the last part of its name: ``/**`` or ``/*`` to every node,
+    ``dynamics``, ``/dynamics`` or ``/**/dynamics`` (any namespace) to the dynamics node; a
+    mapping without ``ros__parameters`` is a namespace (``tractor1: {dynamics: {...}}``).
+    Sections for other nodes are left alone. Later sections override earlier ones.
+
+    Parameters
+    ----------
+    path : path
+        The parameter file.
+    nodes : iterable of str
+        Node names of the table (:data:`NODE_PARAMS`).
+
+    Returns
+    -------
+    dict
+        Per node, parameter name -> value.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file (and the section): it cannot be read, is not YAML, is not a
+        mapping of node sections, has a section without a ``ros__parameters`` mapping, sets a
+        parameter the node does not have (in a ``/**`` section: no soilcomp_ros node has), or
+        a value the parameter cannot take.
+    """
+    import yaml
+
+    where = f"parameter file {path}"
+    try:
+        data = yaml.safe_load(Path(path).read_text("utf8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise ValueError(f"{where}: {' '.join(str(err).split())}") from err
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f"{where}: expected node sections (node: {{ros__parameters: {{name: "
+                         f"value}}}}), got {type(data).__name__}")
+    nodes = list(nodes)
+    ours = {p.name for params in NODE_PARAMS.values() for p in params}
+    values = {node: {} for node in nodes}
+    for section, params in _sections(data, "", where):
+        last = section.rsplit("/", 1)[-1]
+        every = last in ("*", "**")
+        for node in nodes if every else [n for n in nodes if n == last]:
+            table = params_of(node)
+            for name, value in params.items():
+                if name in ROS_PARAMS or name.startswith("qos_overrides."):
+                    values[node][name] = value
+                elif name in table:
+                    if problem := table[name].check(value):
+                        raise ValueError(f"{where}: section {section!r}: {problem}")
+                    values[node][name] = value
+                elif not (every and name in ours):
+                    raise ValueError(f"{where}: section {section!r}: "
+                                     + (f"node {node} has no parameter {name!r}" if not every
+                                        else f"no soilcomp_ros node has a parameter {name!r}"))
+    return values
+
+
+def _sections(data: dict, prefix: str, where: str):
+    """Yield (section name, flat parameters) of a parameter file's mapping, namespaces walked."""
+    for key, block in data.items():
+        name = f"{prefix}/{key}" if prefix else str(key)
+        if not isinstance(block, dict) or not block:
+            raise ValueError(f"{where}: section {name!r} has no ros__parameters mapping")
+        if "ros__parameters" in block:
+            params = block["ros__parameters"]
+            if not isinstance(params, dict):
+                raise ValueError(f"{where}: section {name!r}: ros__parameters is not a mapping")
+            yield name, _flat(params)
+        inner = {k: v for k, v in block.items() if k != "ros__parameters"}
+        if inner:
+            yield from _sections(inner, name, where)
+
+
+def _flat(params: dict, prefix: str = "") -> dict:
+    """Return nested parameter mappings as dotted names (``a: {b: 1}`` -> ``a.b``)."""
+    flat = {}
+    for key, value in params.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        flat.update(_flat(value, name) if isinstance(value, dict) else {name: value})
+    return flat
 
 
 def defaults(node: str) -> dict:

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from soilcomp_ros.graph import GROUPS, load_graph, node_command
+from soilcomp_ros.graph import GROUPS, load_graph, node_command, overrides_file
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,10 +29,33 @@ def test_every_node_of_every_group_is_an_installed_executable_with_existing_para
         assert (f"__node:={spec.name}" in command) == bool(spec.name)
 
 
-def test_node_overrides_are_only_those_the_node_declares():
-    spec = next(s for s in load_graph(["monitor"]) if s.name == "stress")
-    command = node_command(spec, overrides={"risk_min_depth": 0.4, "contact_cell": 0.01})
-    assert "contact_cell:=0.01" in command and not any("risk_min_depth" in c for c in command)
+def test_node_overrides_are_only_those_the_node_declares(tmp_path):
+    specs = load_graph(["monitor_one_process"])
+    path = overrides_file(tmp_path / "o.yaml", specs, {"risk_min_depth": 0.4,
+                                                       "contact_cell": 0.01})
+    sections = yaml.safe_load(path.read_text())
+    assert sections["/**/stress"] == {"ros__parameters": {"contact_cell": 0.01}}
+    assert sections["/**/comparator"] == {"ros__parameters": {"risk_min_depth": 0.4,
+                                                              "contact_cell": 0.01}}
+    assert node_command(specs[0], params_files=[path])[-4:-2] == ["--params-file", str(path)]
+
+
+def test_overrides_outrank_the_node_sections_of_the_packaged_file(tmp_path):
+    """A ``-p`` is a ``/**`` section, below monitor.yaml's ``/**/comparator``: a file is not."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
+
+    spec = next(s for s in load_graph(["monitor"]) if s.name == "comparator")
+    path = overrides_file(tmp_path / "o.yaml", [spec], {"risk_classes": "horn_fleige"})
+    context = Context()
+    rclpy.init(args=node_command(spec, params_files=[path]), context=context)
+    try:
+        node = Node("comparator", context=context)
+        assert node.declare_parameter("risk_classes", "").value == "horn_fleige"
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
 
 
 def test_parameter_files_are_ros_parameter_yaml():
