@@ -335,6 +335,18 @@ def test_nmea_fix_heading_speed_and_acceleration(probe, nmea_bridge):
     assert topics["imu"][0].angular_velocity_covariance[0] == -1.0  # NMEA gives no rates
 
 
+def test_the_nmea_bridge_writes_nothing_to_its_serial_port(probe, nmea_bridge):
+    """The box is only read: no command, poll or acknowledgement goes back on the line."""
+    bridge, master, topics = nmea_bridge
+    os.set_blocking(master, False)
+    for body in (GGA.format(quality=1, hdop="0.9"), RMC, "PACC,0.10,-0.05,1.00,1.01"):
+        os.write(master, nmea(body))
+    assert probe.spin_until(lambda: topics["fix"] and topics["imu"])
+    probe.spin_for(0.3)
+    with pytest.raises(BlockingIOError):
+        os.read(master, 4096)     # nothing the bridge wrote to its end of the line
+
+
 def test_nmea_fixes_without_solution_or_with_poor_hdop_are_refused(probe, nmea_bridge):
     bridge, master, topics = nmea_bridge
     os.write(master, nmea(GGA.format(quality=0, hdop="1.2")))
