@@ -91,9 +91,57 @@ def executable_path(executable: str) -> Path:
     return path
 
 
-def node_command(spec: NodeSpec, use_sim_time: bool = False, params_files=(),
-                 namespace: str = "") -> list:
+CHAIN_NODES = ("dynamics", "stress", "comparator", "map")
+"""The nodes of the estimation chain (one process each, or all in ``estimation_graph``)."""
+
+
+def spec_nodes(spec: NodeSpec) -> tuple:
+    """Return the names of the nodes ``spec``'s process runs."""
+    return (spec.name,) if spec.name else CHAIN_NODES
+
+
+def check_parameter_files(specs, params_files=()) -> None:
+    """Check every parameter file the processes of ``specs`` will read, before they start.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: what rcl would refuse (missing, not YAML, not node sections)
+        or a node would refuse (a parameter it does not have, a value out of range).
+    """
+    from soilcomp_ros.pipeline.params import params_file_values
+
+    for spec in specs:
+        for file in (*spec.parameters, *params_files):
+            params_file_values(file, spec_nodes(spec))
+
+
+TOOLS_ENCLAVE = "/soilcomp/tools"
+"""SROS2 enclave of the soilcomp commands' own nodes (player, recorder, bridge bring-up)."""
+
+
+def enclave_of(spec: NodeSpec) -> str:
+    """Return the SROS2 enclave of ``spec``'s process (config/security/policy.xml)."""
+    return f"/soilcomp/{spec.name or spec.executable}"
+
+
+def security_args(enclave: str) -> list:
+    """Return the ROS arguments that put a process in ``enclave`` when SROS2 is on.
+
+    Only with ROS_SECURITY_ENABLE=true (docs/security.md): ``["--ros-args", "--enclave",
+    enclave]``; otherwise none.
+    """
+    if os.environ.get("ROS_SECURITY_ENABLE", "").lower() != "true":
+        return []
+    return ["--ros-args", "--enclave", enclave]
+
+
+def node_command(spec: NodeSpec, use_sim_time: bool = False, namespace: str = "",
+                 params_files=()) -> list:
     """Return the command line that starts ``spec`` as ``ros2 run`` would.
+
+    With SROS2 on (ROS_SECURITY_ENABLE=true) the process runs in its enclave,
+    :func:`enclave_of`.
 
     Parameters
     ----------
@@ -101,11 +149,10 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, params_files=(),
         The node.
     use_sim_time : bool
         Follow /clock.
-    params_files : sequence of path
-        Parameter files read after the spec's own (their node sections win, see
-        :func:`overrides_yaml`).
     namespace : str
         Namespace of the node and its relative topics (e.g. ``/tractor1``); "" for none.
+    params_files : sequence of path
+        Parameter files read after the spec's own (:func:`overrides_file` writes one).
     """
     command = [str(executable_path(spec.executable)), "--ros-args"]
     if spec.name:
@@ -114,32 +161,27 @@ def node_command(spec: NodeSpec, use_sim_time: bool = False, params_files=(),
         command += ["-r", f"__ns:={check_namespace(namespace)}"]
     for file in (*spec.parameters, *params_files):
         command += ["--params-file", str(file)]
+    command += security_args(enclave_of(spec))[1:]
     return command + ["-p", f"use_sim_time:={str(use_sim_time).lower()}"]
 
 
-def overrides_yaml(overrides: dict) -> str:
-    """Return a parameter file that sets ``overrides`` in every node that declares them.
+def overrides_file(path, specs, overrides: dict) -> Path:
+    """Write ``overrides`` as a parameter file for the nodes of ``specs``; return its path.
 
-    One ``/**/<node>`` section per node of the parameter table. Read after
-    config/params/monitor.yaml it wins over that file's sections of the same nodes, which a
-    ``-p name:=value`` does not: rcl holds ``-p`` values in the ``/**`` section, and applies
-    a node's own section after it.
-
-    Raises
-    ------
-    ValueError
-        A name no node declares.
+    One section per node, ``/**/<node>`` (any namespace), with the overrides the node
+    declares. Read after the nodes' own files it outranks them: a ``-p name:=value`` would
+    not, being a ``/**`` section, which rcl ranks below a file's ``/**/<node>`` section.
     """
-    from soilcomp_ros.pipeline.params import NODE_PARAMS
+    from soilcomp_ros.pipeline.params import NODE_PARAMS, node_section
 
-    sections = {f"/**/{node}": {"ros__parameters": {
-        k: v for k, v in overrides.items() if k in {p.name for p in params}}}
-        for node, params in NODE_PARAMS.items()}
-    declared = {k for section in sections.values() for k in section["ros__parameters"]}
-    if unknown := sorted(set(overrides) - declared):
-        raise ValueError(f"no node has the parameter(s) {', '.join(unknown)}")
-    return yaml.safe_dump({k: v for k, v in sections.items() if v["ros__parameters"]},
-                          sort_keys=False)
+    sections = {}
+    for node in (n for spec in specs for n in spec_nodes(spec)):
+        names = {p.name for p in NODE_PARAMS[node]}
+        sections[node_section(node)] = {"ros__parameters": {
+            k: v for k, v in overrides.items() if k in names}}
+    path = Path(path)
+    path.write_text(yaml.safe_dump(sections, sort_keys=False))
+    return path
 
 
 def check_namespace(namespace: str) -> str:
@@ -172,23 +214,59 @@ def die_with_parent() -> None:
     libc.prctl(pr_set_pdeathsig, signal.SIGTERM, 0, 0, 0)
 
 
+def child_environment(env=None) -> dict:
+    """Return the environment of a child process: no working directory on its module path.
+
+    ``env`` (default: this process's) with PYTHONSAFEPATH=1 (a ``python -m`` or ``-c`` child
+    does not put its working directory first on sys.path) and without the PYTHONPATH entries
+    that are empty or relative (Python reads those as the working directory, or below it).
+    """
+    env = dict(os.environ if env is None else env)
+    env["PYTHONSAFEPATH"] = "1"
+    if "PYTHONPATH" in env:
+        env["PYTHONPATH"] = os.pathsep.join(
+            p for p in env["PYTHONPATH"].split(os.pathsep) if os.path.isabs(p))
+    return env
+
+
+DISCOVERY_VARIABLE = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+DISCOVERY = {"localhost": "LOCALHOST", "subnet": "SUBNET"}
+"""``--discovery`` (and the launch argument ``discovery``) -> ROS_AUTOMATIC_DISCOVERY_RANGE."""
+
+
+def set_discovery(discovery: str | None) -> str:
+    """Set this process's (and so its children's) DDS discovery range; return it.
+
+    ``discovery`` "localhost" or "subnet"; None keeps ROS_AUTOMATIC_DISCOVERY_RANGE as the user
+    set it, LOCALHOST when it is not set: by default no other host can join the graph.
+    """
+    if discovery is not None:
+        os.environ[DISCOVERY_VARIABLE] = DISCOVERY[discovery]
+    return os.environ.setdefault(DISCOVERY_VARIABLE, DISCOVERY["localhost"])
+
+
 def start_process(command, stdout=None, stderr=None, env=None, text=False):
-    """Start ``command`` as a child that dies with this process (see :func:`die_with_parent`)."""
-    import subprocess
+    """Start ``command`` as a child that dies with this process (see :func:`die_with_parent`).
 
-    return subprocess.Popen(command, stdout=stdout, stderr=stderr, env=env, text=text,
-                            preexec_fn=die_with_parent)
-
-
-def start_nodes(specs, use_sim_time: bool = False, params_files=(), env=None,
-                stdout=None, namespace: str = "") -> list:
-    """Start every node of ``specs`` as its own process; return the Popen objects.
-
-    The nodes die with this process, also when it is killed (:func:`die_with_parent`).
+    Its environment is ``env`` (default: this process's) made safe by
+    :func:`child_environment`.
     """
     import subprocess
 
-    return [start_process(node_command(spec, use_sim_time, params_files, namespace), env=env,
+    return subprocess.Popen(command, stdout=stdout, stderr=stderr, env=child_environment(env),
+                            text=text, preexec_fn=die_with_parent)
+
+
+def start_nodes(specs, use_sim_time: bool = False, env=None, stdout=None, namespace: str = "",
+                params_files=()) -> list:
+    """Start every node of ``specs`` as its own process; return the Popen objects.
+
+    The nodes die with this process, also when it is killed (:func:`die_with_parent`);
+    ``params_files`` are read after each spec's own.
+    """
+    import subprocess
+
+    return [start_process(node_command(spec, use_sim_time, namespace, params_files), env=env,
                           stdout=stdout,
                           stderr=subprocess.STDOUT if stdout is not None else None)
             for spec in specs]

@@ -59,6 +59,8 @@ class MapNode(ModelNode):
               Topic("out", "soilcomp/risk_map", OccupancyGrid,
                     "worst level per cell (-1, 0, 50, 100), at map_rate"),
               DIAGNOSTICS)
+    SERVICES = ("~/statistics", "~/write_outputs")
+    """The node's own services (std_srvs/Trigger): the map's statistics, write its outputs."""
 
     def __init__(self):
         super().__init__(self.NAME)
@@ -74,8 +76,9 @@ class MapNode(ModelNode):
                                  self.graph_sub_qos)
         self.create_subscription(StressProfiles, "soilcomp/stress_profiles", self.on_profiles,
                                  self.graph_sub_qos)
-        self.create_service(Trigger, "~/statistics", self.on_statistics)
-        self.create_service(Trigger, "~/write_outputs", self.on_write)
+        statistics, write = self.SERVICES
+        self.create_service(Trigger, statistics, self.on_statistics)
+        self.create_service(Trigger, write, self.on_write)
         self.create_timer(1.0 / p["map_rate"], self.publish_map)
         self.diagnostics.add("fix", self._fix_status)
         self.diagnostics.add("heading", lambda: self.mapper.heading_health.status(

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from soilcomp_ros.graph import GROUPS, load_graph, node_command, overrides_yaml
+from soilcomp_ros.graph import GROUPS, load_graph, node_command, overrides_file
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,31 +29,33 @@ def test_every_node_of_every_group_is_an_installed_executable_with_existing_para
         assert (f"__node:={spec.name}" in command) == bool(spec.name)
 
 
-def test_overrides_win_over_the_packaged_node_sections(tmp_path):
-    # monitor.yaml sets risk_classes in its /**/comparator section: a `-p risk_classes:=...`
-    # loses to it (rcl applies a node's own section after -p), a later file's section wins
+def test_node_overrides_are_only_those_the_node_declares(tmp_path):
+    specs = load_graph(["monitor_one_process"])
+    path = overrides_file(tmp_path / "o.yaml", specs, {"risk_min_depth": 0.4,
+                                                       "contact_cell": 0.01})
+    sections = yaml.safe_load(path.read_text())
+    assert sections["/**/stress"] == {"ros__parameters": {"contact_cell": 0.01}}
+    assert sections["/**/comparator"] == {"ros__parameters": {"risk_min_depth": 0.4,
+                                                              "contact_cell": 0.01}}
+    assert node_command(specs[0], params_files=[path])[-4:-2] == ["--params-file", str(path)]
+
+
+def test_overrides_outrank_the_node_sections_of_the_packaged_file(tmp_path):
+    """A ``-p`` is a ``/**`` section, below monitor.yaml's ``/**/comparator``: a file is not."""
     import rclpy
+    from rclpy.context import Context
     from rclpy.node import Node
 
-    file = tmp_path / "overrides.yaml"
-    file.write_text(overrides_yaml({"risk_classes": "horn_fleige", "contact_cell": 0.01}))
-    sections = yaml.safe_load(file.read_text())
-    assert sections["/**/comparator"]["ros__parameters"]["risk_classes"] == "horn_fleige"
-    assert sections["/**/dynamics"]["ros__parameters"] == {"contact_cell": 0.01}  # no verdict
     spec = next(s for s in load_graph(["monitor"]) if s.name == "comparator")
-    for files, expected in (((), "terranimo"), ((file,), "horn_fleige")):
-        context = rclpy.Context()
-        rclpy.init(args=node_command(spec, params_files=files, namespace="/tractor1"),
-                   context=context)
-        try:
-            node = Node("probe", context=context)           # renamed comparator by __node
-            assert node.get_fully_qualified_name() == "/tractor1/comparator"
-            assert node.declare_parameter("risk_classes", "").value == expected
-            node.destroy_node()
-        finally:
-            rclpy.shutdown(context=context)
-    with pytest.raises(ValueError, match="nosuch"):
-        overrides_yaml({"nosuch": 1})
+    path = overrides_file(tmp_path / "o.yaml", [spec], {"risk_classes": "horn_fleige"})
+    context = Context()
+    rclpy.init(args=node_command(spec, params_files=[path]), context=context)
+    try:
+        node = Node("comparator", context=context)
+        assert node.declare_parameter("risk_classes", "").value == "horn_fleige"
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
 
 
 def test_parameter_files_are_ros_parameter_yaml():
@@ -74,6 +76,9 @@ def test_launch_file_builds_its_nodes_from_the_graph_description():
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in functions
     assert "load_graph" in source
+    # DDS discovery as `soilcomp monitor` has it: this host unless discovery:=subnet
+    assert 'DeclareLaunchArgument("discovery"' in source
+    assert "SetEnvironmentVariable(DISCOVERY_VARIABLE, set_discovery(discovery or None))" in source
     compile(source, "monitor.launch.py", "exec")
 
 
