@@ -21,7 +21,7 @@ install(DIRECTORY soilcomp_ros/ DESTINATION ${python_install_dir}/${PROJECT_NAME
 # Executables for `ros2 run soilcomp_ros <name>`: one line "<name> <module>" each in
 # scripts/executables.txt; each becomes a launcher in lib/soilcomp_ros calling <module>.main().
 file(STRINGS scripts/executables.txt executable_lines REGEX "^[a-z]")
-# a new line there takes a new configure, as a new msg/ file does
+# a new line there reconfigures (file(STRINGS) alone does not make CMake watch the file)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scripts/executables.txt)
 foreach(line ${executable_lines})
   string(REGEX REPLACE "^([a-z_]+) +([a-z_.]+)$" "\\1" exe_name "${line}")
@@ -32,6 +32,13 @@ foreach(line ${executable_lines})
 endforeach()
 
 install(DIRECTORY config launch bags DESTINATION share/${PROJECT_NAME})
+
+if(BUILD_TESTING)
+  # `colcon test` runs the suite (pytest arguments: colcon test --pytest-args -m "not slow")
+  find_package(ament_cmake_pytest REQUIRED)
+  ament_add_pytest_test(soilcomp_ros_suite test TIMEOUT 3600
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
 
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()

@@ -11,8 +11,17 @@ monitor:              # the estimation chain: sensor topics in, loads / stress /
   - name: comparator
     executable: comparator_node
     parameters: [params/monitor.yaml]
+  - name: map
+    executable: map_node
+    parameters: [params/monitor.yaml]
   - name: advisor       # what would bring the soil out of risk: its own node, off the verdict's path
     executable: advisor_node
+    parameters: [params/monitor.yaml]
+monitor_one_process:  # the same chain in one process: `soilcomp monitor --one-process`,
+  # one_process:=true; its nodes keep their own names (dynamics, stress, comparator, map,
+  # advisor)
+  - name: ""
+    executable: estimation_graph
     parameters: [params/monitor.yaml]
 bridges:              # live hardware: started with `soilcomp monitor --bridges` / bridges:=true
   # managed (lifecycle) nodes: both starters configure, then activate them; their parameter

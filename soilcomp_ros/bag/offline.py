@@ -14,25 +14,25 @@ from pathlib import Path
 
 import yaml
 
-from soilcomp_ros.bag.common import build_typestore, open_bag
+from soilcomp_ros.bag.common import BagReadError, build_typestore, open_bag
 from soilcomp_ros.bag.reading import MissingTopicError, connections, messages
 from soilcomp_ros.bag.recorded import warn_gauges
-from soilcomp_ros.bag.run import INPUT_TOPICS, Run, RunBuilder
-from soilcomp_ros.graph import config_dir, resolve_config
+from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, Run, RunBuilder
+from soilcomp_ros.graph import CHAIN_NODES, config_dir, resolve_config
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.pipeline.chain import OfflineChain, stamp_seconds
+from soilcomp_ros.pipeline.mapper import open_mapper
 from soilcomp_ros.pipeline.params import (
     NODE_PARAMS,
-    SHARED_SECTION,
     build_model,
     input_limits,
-    node_section,
+    map_settings,
+    params_file_values,
 )
 
 MONITOR_PARAMS = "params/monitor.yaml"
 """Node parameters of the estimation chain, relative to config/."""
 SCENARIO_KEYS = ("vehicle_config", "soil_config", "gauge_layout")
-CHAIN_NODES = ("dynamics", "stress", "comparator")
 
 
 class ScenarioError(ValueError):
@@ -50,9 +50,9 @@ def monitor_params(path=None) -> dict:
     Returns
     -------
     dict
-        The table's defaults of the three nodes, overlaid with the file's ``/**`` section and
-        the sections of ``dynamics``, ``stress`` and ``comparator`` (``/**/dynamics`` or
-        ``dynamics``).
+        The table's defaults of the three nodes, overlaid with what the file sets for
+        ``dynamics``, ``stress`` and ``comparator``, section by section as the nodes read it
+        (:func:`~soilcomp_ros.pipeline.params.params_file_values`).
 
     Raises
     ------
@@ -61,26 +61,13 @@ def monitor_params(path=None) -> dict:
         the nodes do not have, or a value that is not valid.
     """
     path = Path(path) if path else config_dir() / MONITOR_PARAMS
+    params = {p.name: p.default for node in CHAIN_NODES for p in NODE_PARAMS[node]}
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ScenarioError(f"parameter file {path}: {err}") from err
-    if not isinstance(data, dict):
-        raise ScenarioError(f"parameter file {path}: expected node sections, got "
-                            f"{type(data).__name__}")
-    params = {}
+        per_node = params_file_values(path, CHAIN_NODES)   # what the nodes read of it
+    except ValueError as err:
+        raise ScenarioError(str(err)) from err
     for node in CHAIN_NODES:
-        params.update({p.name: p.default for p in NODE_PARAMS[node]})
-    sections = [SHARED_SECTION]
-    for node in CHAIN_NODES:
-        sections += [key for key in (node, node_section(node), f"/{node}") if key in data]
-    for section in sections:
-        block = data.get(section) or {}
-        values = block.get("ros__parameters") if isinstance(block, dict) else None
-        if section in data and not isinstance(values, dict):
-            raise ScenarioError(f"parameter file {path}: section {section!r} has no "
-                                "ros__parameters mapping")
-        params.update(checked_params(values or {}, f"parameter file {path}"))
+        params.update({k: v for k, v in per_node[node].items() if k in params})
     return params
 
 
@@ -108,15 +95,19 @@ def load_scenario(path) -> dict:
 
     Raises
     ------
+    BagReadError
+        The file is not YAML (exit code 3, as any corrupt part of a bag).
     ScenarioError
-        Unreadable file, not a mapping, a config path that is not a string, or parameters
+        Missing file, not a mapping, a config path that is not a string, or parameters
         the chain does not have or cannot take.
     """
     path = Path(path)
     try:
         scenario = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
+    except OSError as err:
         raise ScenarioError(f"scenario {path}: {err}") from err
+    except (UnicodeDecodeError, yaml.YAMLError) as err:    # a bag's own file, corrupt
+        raise BagReadError(f"scenario {path} is not YAML: {' '.join(str(err).split())}") from err
     if not isinstance(scenario, dict):
         raise ScenarioError(f"scenario {path}: expected a mapping, got {type(scenario).__name__}")
     if not isinstance(scenario.get("parameters") or {}, dict):
@@ -178,9 +169,11 @@ def chain_of(params: dict) -> OfflineChain:
     model = build_model(params)
     layout = load_gauge_layout(resolve_config(params["gauge_layout"])) \
         if params["gauge_layout"] else None
+    mapper = None if model.strength is None else \
+        open_mapper(model, map_settings(params), params["field_map"])
     return OfflineChain(model, input_limits(params), params["publish_rate"],
                         params["risk_classes"], params["risk_min_depth"], layout,
-                        params["agreement_window"], params["gauge_rate"])
+                        params["agreement_window"], params["gauge_rate"], mapper)
 
 
 class _Outputs:
@@ -284,21 +277,26 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     record = _Outputs(chain, builder)
     routes = {"vehicle/imu": chain.imu, "vehicle/ground_speed": chain.speed,
               "vehicle/hitch_force": chain.hitch, "vehicle/tire_pressure": chain.tire_pressure,
-              "soil/earth_pressure": chain.scan}
+              "soil/earth_pressure": chain.scan, "vehicle/fix": chain.fix,
+              "vehicle/heading": chain.heading}
     store = build_typestore()
     with closing(open_bag(input_bag)) as reader:
-        found = connections(reader, input_bag, INPUT_TOPICS, required=("vehicle/imu",),
+        found = connections(reader, input_bag, {**INPUT_TOPICS, **GNSS_TOPICS},
+                            required=("vehicle/imu",),
                             namespace=namespace)
         builder.warnings += missing_input_warnings(input_bag, found, chain)
         start_ns = reader.start_time + round(start_offset_s * 1e9)
         for topic, msg in messages(reader, found, input_bag, store, builder.counts, progress,
-                                   start_ns):
+                                   start_ns, skipped=builder.skipped):
             builder.stamp(stamp_seconds(msg.header))
             if topic == "soil/earth_pressure":
                 for i, gauge_id in enumerate(msg.gauge_ids):
                     builder.add_gauge("measured", gauge_id, stamp_seconds(msg.header),
                                       msg.depths[i], msg.lateral_offsets[i], msg.stress[i])
             record(routes[topic](msg))
+    chain.finish()
+    if chain.mapper is not None:
+        builder.field_map = chain.mapper.map
     for name, health in _healths(chain).items():
         builder.add_rejections(name, health.rejected, health.last_rejection)
     if not builder.stress:
@@ -307,12 +305,17 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     if chain.gauges is None:
         builder.warnings.append("no gauge layout: gauge readings are not predicted")
     warn_gauges(builder)
-    return builder.build()
+    run = builder.build()
+    if chain.mapper is not None:         # last, as a replay adds the map node's (live_field_map)
+        run.warnings += chain.mapper.warnings()
+    return run
 
 
 def _healths(chain: OfflineChain) -> dict:
     """Every input health of the chain by check name, as the nodes' /diagnostics name them."""
     healths = {**chain.loads.health, "tire_pressure": chain.loads.misnamed_tires}
+    if chain.mapper is not None:
+        healths.update(fix=chain.mapper.fix_health, heading=chain.mapper.heading_health)
     if chain.gauges is not None:
         healths.update(chain.gauges.health)
         healths["earth_pressure"] = chain.gauges.unknown
@@ -320,7 +323,11 @@ def _healths(chain: OfflineChain) -> dict:
 
 
 def missing_input_warnings(bag, found: dict, chain: OfflineChain) -> list[str]:
-    """Return a warning for every input the chain uses that the bag lacks."""
+    """Return a warning for every input the chain uses that the bag lacks.
+
+    Not for the GNSS topics: without them the run has no field map (and no summary lines of
+    one), which is no fault of the verdicts; the map node's /diagnostics say it live.
+    """
     warnings = []
     for topic in INPUT_TOPICS:
         if topic == "vehicle/tire_pressure" and not chain.loads.inputs.tires:

@@ -26,10 +26,14 @@ from pathlib import Path
 from soilcomp_ros.bag.common import EXIT_INTERRUPTED, EXIT_OK, LOG, BagError
 from soilcomp_ros.bag.run import OUTPUT_TOPICS
 from soilcomp_ros.graph import (
+    TOOLS_ENCLAVE,
     bags_dir,
     check_namespace,
+    check_parameter_files,
     executable_path,
     load_graph,
+    overrides_file,
+    security_args,
     start_nodes,
     start_process,
     stop_nodes,
@@ -39,6 +43,11 @@ DEFAULT_BAG = "seed000_6kmh"
 DIAGNOSTICS = "/diagnostics"
 #: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself).
 RECORDED_TOPICS = (*OUTPUT_TOPICS, DIAGNOSTICS)
+FIELD_MAP_FILE = "field_map.npz"
+"""The map node's field map of the replay, in the output directory (written at its shutdown)."""
+PARAMETERS_FILE = "parameters.yaml"
+"""What the replay sets beyond config/params/monitor.yaml (the scenario's parameters,
+``lossless``), in the output directory: the nodes read it after monitor.yaml."""
 EXIT_GRAPH_FAILED = 7
 EXIT_LOST = 8
 EXIT_INCOMPLETE = 9
@@ -76,6 +85,7 @@ class ReplayResult:
     graph_wall_s: float = 0.0
     bag_duration_s: float = 0.0
     cpu_s: dict = field(default_factory=dict)
+    field_map: Path | None = None
 
     @property
     def speed_factor(self) -> float:
@@ -168,10 +178,10 @@ class Graph:
     :meth:`check` raises GraphFailed, naming the process, as soon as one has exited.
     """
 
-    def __init__(self, specs, overrides: dict, namespace: str, recording: Path, log) -> None:
-        self.names = [s.name for s in specs]
-        self.nodes = start_nodes(specs, use_sim_time=True, overrides=overrides, stdout=log,
-                                 namespace=namespace)
+    def __init__(self, specs, params_files, namespace: str, recording: Path, log) -> None:
+        self.names = [s.name or s.executable for s in specs]
+        self.nodes = start_nodes(specs, use_sim_time=True, stdout=log, namespace=namespace,
+                                 params_files=params_files)
         self.recording = None
         self.recording = Recording(recording, [qualified(t, namespace) if t != DIAGNOSTICS
                                                else t for t in RECORDED_TOPICS], log)
@@ -208,12 +218,10 @@ def graph_topology(params: dict) -> tuple[dict, dict]:
     From the nodes' declared topics (TOPICS) and the parameters they run with (a topic with a
     condition only while that parameter is set); the recorder subscribes to every output.
     """
-    from soilcomp_ros.nodes.comparator_node import ComparatorNode
-    from soilcomp_ros.nodes.dynamics_node import DynamicsNode
-    from soilcomp_ros.nodes.stress_node import StressNode
+    from soilcomp_ros.nodes.estimation_graph import NODES
 
     subscribers, publishers = {}, {}
-    for node in (DynamicsNode, StressNode, ComparatorNode):
+    for node in NODES:
         for topic in node.TOPICS:
             if topic.name == DIAGNOSTICS or (topic.condition and not params[topic.condition]):
                 continue
@@ -240,7 +248,8 @@ def graph_ready(node, namespace: str, subscribers: dict, publishers: dict,
 
 def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: float = 1.0,
            fast: bool = False, start_offset_s: float = 0.0, progress: bool | None = None,
-           namespace: str = "/", timeout_s: float = 30.0) -> ReplayResult:
+           namespace: str = "/", timeout_s: float = 30.0, one_process: bool = False,
+           params_file=None) -> ReplayResult:
     """Play ``bag`` through the live graph and record its outputs into ``out_dir``/recording.
 
     Parameters
@@ -248,22 +257,29 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     bag : Path
         The bag of sensor inputs.
     out_dir : Path
-        Where the recording and the graph log go (created).
+        Where the recording, the graph log and the nodes' parameters.yaml go (created).
     expected : dict
         Messages per output topic (relative name) the graph must produce (the offline run's).
     overrides : dict
-        Node parameters beyond config/params/monitor.yaml (the scenario's).
+        Node parameters beyond config/params/monitor.yaml and ``params_file`` (the
+        scenario's), written to ``out_dir``/parameters.yaml, which the nodes read last.
     rate, fast, start_offset_s, progress
         Playback options (:class:`~soilcomp_ros.bag.player.PlayOptions`).
     namespace : str
         Namespace of the graph.
     timeout_s : float
         The replay ends when no expected output arrived for this long (s, wall time).
+    one_process : bool
+        Run the estimation nodes in one process (config/graph.yaml monitor_one_process).
+    params_file : path, optional
+        Parameter file the nodes read after config/params/monitor.yaml.
 
     Raises
     ------
     BagError
         The bag cannot be played (corrupt, empty, unknown types).
+    ValueError
+        A parameter file the nodes would refuse.
     GraphFailed, TimeoutError
         A node or the recorder failed, or the graph did not come up.
     """
@@ -271,19 +287,24 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     from rclpy.node import Node
 
     from soilcomp_ros.bag.player import Player, PlayOptions
+    from soilcomp_ros.nodes.estimation_graph import NODES
 
-    out_dir.mkdir(parents=True, exist_ok=True)
     recording = out_dir / "recording"
-    specs = load_graph(["monitor"])
-    overrides = {**overrides, "lossless": fast}
-    result = ReplayResult(recording=recording, expected=dict(expected))
+    specs = load_graph(["monitor_one_process" if one_process else "monitor"])
+    params_files = [params_file] if params_file else []
+    check_parameter_files(specs, params_files)
+    overrides = {**overrides, "lossless": fast, "field_map": str(out_dir / FIELD_MAP_FILE)}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    params_files.append(overrides_file(out_dir / PARAMETERS_FILE, specs, overrides))
+    result = ReplayResult(recording=recording, expected=dict(expected),
+                          field_map=out_dir / FIELD_MAP_FILE)
     started = time.monotonic()
     from soilcomp_ros.bag.offline import monitor_params
 
-    subscribers, publishers = graph_topology({**monitor_params(), **overrides})
+    subscribers, publishers = graph_topology({**monitor_params(params_file), **overrides})
     own_context = not rclpy.ok()       # a caller (a test) may have initialised rclpy
     if own_context:
-        rclpy.init()
+        rclpy.init(args=security_args(TOOLS_ENCLAVE))
     node = Node("soilcomp_replay")
     options = PlayOptions(
         rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
@@ -296,9 +317,9 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         with Player(node, bag, options) as player, \
                 open(out_dir / "graph.log", "w") as log:
             _fresh_recording(recording, out_dir)
-            graph = Graph(specs, overrides, namespace, recording, log)
+            graph = Graph(specs, params_files, namespace, recording, log)
             deadline = time.monotonic() + STARTUP_TIMEOUT_S
-            while not graph_ready(node, namespace, subscribers, publishers, len(specs)):
+            while not graph_ready(node, namespace, subscribers, publishers, len(NODES)):
                 graph.check()
                 if time.monotonic() > deadline:
                     raise GraphFailed(f"the graph did not come up within {STARTUP_TIMEOUT_S:g} s")
@@ -314,7 +335,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
             _await_outputs(graph, namespace, expected, timeout_s)
             last = graph.recording.last_arrival_s
             result.graph_wall_s = max(last - played.started_s, result.play_wall_s)
-            _final_diagnostics(player, graph, len(specs))
+            _final_diagnostics(player, graph, len(NODES))
             result.cpu_s = {n: cpu_seconds(p.pid) - before[n]
                             for n, p in graph.processes.items()}
             result.cpu_s["player"] = time.process_time() - before["player"]
@@ -364,7 +385,8 @@ class _Pace:
 
 
 def _fresh_recording(recording: Path, out_dir: Path) -> None:
-    """Remove a previous recording in ``out_dir`` (and nothing outside it)."""
+    """Remove a previous recording and field map in ``out_dir`` (and nothing outside it)."""
+    (out_dir / FIELD_MAP_FILE).unlink(missing_ok=True)     # the map node would continue it
     if recording.exists():
         if recording.resolve().parent != out_dir.resolve() or recording.is_symlink():
             raise ValueError(f"{recording} is not a recording inside {out_dir}: not removed")
@@ -405,8 +427,13 @@ def _final_diagnostics(player, graph: Graph, nodes: int, timeout_s: float = 5.0)
 
 def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = False,
                start_offset_s: float = 0.0, progress: bool | None = None,
-               namespace: str = "/", timeout_s: float = 30.0) -> tuple:
+               namespace: str = "/", timeout_s: float = 30.0,
+               one_process: bool = False, params_file=None) -> tuple:
     """Replay ``bag`` with its scenario's parameters, against its offline run.
+
+    The parameters are those of the offline run: config/params/monitor.yaml (or
+    ``params_file`` after it), then the scenario's ``parameters`` and configs, which the nodes
+    read from the file :func:`replay` writes.
 
     Returns
     -------
@@ -418,18 +445,21 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
 
     scenario_file = find_scenario(bag)
     scenario = load_scenario(scenario_file) if scenario_file else {}
-    reference = offline(bag, scenario_file, progress=False, start_offset_s=start_offset_s)
-    print("soilcomp replay: starting the graph", file=sys.stderr)
+    reference = offline(bag, scenario_file, params_file=params_file, progress=False,
+                        start_offset_s=start_offset_s)
+    print(f"soilcomp replay: {bag} through the live graph "
+          f"({'as fast as possible' if fast else f'rate {rate:g}'}): starting the graph",
+          file=sys.stderr)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
                     rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
-                    namespace=namespace, timeout_s=timeout_s)
+                    namespace=namespace, timeout_s=timeout_s, one_process=one_process,
+                    params_file=params_file)
     return result, reference, scenario
 
 
 def run(args) -> int:
     """Run ``soilcomp replay`` with parsed ``args``; return the exit code."""
-    from soilcomp_ros.bag.recorded import from_recorded
     from soilcomp_ros.bag.report import format_summary, write_report
     from soilcomp_ros.bag.summary import summarize
 
@@ -437,12 +467,10 @@ def run(args) -> int:
         namespace = check_namespace(args.namespace)
         bag = resolve_bag(args.bag)
         out_dir = output_dir(Path(args.out), bag)
-        print(f"soilcomp replay: {bag} through the live graph "
-              f"({'as fast as possible' if args.fast else f'rate {args.rate:g}'})",
-              file=sys.stderr)
-        result, _, scenario = replay_bag(
+        result, reference, scenario = replay_bag(
             bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
-            progress=args.progress, namespace=namespace, timeout_s=args.timeout)
+            progress=args.progress, namespace=namespace, timeout_s=args.timeout,
+            one_process=args.one_process, params_file=args.params_file)
     except BagError as err:
         LOG.error("%s", err)
         return err.exit_code
@@ -452,7 +480,7 @@ def run(args) -> int:
     except KeyboardInterrupt:
         print("soilcomp replay: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    run_data = from_recorded([result.recording, bag], namespace=namespace)
+    run_data = replayed_run(result, bag, reference, namespace)
     run_data.info.update({k: scenario[k] for k in ("name", "description", "expected_risk")
                           if k in scenario})
     summary = summarize(run_data)
@@ -474,6 +502,60 @@ def run(args) -> int:
               f"without a verdict (more than {100 * args.max_unassessed:g} %)", file=sys.stderr)
         return EXIT_INCOMPLETE
     return EXIT_OK
+
+
+def replayed_run(result: ReplayResult, bag: Path, reference, namespace: str = "/"):
+    """Return the Run of a replay: its recording with the bag's gauge scans, and its field map.
+
+    The map node's field map (:func:`live_field_map`) is held against the offline run
+    ``reference``'s; the samples it did not map and any difference are warnings.
+    """
+    from soilcomp_ros.bag.recorded import from_recorded
+
+    run = from_recorded([result.recording, bag], namespace=namespace)
+    run.field_map, warnings = live_field_map(result.field_map, reference.field_map)
+    run.warnings.extend(warnings)
+    return run
+
+
+def live_field_map(path: Path, offline_map) -> tuple:
+    """Return the map node's field map of a replay and how it differs from the offline one.
+
+    Returns
+    -------
+    (FieldMap or None, list of str)
+        The live map (None when the offline run mapped no cell), and the warnings: the samples
+        the map node did not map, then one per difference: no file, other cells or passes,
+        other stress / Pc or Pc.
+    """
+    import numpy as np
+
+    from soilcomp_ros.mapping.field_map import FieldMap, FieldMapError
+    from soilcomp_ros.pipeline.mapper import unmapped_warnings
+
+    if offline_map is None or offline_map.bounds is None:
+        return None, []
+    try:
+        live = FieldMap.load(path, offline_map.field, offline_map.crs,
+                             cell_m=offline_map.cell_m, depths_m=offline_map.depths_m,
+                             pc0_pa=offline_map.pc0_pa, pass_gap_s=offline_map.pass_gap_s)
+    except FieldMapError as err:
+        return None, [f"the map node's field map is missing or unusable: {err}"]
+    warnings = unmapped_warnings(live.last_run)
+    a, b = live.cells(), offline_map.cells()
+    order_a, order_b = np.lexsort((a.column, a.row)), np.lexsort((b.column, b.row))
+    same_cells = a.passes.size == b.passes.size and all(
+        np.array_equal(getattr(a, n)[order_a], getattr(b, n)[order_b])
+        for n in ("column", "row", "passes"))
+    if not same_cells:
+        return live, warnings + [f"the live field map has {a.passes.size} worked cells, "
+                                 f"{int(a.passes.sum())} cell passes; the offline run's "
+                                 f"{b.passes.size}, {int(b.passes.sum())}"]
+    return live, warnings + [f"the live field map's {n} differs from the offline run's by up to "
+                  f"{np.abs(getattr(a, n)[order_a] - getattr(b, n)[order_b]).max():.3g}"
+                  for n in ("ratio", "pc_pa")
+                  if not np.allclose(getattr(a, n)[order_a], getattr(b, n)[order_b],
+                                     rtol=1e-6, atol=0.0)]
 
 
 def output_dir(out: Path, bag: Path) -> Path:

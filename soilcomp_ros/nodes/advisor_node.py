@@ -24,7 +24,8 @@ from soilcomp_ros.pipeline.params import NODE_PARAMS, advisor_limits
 class AdvisorNode(ModelNode):
     """Advice on inflation, wheel load and soil moisture from the running machine."""
 
-    PARAMS = NODE_PARAMS["advisor"]
+    NAME = "advisor"
+    PARAMS = NODE_PARAMS[NAME]
     TOPICS = (Topic("in", "soilcomp/contact_patches", ContactPatches, "from dynamics_node"),
               Topic("in", "vehicle/ground_speed", TwistStamped, "m/s: the tire tables' speed"),
               Topic("in", "vehicle/hitch_force", WrenchStamped, "N: the load on the hitch"),
@@ -35,7 +36,7 @@ class AdvisorNode(ModelNode):
               DIAGNOSTICS)
 
     def __init__(self):
-        super().__init__("advisor")
+        super().__init__(self.NAME)
         self.stage = AdviceStage.from_params(self.model, self.params)
         self.publisher = self.create_publisher(Advice, "soilcomp/advice", self.graph_qos)
         for msg_type, topic, take in ((TwistStamped, "vehicle/ground_speed", self.stage.speed),

@@ -104,8 +104,9 @@ class LoadEstimator:
     def imu(self, msg) -> Estimate | None:
         """Take an Imu message; return the Estimate when the sample is due, else None."""
         stamp = stamp_seconds(msg.header)
-        a = msg.linear_acceleration
-        result = self.inputs.imu(stamp, a.x, a.y, a.z, self.rate)
+        a, w = msg.linear_acceleration, msg.angular_velocity
+        result = self.inputs.imu(stamp, a.x, a.y, a.z, self.rate, msg.header.frame_id,
+                                 (w.x, w.y, w.z))
         if result is None:
             return None
         if isinstance(result, Rejected):
@@ -125,10 +126,11 @@ class LoadEstimator:
     def hitch(self, msg) -> Rejected | None:
         """Take a WrenchStamped: the implement's force on the tractor (N)."""
         force = msg.wrench.force
-        return self.inputs.hitch(stamp_seconds(msg.header), force.x, force.z)
+        return self.inputs.hitch(stamp_seconds(msg.header), force.x, force.z,
+                                 msg.header.frame_id)
 
     def tire_pressure(self, msg) -> Rejected | None:
-        """Take a FluidPressure: absolute pressure (Pa) of the tire named by its frame_id."""
+        """Take a FluidPressure: absolute pressure (Pa) of the tire in the wheel frame frame_id."""
         rejected = self.inputs.tire_pressure(stamp_seconds(msg.header), msg.header.frame_id,
                                              msg.fluid_pressure)
         if rejected is not None and rejected.input == "tire_pressure":
@@ -362,15 +364,18 @@ class OfflineChain:
         The comparator's gauge layout; None compares no gauges.
     window_m, gauge_rate_hz : float
         The comparator's agreement window (m) and expected scan rate (Hz).
+    mapper : FieldMapper or None
+        The map node's stage (``soilcomp_ros.pipeline.mapper``); None maps nothing.
     """
 
     def __init__(self, model, limits, publish_rate_hz, classes, min_depth_m, layout=None,
-                 window_m: float = 2.0, gauge_rate_hz: float = 0.0) -> None:
+                 window_m: float = 2.0, gauge_rate_hz: float = 0.0, mapper=None) -> None:
         self.loads = LoadEstimator(model, limits, publish_rate_hz)
         self.stress = StressEstimator(model)
         self.judge = None if model.strength is None else RiskJudge(model, classes, min_depth_m)
         self.gauges = None if layout is None else GaugeComparator(model, layout, window_m,
                                                                   gauge_rate_hz)
+        self.mapper = mapper
 
     def imu(self, msg) -> ChainOutputs:
         """Take an Imu message through the whole chain."""
@@ -380,7 +385,27 @@ class OfflineChain:
         stress = self.stress(estimate)
         verdict = None if self.judge is None else self.judge(stress)
         predictions = [] if self.gauges is None else self.gauges.patches(estimate)
+        if self.mapper is not None:
+            self.mapper.patches(estimate)
+            self.mapper.stress(stress)
         return ChainOutputs(estimate, stress, verdict, predictions)
+
+    def fix(self, msg) -> ChainOutputs:
+        """Hand a NavSatFix to the map."""
+        if self.mapper is not None:
+            self.mapper.fix(msg)
+        return ChainOutputs()
+
+    def heading(self, msg) -> ChainOutputs:
+        """Hand a QuaternionStamped (heading of travel) to the map."""
+        if self.mapper is not None:
+            self.mapper.heading(msg)
+        return ChainOutputs()
+
+    def finish(self) -> None:
+        """End of the input: map the samples still waiting for a position."""
+        if self.mapper is not None:
+            self.mapper.flush()
 
     def speed(self, msg) -> ChainOutputs:
         """Hand a TwistStamped to the dynamics stage and the gauge odometer."""

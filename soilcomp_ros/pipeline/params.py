@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 import textwrap
 from dataclasses import dataclass
+from pathlib import Path
 
-from soilcomp_ros.graph import resolve_config
+from soilcomp_ros.graph import CHAIN_NODES, resolve_config
 from soilcomp_ros.physics.config import load_soil, load_vehicle
 from soilcomp_ros.physics.model import CONTACT_MODELS, CompactionModel, depth_grid
 from soilcomp_ros.physics.risk import RISK_CLASSES
@@ -148,6 +149,8 @@ MIN_TIRE_PRESSURE = Param("min_tire_pressure", 20e3, "smallest plausible inflati
                           "Pa", (0.0, 1e6))
 MAX_TIRE_PRESSURE = Param("max_tire_pressure", 1e6, "largest plausible inflation pressure", "Pa",
                           (1e4, 1e7))
+FIX_TIMEOUT = Param("fix_timeout", 1.0, "no accepted GNSS fix for this long is STALE", "s",
+                    (0.01, 60.0), dynamic=True)
 GAUGE_LAYOUT = Param("gauge_layout", "fields/seed000_gauges.yaml",
                      "field set-up of the buried gauges (relative to config/); empty: no gauges")
 GAUGE_RATE = Param("gauge_rate", 25.0, "expected scan rate of the gauge collector (0: not "
@@ -180,7 +183,7 @@ DYNAMICS_PARAMS = (
 )
 
 # --- how risk is judged, and the soil strength it is judged against: the same in the
-# comparator (the verdict) and the advisor (what would bring the soil out of risk) -----------
+# comparator (the verdict), the map and the advisor (what would bring the soil out of risk) ----
 RISK_PARAMS = (
     Param("risk_classes", "terranimo", "risk classes of stress / precompression stress",
           choices=tuple(RISK_CLASSES), dynamic=True),
@@ -235,6 +238,36 @@ ADVISOR_PARAMS = RISK_PARAMS + MOISTURE_PARAMS + (
     MAX_HITCH_FORCE,
 )
 
+# --- the field map (map node; risk_classes and risk_min_depth as the comparator's) ----------
+MAP_PARAMS = RISK_PARAMS + (
+    Param("field_name", "field", "name of the field: a field-map file of another field is "
+          "refused"),
+    Param("field_map", "", "field-map file (.npz): continued when it exists, written at "
+          "shutdown; empty: the map starts afresh and is not kept"),
+    Param("output_dir", "", "folder the GeoJSON and GeoTIFF of the map are written to at "
+          "shutdown (and on ~/write_outputs); empty: none at shutdown"),
+    Param("crs", "", "projected CRS of the map (e.g. EPSG:32633); empty: the field map's, or "
+          "the UTM zone of the first fix"),
+    Param("map_cell", 0.5, "side of the map's square cells", "m", (0.05, 10.0)),
+    Param("map_depth_step", 0.1, "spacing of the map's depths from risk_min_depth to the "
+          "deepest profile depth (memory grows with their number)", "m", (0.01, 1.0)),
+    Param("pass_gap", 10.0, "loadings of a cell further apart than this are separate passes "
+          "(the rear wheels in the front wheels' track are the same pass)", "s",
+          (0.1, 86400.0)),
+    Param("max_fix_gap", 1.0, "longest gap between two fixes (or headings) a sample is "
+          "placed between; a longer one is an outage, left unmapped", "s", (0.01, 60.0)),
+    Param("max_field_distance", 1000.0, "a fix farther than this from the map's worked cells "
+          "(from its origin before any) is refused", "m", (1.0, 1e7)),
+    Param("antenna_x", 0.0, "GNSS antenna position forward in the body frame (frame_id)", "m",
+          (-50.0, 50.0)),
+    Param("antenna_y", 0.0, "GNSS antenna position left in the body frame (frame_id)", "m",
+          (-50.0, 50.0)),
+    Param("map_rate", 0.5, "rate of soilcomp/risk_map, in node time", "Hz", (0.01, 10.0)),
+    Param("map_frame_id", "map", "frame of soilcomp/risk_map: x east, y north (grid of the "
+          "map's CRS), origin at the map's origin (a tile corner near the first fix)"),
+    FIX_TIMEOUT,
+)
+
 # --- the sensor bridges (managed nodes: soilcomp_ros/nodes/*_bridge.py) ---------------------
 # A bridge judges each stream it publishes with the same rate and timeout parameters as the
 # node that reads it (above). No default names a network address: a bridge whose device
@@ -266,8 +299,7 @@ VBOX_BRIDGE_PARAMS = CAN_PARAMS + (
     SPEED_RATE,
     SPEED_TIMEOUT,
     Param("fix_rate", 10.0, "expected GNSS fix rate (0: not checked)", "Hz", (0.0, 1000.0)),
-    Param("fix_timeout", 1.0, "no accepted GNSS fix for this long is STALE", "s",
-          (0.01, 60.0), dynamic=True),
+    FIX_TIMEOUT,
     RATE_TOLERANCE,
     MAX_SPEED,
     MAX_ACCELERATION,
@@ -343,6 +375,7 @@ NODE_PARAMS = {
     "dynamics": MODEL_PARAMS + DYNAMICS_PARAMS,
     "stress": MODEL_PARAMS,
     "comparator": MODEL_PARAMS + COMPARATOR_PARAMS,
+    "map": MODEL_PARAMS + MAP_PARAMS,
     "advisor": MODEL_PARAMS + ADVISOR_PARAMS,
     "vbox_bridge": VBOX_BRIDGE_PARAMS,
     "tpms_bridge": TPMS_BRIDGE_PARAMS,
@@ -358,6 +391,95 @@ SHARED_SECTION = "/**"
 def node_section(node: str) -> str:
     """Return the YAML section of ``node`` in every namespace (``/**/dynamics``)."""
     return f"{SHARED_SECTION}/{node}"
+
+
+ROS_PARAMS = ("use_sim_time",)
+"""Parameters rclpy declares on every node that a parameter file may set."""
+
+
+def params_file_values(path, nodes) -> dict[str, dict]:
+    """Read a ROS 2 parameter file for ``nodes``: the values it sets for each, checked.
+
+    A section applies to a node by the last part of its name: ``/**`` or ``/*`` to every node,
+    ``dynamics``, ``/dynamics`` or ``/**/dynamics`` (any namespace) to the dynamics node; a
+    mapping without ``ros__parameters`` is a namespace (``tractor1: {dynamics: {...}}``).
+    Sections for other nodes are left alone. Later sections override earlier ones.
+
+    Parameters
+    ----------
+    path : path
+        The parameter file.
+    nodes : iterable of str
+        Node names of the table (:data:`NODE_PARAMS`).
+
+    Returns
+    -------
+    dict
+        Per node, parameter name -> value.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file (and the section): it cannot be read, is not YAML, is not a
+        mapping of node sections, has a section without a ``ros__parameters`` mapping, sets a
+        parameter the node does not have (in a ``/**`` section: no soilcomp_ros node has), or
+        a value the parameter cannot take.
+    """
+    import yaml
+
+    where = f"parameter file {path}"
+    try:
+        data = yaml.safe_load(Path(path).read_text("utf8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise ValueError(f"{where}: {' '.join(str(err).split())}") from err
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f"{where}: expected node sections (node: {{ros__parameters: {{name: "
+                         f"value}}}}), got {type(data).__name__}")
+    nodes = list(nodes)
+    ours = {p.name for params in NODE_PARAMS.values() for p in params}
+    values = {node: {} for node in nodes}
+    for section, params in _sections(data, "", where):
+        last = section.rsplit("/", 1)[-1]
+        every = last in ("*", "**")
+        for node in nodes if every else [n for n in nodes if n == last]:
+            table = params_of(node)
+            for name, value in params.items():
+                if name in ROS_PARAMS or name.startswith("qos_overrides."):
+                    values[node][name] = value
+                elif name in table:
+                    if problem := table[name].check(value):
+                        raise ValueError(f"{where}: section {section!r}: {problem}")
+                    values[node][name] = value
+                elif not (every and name in ours):
+                    raise ValueError(f"{where}: section {section!r}: "
+                                     + (f"node {node} has no parameter {name!r}" if not every
+                                        else f"no soilcomp_ros node has a parameter {name!r}"))
+    return values
+
+
+def _sections(data: dict, prefix: str, where: str):
+    """Yield (section name, flat parameters) of a parameter file's mapping, namespaces walked."""
+    for key, block in data.items():
+        name = f"{prefix}/{key}" if prefix else str(key)
+        if not isinstance(block, dict) or not block:
+            raise ValueError(f"{where}: section {name!r} has no ros__parameters mapping")
+        if "ros__parameters" in block:
+            params = block["ros__parameters"]
+            if not isinstance(params, dict):
+                raise ValueError(f"{where}: section {name!r}: ros__parameters is not a mapping")
+            yield name, _flat(params)
+        inner = {k: v for k, v in block.items() if k != "ros__parameters"}
+        if inner:
+            yield from _sections(inner, name, where)
+
+
+def _flat(params: dict, prefix: str = "") -> dict:
+    """Return nested parameter mappings as dotted names (``a: {b: 1}`` -> ``a.b``)."""
+    flat = {}
+    for key, value in params.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        flat.update(_flat(value, name) if isinstance(value, dict) else {name: value})
+    return flat
 
 
 def defaults(node: str) -> dict:
@@ -403,18 +525,17 @@ def yaml_text(nodes, header: str, shared: tuple = ()) -> str:
 
 
 MONITOR_HEADER = """\
-Parameters of the estimation chain (dynamics, stress, comparator) and the advisor: their
+Parameters of the estimation chain (dynamics, stress, comparator, map) and the advisor: their
 defaults, written from the table in soilcomp_ros/pipeline/params.py (`python -m
 soilcomp_ros.pipeline.params`), so a node started without this file runs the same. `/**` sets
 the model once for all nodes, so that they describe one machine on one soil, and how the
-comparator and the advisor judge risk and read soil moisture. Copy the file to change values."""
-MONITOR_NODES = ("dynamics", "stress", "comparator", "advisor")
-"""The nodes of config/graph.yaml's monitor group, whose parameters monitor.yaml holds."""
+comparator, the map and the advisor judge risk and read soil moisture. Copy the file to change
+values."""
 
 
 def monitor_yaml() -> str:
     """Return the text of config/params/monitor.yaml."""
-    return yaml_text(MONITOR_NODES, MONITOR_HEADER, MODEL_PARAMS + RISK_PARAMS + MOISTURE_PARAMS)
+    return yaml_text(CHAIN_NODES, MONITOR_HEADER, MODEL_PARAMS + RISK_PARAMS + MOISTURE_PARAMS)
 
 
 def build_model(values: dict) -> CompactionModel:
@@ -469,6 +590,18 @@ def input_limits(values: dict) -> InputLimits:
         speed_rate_hz=values["speed_rate"], hitch_rate_hz=values["hitch_rate"],
         tire_pressure_rate_hz=values["tire_pressure_rate"],
         rate_tolerance=values["rate_tolerance"])
+
+
+def map_settings(values: dict):
+    """Return the MapSettings the MAP_PARAMS ``values`` describe (m, s)."""
+    from soilcomp_ros.pipeline.mapper import MapSettings
+
+    return MapSettings(
+        field=values["field_name"], crs=values["crs"], cell_m=values["map_cell"],
+        depth_step_m=values["map_depth_step"], min_depth_m=values["risk_min_depth"],
+        classes=values["risk_classes"], pass_gap_s=values["pass_gap"],
+        max_gap_s=values["max_fix_gap"], max_field_distance_m=values["max_field_distance"],
+        antenna_x_m=values["antenna_x"], antenna_y_m=values["antenna_y"])
 
 
 def bridge_yaml(bridge: str) -> str:

@@ -72,7 +72,7 @@ def input_events(duration_s=1.5, speed=1.5, with_imu=True, with_gauges=True):
             header=header(ns), twist=T["geometry_msgs/msg/Twist"](linear=vec(speed),
                                                                    angular=vec()))))
         events.append((ns, "/vehicle/hitch_force", T["geometry_msgs/msg/WrenchStamped"](
-            header=header(ns), wrench=T["geometry_msgs/msg/Wrench"](
+            header=header(ns, "hitch"), wrench=T["geometry_msgs/msg/Wrench"](
                 force=vec(-9000.0, 0.0, -3000.0), torque=vec()))))
     for i in range(int(duration_s) + 1):
         ns = T0_NS - lead + i * NS
@@ -84,7 +84,7 @@ def input_events(duration_s=1.5, speed=1.5, with_imu=True, with_gauges=True):
         for i in range(int(duration_s * 100)):
             ns = T0_NS + i * NS // 100
             events.append((ns, "/vehicle/imu", T["sensor_msgs/msg/Imu"](
-                header=header(ns), orientation=T["geometry_msgs/msg/Quaternion"](
+                header=header(ns, "imu_link"), orientation=T["geometry_msgs/msg/Quaternion"](
                     x=0.0, y=0.0, z=0.0, w=1.0),
                 orientation_covariance=np.zeros(9), angular_velocity=vec(),
                 angular_velocity_covariance=np.zeros(9),
@@ -358,7 +358,8 @@ def test_bag_corrupt_inside_a_chunk(tmp_path):
     assert len(records) == 30, "layout of the test bag changed"
     data[records[20] + 1:records[20] + 9] = (2**40).to_bytes(8, "little")
     mcap(bag).write_bytes(bytes(data))
-    with pytest.raises(BagReadError, match="corrupt: cannot read message 1: Truncated record"):
+    # the reader of the check takes the broken record for the chunk's last: 21 of 30 are left
+    with pytest.raises(BagReadError, match=r"counts 30 messages, its file\(s\) hold 21"):
         from_recorded(bag)
 
 

@@ -19,6 +19,8 @@ BAGS = ROOT / "bags"
 CONFIG = ROOT / "config"
 NS = 1_000_000_000
 RATES = {syn.IMU: 100.0, syn.SPEED: 10.0, syn.HITCH: 10.0, syn.TIRES: 1.0, syn.GAUGES: 25.0}
+GNSS = (syn.FIX, syn.HEADING)
+GAUGED = tuple(s.name for s in syn.SCENARIOS if s.gauge_layout)
 LEVELS = ("no_risk", "risk", "high_risk")
 
 
@@ -109,11 +111,14 @@ def test_scenario_file_names_existing_configs(name):
     assert rec["format"] == 1 and rec["name"] == name and rec["synthesized"] is True
     vehicle = load_vehicle(CONFIG / rec["vehicle_config"])
     load_soil(CONFIG / rec["soil_config"])
-    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
-    assert layout.gear in vehicle.gear_names
     assert rec["expected_risk"] in LEVELS
     assert set(rec["expected_risk_per_gear"]) == set(vehicle.gear_names)
     assert sum(rec["expected_risk_fraction"].values()) == pytest.approx(1.0, abs=1e-3)
+    if not rec["gauge_layout"]:                          # the field day: no gauges
+        assert rec["truth"]["gauges"] == {} and rec["gauge_passes_s"] == {}
+        return
+    layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
+    assert layout.gear in vehicle.gear_names
     assert set(rec["truth"]["gauges"]) == {s.calibration.gauge_id for s in layout.sites}
     assert rec["parameters"] == syn.monitor_parameters(CONFIG)
 
@@ -128,9 +133,18 @@ def test_counts_rates_and_stamps_as_documented(name, bags):
     assert counts == meta_counts == {t: v["count"] for t, v in rec["topics"].items()}
     assert topics[syn.IMU][0][0] == syn.START_NS
     duration = rec["duration_s"]
+    shifted = {f[1]: f[2] for f in rec["truth"]["faults"] if f[0] == "hitch_back"}
     for topic, items in topics.items():
-        assert all(m.header.stamp.sec * NS + m.header.stamp.nanosec == stamp
-                   for stamp, m in items), topic
+        off = [(stamp, m.header.stamp.sec * NS + m.header.stamp.nanosec - stamp)
+               for stamp, m in items if m.header.stamp.sec * NS + m.header.stamp.nanosec != stamp]
+        if topic == syn.HITCH and shifted:      # the one sample a fault stamped early
+            (at, shift), = off
+            start, back = next(iter(shifted.items()))
+            assert shift == -round(back * NS) and start <= (at - syn.START_NS) / NS < start + 0.2
+        else:
+            assert not off, topic
+        if topic in GNSS:
+            continue                              # test_gnss_streams
         per_source = {}
         for stamp, m in items:
             per_source.setdefault(m.header.frame_id, []).append(stamp)
@@ -168,12 +182,35 @@ def test_sensor_conventions_of_the_bridges(name, bags):
     tires = {g.name for g in vehicle.gears if isinstance(g, Wheel)}
     pressures = topics.get(syn.TIRES, [])
     assert {m.header.frame_id for _, m in pressures} == tires
+    glitches = [f[3] for f in rec["truth"]["faults"] if f[0] == "tire_glitch"]
     for _, m in pressures:      # absolute pressure = inflation + standard atmosphere
+        if m.fluid_pressure in glitches:
+            continue
         assert m.fluid_pressure - 101325.0 == pytest.approx(
             rec["inputs"]["inflation_pa"][m.header.frame_id], abs=2500)
 
 
-@pytest.mark.parametrize("name", syn.SCENARIO_NAMES)
+@pytest.mark.parametrize("name", [s.name for s in syn.SCENARIOS if s.gnss])
+def test_gnss_streams(name, bags):
+    """10 Hz fixes on the field's UTM grid but in the outage; headings once moving, ENU yaw."""
+    item, topics = syn.scenario(name), bags[name]
+    fixes, headings = topics[syn.FIX], topics[syn.HEADING]
+    t = (np.array([stamp for stamp, _ in fixes]) - syn.START_NS) / NS
+    gaps = np.diff(t)
+    outage = item.outage_s[1] - item.outage_s[0] if item.outage_s else 0.0
+    assert np.allclose(gaps[gaps < 0.15], 0.1)
+    assert np.allclose(gaps[gaps >= 0.15], outage + 0.1, atol=0.11)
+    assert all(m.status.status == 2 and m.header.frame_id == "gnss_link" for _, m in fixes)
+    speed = {stamp: m.twist.linear.x for stamp, m in topics[syn.SPEED]}
+    first_moving = min(stamp for stamp, v in speed.items() if v >= syn.HEADING_MIN_SPEED_MPS)
+    assert headings[0][0] >= first_moving - 0.2 * NS
+    yaw = [2 * math.atan2(m.quaternion.z, m.quaternion.w) for _, m in headings]
+    assert abs(np.median(yaw[: len(yaw) // 10])) < 0.05    # east (grid east, 1.8 deg off true)
+    if item.pattern == "field_day":
+        assert min(yaw) < -math.pi / 2 and max(yaw) > math.pi / 2   # and the second west
+
+
+@pytest.mark.parametrize("name", GAUGED)
 def test_gauge_frequencies_invert_through_eq22(name, bags):
     rec = record(name)
     sites = {s.calibration.gauge_id: s for s in
@@ -181,7 +218,9 @@ def test_gauge_frequencies_invert_through_eq22(name, bags):
     scans = bags[name][syn.GAUGES]
     layout = load_gauge_layout(CONFIG / rec["gauge_layout"])
     assert all(m.header.frame_id == layout.name for _, m in scans)
-    assert all(list(m.gauge_ids) == list(sites) for _, m in scans)   # every gauge each scan
+    dead = {f[2]: syn.START_NS + f[1] * NS for f in rec["truth"]["faults"] if f[0] == "gauge_dies"}
+    assert all(list(m.gauge_ids) == [g for g in sites if stamp < dead.get(g, math.inf)]
+               for stamp, m in scans)                   # every gauge each scan, but a dead one
     readings = [(stamp, gauge_id, m.depths[i], m.lateral_offsets[i], m.stress[i],
                  m.frequency[i], m.temperature[i])
                 for stamp, m in scans for i, gauge_id in enumerate(m.gauge_ids)]
@@ -195,7 +234,7 @@ def test_gauge_frequencies_invert_through_eq22(name, bags):
     quiet = [r[4] for r in readings if r[0] < syn.START_NS + 2 * NS]
     # no load yet: zero offset (clipped at 2 sd) plus frequency noise and thermal residual
     assert max(abs(q) for q in quiet) < 2 * syn.ZERO_OFFSET_PA + 1.5e3
-    assert min(peaks.values()) > 8e3                  # every gauge sees the pass
+    assert min(p for g, p in peaks.items() if g not in dead) > 8e3   # every gauge sees the pass
 
 
 def test_longitudinal_acceleration_rises_while_passing(bags):
@@ -278,3 +317,35 @@ def test_gauges_are_not_the_monitors_prediction(bags):
             pytest.approx(peak, abs=0.1)
     assert 0.8 < min(ratios) and max(ratios) < 2.0
     assert np.mean(ratios) > 1.15 and np.std(ratios) > 0.03     # biased and scattered
+
+
+def test_the_faults_scenario_holds_its_faults(bags):
+    rec, topics = record("seed000_faults"), bags["seed000_faults"]
+    faults = {f[0]: f[1:] for f in rec["truth"]["faults"]}
+    start, length = faults["imu_nan"]
+    nan = [stamp for stamp, m in topics[syn.IMU] if math.isnan(m.linear_acceleration.x)]
+    assert len(nan) == round(length * 100)
+    assert (nan[0] - syn.START_NS) / NS == pytest.approx(start, abs=0.011)
+    t_glitch, gear, absolute = faults["tire_glitch"]
+    glitches = [m for _, m in topics[syn.TIRES] if m.fluid_pressure == absolute]
+    assert len(glitches) == 1 and glitches[0].header.frame_id == gear
+    t_dead, gauge = faults["gauge_dies"]
+    scans = topics[syn.GAUGES]
+    assert all(gauge in m.gauge_ids for stamp, m in scans if stamp < syn.START_NS + t_dead * NS)
+    assert not any(gauge in m.gauge_ids for stamp, m in scans
+                   if stamp >= syn.START_NS + t_dead * NS)
+
+
+def test_the_liftoff_scenario_lifts_the_front_axle_while_the_rear_carries_the_load(bags):
+    rec = record("seed000_liftoff")
+    model = syn.monitor_model(CONFIG, syn.scenario("seed000_liftoff"), rec["parameters"])
+    inputs = rec["inputs"]
+    loads = model.loads(Readings(speed_mps=rec["cruise_speed_mps"],
+                                 drawbar_force_n=inputs["draught_n"],
+                                 drawbar_vertical_n=inputs["hitch_down_n"],
+                                 inflation_pa=inputs["inflation_pa"]))
+    front = [i for i, g in enumerate(model.vehicle.gears) if g.name.startswith("front")]
+    rear = [i for i, g in enumerate(model.vehicle.gears) if g.name.startswith("rear")]
+    assert all(loads.total_n[i] < 1e3 for i in front)
+    assert all(loads.total_n[i] > 60e3 for i in rear)
+    assert rec["expected_risk"] == "high_risk"

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from soilcomp_ros.graph import GROUPS, load_graph, node_command
+from soilcomp_ros.graph import GROUPS, load_graph, node_command, overrides_file
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -22,9 +22,40 @@ def test_every_node_of_every_group_is_an_installed_executable_with_existing_para
     for spec in specs:
         assert spec.executable in executables(), spec
         assert all(Path(p).is_file() for p in spec.parameters), spec
-        command = node_command(spec, use_sim_time=True)
-        assert command[-1] == f"{spec.name}:use_sim_time:=true"
-        assert f"__node:={spec.name}" in command
+        command = node_command(spec, use_sim_time=True, namespace="/tractor1")
+        assert command[-2:] == ["-p", "use_sim_time:=true"]     # the process's nodes
+        assert "__ns:=/tractor1" in command
+        # a process of several nodes keeps their names (a __node remap renames them all)
+        assert (f"__node:={spec.name}" in command) == bool(spec.name)
+
+
+def test_node_overrides_are_only_those_the_node_declares(tmp_path):
+    specs = load_graph(["monitor_one_process"])
+    path = overrides_file(tmp_path / "o.yaml", specs, {"risk_min_depth": 0.4,
+                                                       "contact_cell": 0.01})
+    sections = yaml.safe_load(path.read_text())
+    assert sections["/**/stress"] == {"ros__parameters": {"contact_cell": 0.01}}
+    assert sections["/**/comparator"] == {"ros__parameters": {"risk_min_depth": 0.4,
+                                                              "contact_cell": 0.01}}
+    assert node_command(specs[0], params_files=[path])[-4:-2] == ["--params-file", str(path)]
+
+
+def test_overrides_outrank_the_node_sections_of_the_packaged_file(tmp_path):
+    """A ``-p`` is a ``/**`` section, below monitor.yaml's ``/**/comparator``: a file is not."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
+
+    spec = next(s for s in load_graph(["monitor"]) if s.name == "comparator")
+    path = overrides_file(tmp_path / "o.yaml", [spec], {"risk_classes": "horn_fleige"})
+    context = Context()
+    rclpy.init(args=node_command(spec, params_files=[path]), context=context)
+    try:
+        node = Node("comparator", context=context)
+        assert node.declare_parameter("risk_classes", "").value == "horn_fleige"
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
 
 
 def test_parameter_files_are_ros_parameter_yaml():
@@ -45,6 +76,9 @@ def test_launch_file_builds_its_nodes_from_the_graph_description():
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in functions
     assert "load_graph" in source
+    # DDS discovery as `soilcomp monitor` has it: this host unless discovery:=subnet
+    assert 'DeclareLaunchArgument("discovery"' in source
+    assert "SetEnvironmentVariable(DISCOVERY_VARIABLE, set_discovery(discovery or None))" in source
     compile(source, "monitor.launch.py", "exec")
 
 
