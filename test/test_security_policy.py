@@ -97,12 +97,19 @@ def test_each_node_may_use_exactly_the_topics_of_its_table(profiles):
 
 
 def test_the_commands_may_play_the_inputs_record_the_outputs_and_bring_up_the_bridges(profiles):
+    """A bag of inputs holds what the bridges publish and any other input of the chain
+    (soil/moisture)."""
     from soilcomp_ros.bag.recorder import NODE_NAME as RECORDER
     from soilcomp_ros.bag.replay import RECORDED_TOPICS
 
+    from soilcomp_ros.graph import CHAIN_NODES
+
     tools = profiles["/soilcomp/tools"]
-    inputs = {t.name for b in BRIDGES for t in node_topics(b) if t.direction == "out"} - {
-        "/diagnostics"}
+    chain = [t for n in CHAIN_NODES for t in node_topics(n)]
+    bridged = {t.name for b in BRIDGES for t in node_topics(b) if t.direction == "out"}
+    unmade = {t.name for t in chain if t.direction == "in"} - {
+        t.name for t in chain if t.direction == "out"}
+    inputs = (bridged | unmade) - {"/diagnostics"}
     for player in ("soilcomp_player", "soilcomp_replay"):
         assert rules(tools[player], "topics", "publish") == inputs | {"/clock"} | NODE_PUBLISH
     assert rules(tools[RECORDER], "topics", "subscribe") == set(RECORDED_TOPICS) | \

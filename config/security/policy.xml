@@ -87,6 +87,7 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
             <topic>soilcomp/contact_patches</topic>
             <topic>vehicle/ground_speed</topic>
             <topic>soil/earth_pressure</topic>
+            <topic>soil/moisture</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
           </topics>
@@ -229,6 +230,7 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
             <topic>soilcomp/contact_patches</topic>
             <topic>vehicle/ground_speed</topic>
             <topic>soil/earth_pressure</topic>
+            <topic>soil/moisture</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
           </topics>
@@ -442,6 +444,7 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
             <topic>vehicle/tire_pressure</topic>
             <topic>vehicle/hitch_force</topic>
             <topic>soil/earth_pressure</topic>
+            <topic>soil/moisture</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
             <topic>/rosout</topic>
@@ -469,6 +472,7 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
             <topic>vehicle/tire_pressure</topic>
             <topic>vehicle/hitch_force</topic>
             <topic>soil/earth_pressure</topic>
+            <topic>soil/moisture</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
             <topic>/rosout</topic>

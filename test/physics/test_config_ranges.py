@@ -15,7 +15,10 @@ FIELD = CONFIG / "fields" / "seed000_gauges.yaml"
 
 
 def variant(tmp_path, source, edit):
+    """Write ``source`` changed by ``edit`` into tmp_path (files it names stay where they are)."""
     data = yaml.safe_load(source.read_text())
+    if "tire_tables" in data:
+        data["tire_tables"] = str(source.parent / data["tire_tables"])
     edit(data)
     path = tmp_path / source.name
     path.write_text(yaml.safe_dump(data))

@@ -40,7 +40,7 @@ def replay(inflation_pa=None, hitch_change_n=0.0):
     store = build_typestore()
     with closing(open_bag(BAG)) as reader:
         found = connections(reader, BAG, INPUT_TOPICS, required=("vehicle/imu",))
-        for topic, msg in messages(reader, found, BAG, store, Counter()):
+        for topic, msg in messages(reader, found, BAG, store, Counter(), skipped=Counter()):
             if topic == "vehicle/tire_pressure" and inflation_pa is not None:
                 msg = dataclasses.replace(
                     msg, fluid_pressure=inflation_pa[msg.header.frame_id] + ambient)

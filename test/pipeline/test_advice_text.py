@@ -85,7 +85,7 @@ def test_timing_names_the_suction_where_pc_follows_it():
 def test_a_crawler_at_no_risk_is_told_its_reserve():
     crawler = load_vehicle(resolve_config("vehicles/t170_crawler.yaml"))
     said = lines(crawler, SOIL, Readings(speed_mps=5 * KMH, drawbar_force_n=80e3))
-    assert said[0].startswith("Overall no risk: sigma_z 0.41 x Pc")
+    assert said[0].startswith("Overall no risk: sigma_z 0.39 x Pc")       # the T-170 at 14 t
     assert len(said) == 2 and said[1].startswith("The hitch could carry ")
     assert said[1].endswith(" more and the machine stay at no risk.")
 
