@@ -38,7 +38,7 @@ from soilcomp_ros.bag.replay import (
     replayed_run,
 )
 from soilcomp_ros.bag.summary import summarize
-from soilcomp_ros.graph import executable_path, start_process
+from soilcomp_ros.graph import executable_path, load_graph, start_process
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 NAMES = sorted(p.name for p in BAGS.iterdir() if (p / "scenario.yaml").exists())
@@ -257,7 +257,7 @@ def test_the_replay_s_children_die_with_it_and_ctrl_c_exits_130(tmp_path):
         assert time.monotonic() < deadline and replay.poll() is None, replay.stderr.read()
         time.sleep(0.2)
     started = children()
-    assert len(started) == 4                         # three nodes and the recorder
+    assert len(started) == len(load_graph(["monitor"])) + 1      # the nodes and the recorder
     replay.send_signal(signal.SIGINT)
     out, err = replay.communicate(timeout=60)
     assert replay.returncode == 130, err
@@ -269,7 +269,7 @@ def test_the_replay_s_children_die_with_it_and_ctrl_c_exits_130(tmp_path):
                             "-o", str(tmp_path / "killed")], stdout=subprocess.DEVNULL,
                            stderr=subprocess.DEVNULL, env=env)
     deadline = time.monotonic() + 60
-    while len(children()) < 4:
+    while len(children()) < len(started):
         assert time.monotonic() < deadline and replay.poll() is None
         time.sleep(0.2)
     orphans = children()
