@@ -97,11 +97,9 @@ def test_each_node_may_use_exactly_the_topics_of_its_table(profiles):
 
 
 def test_the_commands_may_play_the_inputs_record_the_outputs_and_bring_up_the_bridges(profiles):
-    """A bag of inputs holds what the bridges publish and any other input of the chain
-    (soil/moisture)."""
+    """A bag of inputs holds what the bridges publish and the chain's other inputs."""
     from soilcomp_ros.bag.recorder import NODE_NAME as RECORDER
     from soilcomp_ros.bag.replay import RECORDED_TOPICS
-
     from soilcomp_ros.graph import CHAIN_NODES
 
     tools = profiles["/soilcomp/tools"]

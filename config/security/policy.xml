@@ -501,6 +501,7 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
             <topic>soilcomp/stress_profiles</topic>
             <topic>soilcomp/risk</topic>
             <topic>soilcomp/gauge_prediction</topic>
+            <topic>soilcomp/advice</topic>
             <topic>/diagnostics</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>

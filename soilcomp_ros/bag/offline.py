@@ -17,16 +17,19 @@ import yaml
 from soilcomp_ros.bag.common import BagReadError, build_typestore, open_bag
 from soilcomp_ros.bag.reading import MissingTopicError, connections, messages
 from soilcomp_ros.bag.recorded import warn_gauges
-from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, Run, RunBuilder
+from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, MOISTURE_TOPICS, Run, RunBuilder
 from soilcomp_ros.graph import CHAIN_NODES, config_dir, resolve_config
 from soilcomp_ros.physics.gauge import load_gauge_layout
+from soilcomp_ros.pipeline.advisor import AdviceStage
 from soilcomp_ros.pipeline.chain import OfflineChain, stamp_seconds
 from soilcomp_ros.pipeline.mapper import open_mapper
+from soilcomp_ros.pipeline.moisture import MoistureStrength
 from soilcomp_ros.pipeline.params import (
     NODE_PARAMS,
     build_model,
     input_limits,
     map_settings,
+    moisture_limits,
     params_file_values,
 )
 
@@ -169,11 +172,14 @@ def chain_of(params: dict) -> OfflineChain:
     model = build_model(params)
     layout = load_gauge_layout(resolve_config(params["gauge_layout"])) \
         if params["gauge_layout"] else None
-    mapper = None if model.strength is None else \
-        open_mapper(model, map_settings(params), params["field_map"])
+    judged = model.strength is not None
+    mapper = open_mapper(model, map_settings(params), params["field_map"]) if judged else None
+    moisture = MoistureStrength(model.soil, moisture_limits(params)) if judged else None
+    advisor = AdviceStage.from_params(model, params) if judged else None
     return OfflineChain(model, input_limits(params), params["publish_rate"],
                         params["risk_classes"], params["risk_min_depth"], layout,
-                        params["agreement_window"], params["gauge_rate"], mapper)
+                        params["agreement_window"], params["gauge_rate"], mapper, moisture,
+                        advisor)
 
 
 class _Outputs:
@@ -278,10 +284,11 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     routes = {"vehicle/imu": chain.imu, "vehicle/ground_speed": chain.speed,
               "vehicle/hitch_force": chain.hitch, "vehicle/tire_pressure": chain.tire_pressure,
               "soil/earth_pressure": chain.scan, "vehicle/fix": chain.fix,
-              "vehicle/heading": chain.heading}
+              "vehicle/heading": chain.heading, "soil/moisture": chain.soil_moisture}
     store = build_typestore()
     with closing(open_bag(input_bag)) as reader:
-        found = connections(reader, input_bag, {**INPUT_TOPICS, **GNSS_TOPICS},
+        found = connections(reader, input_bag,
+                            {**INPUT_TOPICS, **GNSS_TOPICS, **MOISTURE_TOPICS},
                             required=("vehicle/imu",),
                             namespace=namespace)
         builder.warnings += missing_input_warnings(input_bag, found, chain)
@@ -297,6 +304,9 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
     chain.finish()
     if chain.mapper is not None:
         builder.field_map = chain.mapper.map
+    if chain.worst_advice is not None:
+        builder.advice = chain.worst_advice.lines
+        builder.advice_t_s = chain.worst_advice.stamp_s
     for name, health in _healths(chain).items():
         builder.add_rejections(name, health.rejected, health.last_rejection)
     if not builder.stress:
@@ -316,6 +326,8 @@ def _healths(chain: OfflineChain) -> dict:
     healths = {**chain.loads.health, "tire_pressure": chain.loads.misnamed_tires}
     if chain.mapper is not None:
         healths.update(fix=chain.mapper.fix_health, heading=chain.mapper.heading_health)
+    if chain.moisture is not None:
+        healths["soil_moisture"] = chain.moisture.health
     if chain.gauges is not None:
         healths.update(chain.gauges.health)
         healths["earth_pressure"] = chain.gauges.unknown

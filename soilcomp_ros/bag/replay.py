@@ -41,8 +41,11 @@ from soilcomp_ros.graph import (
 
 DEFAULT_BAG = "seed000_6kmh"
 DIAGNOSTICS = "/diagnostics"
-#: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself).
-RECORDED_TOPICS = (*OUTPUT_TOPICS, DIAGNOSTICS)
+ADVICE = "soilcomp/advice"
+#: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself);
+#: the advice is recorded for the user, not counted: the advisor's rate follows its inputs'
+#: changes, so the offline run's number of advices is no count a replay must reach.
+RECORDED_TOPICS = (*OUTPUT_TOPICS, ADVICE, DIAGNOSTICS)
 FIELD_MAP_FILE = "field_map.npz"
 """The map node's field map of the replay, in the output directory (written at its shutdown)."""
 PARAMETERS_FILE = "parameters.yaml"
@@ -508,13 +511,17 @@ def replayed_run(result: ReplayResult, bag: Path, reference, namespace: str = "/
     """Return the Run of a replay: its recording with the bag's gauge scans, and its field map.
 
     The map node's field map (:func:`live_field_map`) is held against the offline run
-    ``reference``'s; the samples it did not map and any difference are warnings.
+    ``reference``'s; the samples it did not map and any difference are warnings. The advice
+    on the run's worst moment is the offline run's: the live advisor advises once per
+    ``advice_period`` and on a change (its messages are in the recording), not on the moment
+    a whole run shows to be the worst.
     """
     from soilcomp_ros.bag.recorded import from_recorded
 
     run = from_recorded([result.recording, bag], namespace=namespace)
     run.field_map, warnings = live_field_map(result.field_map, reference.field_map)
     run.warnings.extend(warnings)
+    run.advice, run.advice_t_s = reference.advice, reference.advice_t_s
     return run
 
 

@@ -159,6 +159,8 @@ def format_summary(summary: RunSummary) -> str:
     parts = [_title(summary)]
     for title, (header, rows) in _sections(summary):
         parts += ["", title, _text_table(header, rows)]
+    if summary.advice:
+        parts += ["", "What would help:", *(f"  {line}" for line in summary.advice)]
     if summary.field_map:
         parts += ["", "Field map:", *summary.field_map]
     if summary.warnings:
@@ -321,6 +323,10 @@ def render_html(summary: RunSummary, pngs) -> str:
     parts = [f"<h1>soilcomp_ros run report</h1><p>{html.escape(_title(summary))}</p>"]
     for title, (header, rows) in _sections(summary):
         parts.append(f"<h2>{html.escape(title)}</h2>{_html_table(header, rows)}")
+    if summary.advice:
+        moment, *said = summary.advice
+        items = "".join(f"<li>{html.escape(line)}</li>" for line in said)
+        parts.append(f"<h2>What would help</h2><p>{html.escape(moment)}</p><ul>{items}</ul>")
     if summary.field_map:
         lines = "\n".join(summary.field_map)
         parts.append(f"<h2>Field map</h2><pre>{html.escape(lines)}</pre>")

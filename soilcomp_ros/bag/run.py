@@ -27,6 +27,8 @@ GNSS_TOPICS = {
     "vehicle/heading": "geometry_msgs/msg/QuaternionStamped",
 }
 """The map node's inputs from the GNSS receiver (a bag without them has no field map)."""
+MOISTURE_TOPICS = {"soil/moisture": "soilcomp_ros/msg/SoilMoisture"}
+"""The soil-moisture input of the comparator and the advisor (without it: the described Pc)."""
 OUTPUT_TOPICS = {
     "soilcomp/loads": "soilcomp_ros/msg/VehicleLoads",
     "soilcomp/contact_patches": "soilcomp_ros/msg/ContactPatches",
@@ -127,6 +129,11 @@ class Run:
         Scenario (name, description, expected_risk) and vehicle name, when known.
     field_map : FieldMap or None
         The field map the run built (``soilcomp_ros.mapping``); None without GNSS or Pc.
+    advice : tuple of str
+        What would bring the soil out of risk at the run's worst moment, in plain words (the
+        advisor's, ``soilcomp_ros.pipeline.advice_text``); empty without a verdict.
+    advice_t_s : float
+        Stamp of that moment (s); NaN without one.
     """
 
     source: str
@@ -156,6 +163,8 @@ class Run:
     counts: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     field_map: object = None
+    advice: tuple = ()
+    advice_t_s: float = math.nan
 
     def output_counts(self) -> dict[str, int]:
         """Return the messages per graph output topic (relative name) the run holds."""
@@ -189,6 +198,8 @@ class RunBuilder:
         self.stamps = [math.inf, -math.inf]
         self.info: dict = {}
         self.field_map = None
+        self.advice: tuple = ()
+        self.advice_t_s = math.nan
 
     def stamp(self, t_s: float) -> None:
         """Widen the run's time span to ``t_s`` (s)."""
@@ -297,7 +308,7 @@ class RunBuilder:
                    contact_t, contact, stress_t, self.profile_names, self.depths_m, stress,
                    risk_t, self.risk_names, levels, ratios, reasons, self.risk_classes,
                    *self.strength, gauges, degraded, warnings, dict(self.counts),
-                   dict(self.info), self.field_map)
+                   dict(self.info), self.field_map, self.advice, self.advice_t_s)
 
 
 def _stack(samples, shape) -> tuple[np.ndarray, np.ndarray]:

@@ -107,6 +107,9 @@ class RunSummary:
     field_map : tuple of str
         What the field map says (area per level, passes, compaction per depth); empty
         without a map.
+    advice : tuple of str
+        What would bring the soil out of risk at the run's worst moment, in plain words, after
+        a line naming the moment; empty without a verdict.
     """
 
     source: str
@@ -126,6 +129,7 @@ class RunSummary:
     warnings: tuple
     info: dict
     field_map: tuple = ()
+    advice: tuple = ()
 
     def peak_at(self, name: str, depth_m: float) -> float:
         """Return the peak vertical stress of ``name`` at ``depth_m`` (m), linear in depth (Pa)."""
@@ -240,7 +244,16 @@ def summarize(run: Run) -> RunSummary:
         {g: column_peak(run.contact_stress_pa, i) for i, g in enumerate(run.gear_names)},
         time_at, worst_level, worst_ratio, run.risk_classes,
         {gid: gauge_agreement(series) for gid, series in run.gauges.items()},
-        tuple(verdict_gaps(run)), tuple(warnings), dict(run.info), map_lines(run))
+        tuple(verdict_gaps(run)), tuple(warnings), dict(run.info), map_lines(run),
+        advice_lines(run))
+
+
+def advice_lines(run: Run) -> tuple:
+    """Return the summary's advice: the moment it is for, then the advisor's plain words."""
+    if not run.advice:
+        return ()
+    return (f"At {run.advice_t_s - run.start_s:.1f} s, the run's highest sigma_z / Pc:",
+            *run.advice)
 
 
 def map_lines(run: Run) -> tuple:

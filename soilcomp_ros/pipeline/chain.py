@@ -366,16 +366,28 @@ class OfflineChain:
         The comparator's agreement window (m) and expected scan rate (Hz).
     mapper : FieldMapper or None
         The map node's stage (``soilcomp_ros.pipeline.mapper``); None maps nothing.
+    moisture : MoistureStrength or None
+        The comparator's soil-moisture input (``soilcomp_ros.pipeline.moisture``): the Pc
+        judged against; None judges against the soil description's.
+    advisor : AdviceStage or None
+        The advisor node's stage (``soilcomp_ros.pipeline.advisor``): it advises on the run's
+        worst moment (``worst_advice``); None advises nothing.
     """
 
     def __init__(self, model, limits, publish_rate_hz, classes, min_depth_m, layout=None,
-                 window_m: float = 2.0, gauge_rate_hz: float = 0.0, mapper=None) -> None:
+                 window_m: float = 2.0, gauge_rate_hz: float = 0.0, mapper=None,
+                 moisture=None, advisor=None) -> None:
         self.loads = LoadEstimator(model, limits, publish_rate_hz)
         self.stress = StressEstimator(model)
         self.judge = None if model.strength is None else RiskJudge(model, classes, min_depth_m)
         self.gauges = None if layout is None else GaugeComparator(model, layout, window_m,
                                                                   gauge_rate_hz)
         self.mapper = mapper
+        self.moisture = moisture
+        self.advisor = advisor
+        self.worst_advice = None
+        """AdviceSample of the sample with the highest overall sigma_z / Pc so far."""
+        self._worst_ratio = -math.inf
 
     def imu(self, msg) -> ChainOutputs:
         """Take an Imu message through the whole chain."""
@@ -383,12 +395,28 @@ class OfflineChain:
         if estimate is None:
             return ChainOutputs()
         stress = self.stress(estimate)
-        verdict = None if self.judge is None else self.judge(stress)
+        verdict = None
+        if self.judge is not None:
+            if self.moisture is not None:
+                self.judge.use_strength(self.moisture.strength(estimate.stamp_s))
+            verdict = self.judge(stress)
         predictions = [] if self.gauges is None else self.gauges.patches(estimate)
         if self.mapper is not None:
             self.mapper.patches(estimate)
             self.mapper.stress(stress)
+        if self.advisor is not None and verdict is not None and verdict.overall is not None \
+                and verdict.overall.worst_ratio > self._worst_ratio:
+            self._worst_ratio = verdict.overall.worst_ratio
+            self.worst_advice = self.advisor.advise(estimate)
         return ChainOutputs(estimate, stress, verdict, predictions)
+
+    def soil_moisture(self, msg) -> ChainOutputs:
+        """Hand a SoilMoisture to the comparator's and the advisor's Pc."""
+        if self.moisture is not None:
+            self.moisture.reading(msg)
+        if self.advisor is not None:
+            self.advisor.soil_moisture(msg)
+        return ChainOutputs()
 
     def fix(self, msg) -> ChainOutputs:
         """Hand a NavSatFix to the map."""
@@ -408,13 +436,17 @@ class OfflineChain:
             self.mapper.flush()
 
     def speed(self, msg) -> ChainOutputs:
-        """Hand a TwistStamped to the dynamics stage and the gauge odometer."""
+        """Hand a TwistStamped to the dynamics stage, the advisor and the gauge odometer."""
         self.loads.speed(msg)
+        if self.advisor is not None:
+            self.advisor.speed(msg)
         return ChainOutputs(predictions=[] if self.gauges is None else self.gauges.speed(msg))
 
     def hitch(self, msg) -> ChainOutputs:
-        """Hand a WrenchStamped to the dynamics stage."""
+        """Hand a WrenchStamped to the dynamics stage and the advisor."""
         self.loads.hitch(msg)
+        if self.advisor is not None:
+            self.advisor.hitch(msg)
         return ChainOutputs()
 
     def tire_pressure(self, msg) -> ChainOutputs:

@@ -105,3 +105,30 @@ def test_a_run_with_gnss_reports_its_field_map(tmp_path):
         .read_text()
     with rasterio.open(paths["field.tif"]) as tif:
         assert tif.count == len(run.field_map.depths_m) and tif.crs.to_epsg() == 32653
+
+
+def test_the_report_says_what_would_help_at_the_run_s_worst_moment(tmp_path):
+    # the overload run: its highest verdict (1.21 x Pc at 25.2 s) gets the advisor's words
+    from pathlib import Path
+
+    from soilcomp_ros.bag.offline import find_scenario
+
+    bag = Path(__file__).resolve().parents[2] / "bags" / "seed000_overload"
+    run = offline(bag, find_scenario(bag), progress=False)
+    worst = float(np.nanmax(run.risk_ratio[:, run.risk_names.index("overall")]))
+    assert run.advice[0] == f"Overall at high risk: sigma_z {worst:.2f} x Pc at 0.30 m " \
+        "(terranimo)."
+    summary = summarize(run)
+    assert summary.advice[0].startswith(f"At {run.advice_t_s - run.start_s:.1f} s, the run's")
+    assert any(line.startswith("No pressure carries the load: take ") for line in run.advice)
+    paths = {p.name: p for p in write_report(run, summary, tmp_path)}
+    text = paths[FILES["text"]].read_text()
+    assert "What would help:\n  " + summary.advice[0] in text
+    page = paths[FILES["html"]].read_text()
+    assert "<h2>What would help</h2>" in page and "off the hitch" in page
+
+
+def test_a_run_without_advice_has_no_such_section():
+    run = hand_run()
+    assert run.advice == () and summarize(run).advice == ()
+    assert "What would help" not in format_summary(summarize(run))
