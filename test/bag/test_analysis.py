@@ -423,3 +423,39 @@ def test_main_prints_the_summary_and_writes_the_report(tmp_path, input_bag, layo
     text = capsys.readouterr().out
     assert "rear_left" in text and "g20mid" in text and "analysed offline" in text
     assert (out / "report.html").is_file() and (out / "depth_profile.png").is_file()
+
+
+def test_a_soil_moisture_reading_in_a_bag_moves_pc_and_the_verdicts(tmp_path):
+    # the 6 km/h inputs on the pedotransfer soil (3 kPa), and again with a reading of 12 kPa
+    # at the start: Pc = a h^b, so every verdict's ratio is divided by 4^b
+    from rosbags.rosbag2 import Reader, Writer
+
+    from soilcomp_ros.bag.common import RELIABLE_QOS, build_typestore
+    from soilcomp_ros.physics.soil import SEVERIANO_2013_CLASSES
+
+    source = Path(__file__).resolve().parents[2] / "bags" / "seed000_6kmh"
+    soil = "soils/seed000_black_soil_pedotransfer.yaml"
+    store = build_typestore()
+    moist = tmp_path / "moist"
+    with Reader(source) as reader, Writer(moist, version=9) as writer:
+        conns = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=store,
+                                             offered_qos_profiles=[RELIABLE_QOS])
+                 for c in reader.connections}
+        moisture = writer.add_connection("/soil/moisture", "soilcomp_ros/msg/SoilMoisture",
+                                         typestore=store, offered_qos_profiles=[RELIABLE_QOS])
+        types = store.types
+        start = reader.start_time
+        header = types["std_msgs/msg/Header"](stamp=types["builtin_interfaces/msg/Time"](
+            sec=start // 10**9, nanosec=start % 10**9), frame_id="probe")
+        msg = types["soilcomp_ros/msg/SoilMoisture"](
+            header=header, depths=np.array([0.0, 1.0]), matric_suction=np.array([12e3, 12e3]),
+            water_content=np.full(2, np.nan))
+        writer.write(moisture, start, store.serialize_cdr(msg, msg.__msgtype__))
+        for conn, t, raw in reader.messages():
+            writer.write(conns[conn.id], t, raw)
+    wet = offline(source, soil_config=soil, progress=False)
+    dry = offline(moist, soil_config=soil, progress=False)
+    b = SEVERIANO_2013_CLASSES[0][2]                  # the soil's clay fraction is below 20 %
+    assert len(dry.risk_t_s) == len(wet.risk_t_s) > 100
+    np.testing.assert_allclose(dry.risk_ratio, wet.risk_ratio / 4.0**b, rtol=1e-9)
+    assert dry.counts["soil/moisture"] == 1 and not any("moisture" in w for w in dry.warnings)
