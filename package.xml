@@ -38,7 +38,6 @@
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-pyproj</exec_depend>
   <exec_depend>python3-rasterio</exec_depend>
-  <exec_depend>python3-shapely</exec_depend>
   <exec_depend>python3-pymodbus</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-ruamel.yaml</exec_depend>

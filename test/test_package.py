@@ -46,19 +46,21 @@ def test_installed_launchers_land_in_lib_soilcomp_ros():
 ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
                "matplotlib": "python3-matplotlib", "can": "python3-can",
                "serial": "python3-serial", "pymodbus": "python3-pymodbus",
-               "tqdm": "python3-tqdm", "ruamel": "python3-ruamel.yaml"}
+               "tqdm": "python3-tqdm", "ruamel": "python3-ruamel.yaml",
+               "pyproj": "python3-pyproj", "rasterio": "python3-rasterio"}
 """Third-party modules imported by soilcomp_ros and their rosdep keys."""
 PIP_ONLY = {"rosbags", "mcap", "cantools", "pynmea2"}
 """Imported modules rosdep has no key for: installed with pip (README, package.xml comment)."""
 ROS_PACKAGES = {"rclpy", "rcl_interfaces", "ament_index_python", "builtin_interfaces",
                 "std_msgs", "sensor_msgs", "geometry_msgs", "diagnostic_msgs", "rosgraph_msgs",
-                "lifecycle_msgs", "nav_msgs", "launch", "launch_ros"}
+                "lifecycle_msgs", "nav_msgs", "std_srvs", "launch", "launch_ros"}
 INFRASTRUCTURE = {"rosidl_default_runtime"}
 """Declared dependencies no module imports by name (the generated messages need them)."""
 PIP_PACKAGES = {"numpy": "numpy", "scipy": "scipy", "yaml": "PyYAML", "rosbags": "rosbags",
                 "matplotlib": "matplotlib", "tqdm": "tqdm", "mcap": "mcap",
                 "ruamel": "ruamel.yaml", "can": "python-can", "cantools": "cantools",
-                "pymodbus": "pymodbus", "serial": "pyserial", "pynmea2": "pynmea2"}
+                "pymodbus": "pymodbus", "serial": "pyserial", "pynmea2": "pynmea2",
+                "pyproj": "pyproj", "rasterio": "rasterio"}
 """Imported module -> pip distribution, for setup.py."""
 PIP_PART = ("physics", "protocols", "pipeline", "bag")
 """The folders `pip install .` installs (setup.py's packages)."""

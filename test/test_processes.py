@@ -11,6 +11,7 @@ from soilcomp_ros.graph import (
     DISCOVERY_VARIABLE,
     child_environment,
     executable_path,
+    load_graph,
     set_discovery,
     start_process,
 )
@@ -97,7 +98,7 @@ def test_monitor_s_nodes_import_nothing_of_its_working_directory_and_stay_on_thi
             assert monitor.poll() is None and time.monotonic() < deadline
             time.sleep(0.2)
         nodes = children(monitor.pid)
-        assert len(nodes) == 3
+        assert len(nodes) == len(load_graph(["monitor"]))
         for pid in nodes:
             env = environ(pid)
             assert env[DISCOVERY_VARIABLE] == "LOCALHOST"

@@ -60,7 +60,7 @@ class Raster:
     @property
     def transform(self):
         """The affine transform of pixel (column, row) corners to the CRS (north-up)."""
-        from affine import Affine
+        from rasterio.transform import Affine
 
         return Affine(self.cell_m, 0.0, self.west_m, 0.0, -self.cell_m, self.north_m)
 
