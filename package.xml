@@ -47,6 +47,7 @@
   <test_depend>ament_cmake_pytest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-shapely</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>
 
   <member_of_group>rosidl_interface_packages</member_of_group>
