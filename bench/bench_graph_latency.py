@@ -1,7 +1,8 @@
 """End-to-end latency, CPU and memory of the live graph over real DDS (run as a script).
 
-The dynamics, stress and comparator nodes run as their own processes (as ``soilcomp monitor``
-starts them, config/params/monitor.yaml); this process feeds IMU at 100 Hz, nine gauges at
+The estimation nodes (config/graph.yaml's monitor group: dynamics, stress, comparator, map,
+advisor) run as their own processes (as ``soilcomp monitor`` starts them,
+config/params/monitor.yaml); this process feeds IMU at 100 Hz, nine gauges at
 25 Hz, tire pressure, hitch force and ground speed at 10 Hz, and times each IMU message to the
 CompactionRisk it causes (matched by header stamp; the dynamics node publishes at 10 Hz of
 sample time, so one IMU sample in ten causes one). Beside it, in the same run, three bare
@@ -14,7 +15,9 @@ CPU is the processes' utime + stime from /proc/<pid>/stat over the measured wind
 one core; memory is each node's peak RSS (VmHWM in /proc/<pid>/status). Targets: latency p50
 <= 2.5 x and p99 <= 3 x the relay chain's (both on rclpy's stock SingleThreadedExecutor),
 CPU of the graph <= 25 % of one core at these live rates, RSS <= 150 MB per node.
-``--one-process`` runs the three nodes in one process (estimation_graph).
+``--one-process`` runs the nodes in one process (estimation_graph); ``--compare-without
+advisor`` measures the graph again without the advisor and prints both latencies side by side
+(the advice must not delay the verdict).
 """
 import argparse
 import math
@@ -225,7 +228,10 @@ def main(argv=None) -> int:
                         help="also time each hop (this process subscribes to the patches and "
                              "profiles too, which costs the nodes a little)")
     parser.add_argument("--one-process", action="store_true",
-                        help="the three nodes in one process (estimation_graph)")
+                        help="the nodes in one process (estimation_graph)")
+    parser.add_argument("--compare-without", nargs="+", metavar="NODE",
+                        help="then run the graph again without these nodes (e.g. advisor) and "
+                             "print the two side by side")
     parser.add_argument("--relay", nargs=2, metavar=("IN", "OUT"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.relay:
@@ -236,7 +242,7 @@ def main(argv=None) -> int:
     import rclpy
 
     from soilcomp_ros.bag.offline import monitor_params
-    from soilcomp_ros.graph import load_graph, node_command, resolve_config, stop_nodes
+    from soilcomp_ros.graph import load_graph, node_command, resolve_config
     from soilcomp_ros.physics.gauge import load_gauge_layout
     from soilcomp_ros.pipeline.params import build_model
 
@@ -244,8 +250,42 @@ def main(argv=None) -> int:
     values = monitor_params()
     model = build_model(values)
     layout = load_gauge_layout(resolve_config(values["gauge_layout"]))
+    variants = [("the whole graph", monitor)]
+    if args.compare_without:
+        left_out = set(args.compare_without)
+        variants.append((f"without {', '.join(sorted(left_out))}",
+                         [s for s in monitor if s.name not in left_out]))
+    rclpy.init()
+    results = []
+    try:
+        for title, specs in variants:
+            results.append((title, measure(specs, args, model, layout, node_command)))
+    finally:
+        rclpy.try_shutdown()
+    for title, (feeder, cpu, feeder_cpu, rss, risks, nodes) in results:
+        print(f"\n=== {title}: {', '.join(nodes)}")
+        report(args.duration, feeder, cpu, feeder_cpu, rss, risks, nodes)
+    if len(results) == 2:
+        whole, part = ([1e3 * x for x in r[1][0].risk_latency] for r in results)
+        print("\nside by side, IMU -> CompactionRisk (ms): " + ", ".join(
+            f"p{q} {percentile(whole, q):.2f} vs {percentile(part, q):.2f} "
+            f"({percentile(whole, q) / percentile(part, q):.2f} x)" for q in (50, 99)))
+    if args.profile:
+        print(f"\nprofiles in {args.profile}/<node>.prof "
+              "(python -m pstats, or snakeviz); the nodes ran under cProfile, slower")
+    return 0
+
+
+def measure(specs, args, model, layout, node_command):
+    """Run ``specs`` and the relays under the feed; return what :func:`report` prints.
+
+    (feeder, CPU % per process, the feeder's CPU %, peak RSS MB per process, risks received,
+    node names).
+    """
+    from soilcomp_ros.graph import stop_nodes
+
     commands = []
-    for spec in monitor:
+    for spec in specs:
         name = spec.name or spec.executable
         command = node_command(spec)
         if args.profile:
@@ -259,7 +299,6 @@ def main(argv=None) -> int:
     processes = {name: subprocess.Popen(command, stdout=subprocess.DEVNULL,
                                         stderr=subprocess.DEVNULL, env=env)
                  for name, command in commands + relays}
-    rclpy.init()
     feeder = Feeder(model, layout, args.hops)
     try:
         # warm-up: discovery, first outputs of the graph and of the relay chain
@@ -290,13 +329,8 @@ def main(argv=None) -> int:
         risks = feeder.risks - risks_before
     finally:
         feeder.close()
-        rclpy.try_shutdown()
         stop_nodes(list(processes.values()))
-    report(args.duration, feeder, cpu, feeder_cpu, rss, risks, [n for n, _ in commands])
-    if args.profile:
-        print(f"\nprofiles in {args.profile}/<node>.prof "
-              "(python -m pstats, or snakeviz); the nodes ran under cProfile, slower")
-    return 0
+    return feeder, cpu, feeder_cpu, rss, risks, [n for n, _ in commands]
 
 
 def report(duration, feeder, cpu, feeder_cpu, rss, risks, nodes):
@@ -310,7 +344,7 @@ def report(duration, feeder, cpu, feeder_cpu, rss, risks, nodes):
     print(f"CompactionRisk received: {risks} (expected {duration * 10:.0f} at 10 Hz), "
           f"timed {len(graph_ms)}; relay chain timed {len(relay_ms)}\n")
     print(f"{'latency (ms)':<32}{'p50':>8}{'p90':>8}{'p99':>8}{'max':>8}")
-    for name, values in (("IMU -> CompactionRisk (3 nodes)", graph_ms),
+    for name, values in (("IMU -> CompactionRisk", graph_ms),
                          ("bare rclpy relay chain (3 hops)", relay_ms)):
         print(f"{name:<32}" + "".join(f"{percentile(values, q):8.2f}" for q in (50, 90, 99))
               + f"{max(values, default=math.nan):8.2f}")
