@@ -3,10 +3,13 @@
 Tests that need ROS (rclpy, DDS, node processes) are marked ``slow``: ``scripts/test.sh -m
 "not slow"`` runs the ROS-free tier (physics, protocols, pipeline, offline analysis) alone.
 """
+import os
 from pathlib import Path
 
 import pytest
 
+# a child process (node, recorder, replay) that crashes in C prints its Python stack
+os.environ.setdefault("PYTHONFAULTHANDLER", "1")
 HERE = Path(__file__).resolve().parent
 SLOW_PLACES = ("nodes", "bag/test_replay.py", "test_package.py")
 """Folders and modules whose tests start node processes or a graph, with or without ``ros``."""
@@ -24,8 +27,6 @@ def pytest_collection_modifyitems(config, items):
 @pytest.fixture(scope="session")
 def ros():
     """Initialise rclpy once for the test process (tests of several folders share it)."""
-    import os
-
     import rclpy
 
     from soilcomp_ros.bag.player import FAST_ACKS

@@ -22,8 +22,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
-from scipy.special import gamma
 
 from soilcomp_ros.physics.checks import check_finite, check_positive
 from soilcomp_ros.physics.sinkage import BekkerParameters, bekker_sinkage
@@ -226,7 +224,8 @@ def superellipse_area(half_length_m: float, half_width_m: float, n: float) -> fl
     float
         Area, m^2.
     """
-    return 4.0 * half_length_m * half_width_m * gamma(1.0 + 1.0 / n) ** 2 / gamma(1.0 + 2.0 / n)
+    return 4.0 * half_length_m * half_width_m * math.gamma(1.0 + 1.0 / n) ** 2 / \
+        math.gamma(1.0 + 2.0 / n)
 
 
 def _half_length_at(abs_y_m: np.ndarray, half_length_m: float, half_width_m: float,
@@ -472,6 +471,8 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
 
     if equilibrium(math.pi / 2.0) <= 0.0:
         raise ValueError(f"vertical_load_n {vertical_load_n!r} sinks the tire to its axle")
+    from scipy.optimize import brentq   # 0.7 s to import: only where a root is sought
+
     theta1 = brentq(equilibrium, hard_road_angle_rad / 2.0, math.pi / 2.0, xtol=1e-10)
     area = (theta1 + theta2) * radius * width
     n = keller_superellipse_n(tire) if superellipse_n is None else superellipse_n

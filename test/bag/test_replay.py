@@ -127,6 +127,7 @@ def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_
 
     from soilcomp_ros.bag.recorder import Recorder
     from soilcomp_ros.msg import (
+        Advice,
         CompactionRisk,
         ContactPatches,
         EarthPressureScan,
@@ -136,9 +137,11 @@ def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_
 
     types = {"soilcomp/loads": VehicleLoads, "soilcomp/contact_patches": ContactPatches,
              "soilcomp/stress_profiles": StressProfiles, "soilcomp/risk": CompactionRisk,
-             "soilcomp/gauge_prediction": EarthPressureScan, "soilcomp/risk_map": OccupancyGrid}
+             "soilcomp/gauge_prediction": EarthPressureScan, "soilcomp/risk_map": OccupancyGrid,
+             "soilcomp/advice": Advice}
     subscribers, publishers = graph_topology({**monitor_params(), "gauge_layout": ""})
-    assert subscribers["soilcomp/contact_patches"] == 3   # stress, map and the recorder
+    assert subscribers["soilcomp/contact_patches"] == 4   # stress, map, advisor, recorder
+    assert set(publishers) == set(types)
     node, graph, recorder_node = Node("ready_test"), Node("graph"), Node("ready_recorder")
     executor = SingleThreadedExecutor()
     namespace = "/ready"
@@ -151,9 +154,10 @@ def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_
         for topic, cls in types.items():
             if topic != late:
                 graph.create_publisher(cls, f"{namespace}/{topic}", 10)
-        for _ in range(2):       # patches: stress and map; profiles: comparator and map
+        for _ in range(3):                        # patches: stress, map and advisor
             graph.create_subscription(ContactPatches, f"{namespace}/soilcomp/contact_patches",
                                       lambda _: None, 10)
+        for _ in range(2):                        # profiles: comparator and map
             graph.create_subscription(StressProfiles, f"{namespace}/{late}", lambda _: None, 10)
         deadline = time.monotonic() + 10.0
         while node.count_publishers(f"{namespace}/soilcomp/risk") < 1:
