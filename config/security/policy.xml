@@ -502,6 +502,7 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
             <topic>soilcomp/risk</topic>
             <topic>soilcomp/gauge_prediction</topic>
             <topic>soilcomp/advice</topic>
+            <topic>soilcomp/risk_map</topic>
             <topic>/diagnostics</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>

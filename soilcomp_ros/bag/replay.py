@@ -41,11 +41,12 @@ from soilcomp_ros.graph import (
 
 DEFAULT_BAG = "seed000_6kmh"
 DIAGNOSTICS = "/diagnostics"
-ADVICE = "soilcomp/advice"
-#: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself);
-#: the advice is recorded for the user, not counted: the advisor's rate follows its inputs'
-#: changes, so the offline run's number of advices is no count a replay must reach.
-RECORDED_TOPICS = (*OUTPUT_TOPICS, ADVICE, DIAGNOSTICS)
+UNCOUNTED_OUTPUTS = ("soilcomp/advice", "soilcomp/risk_map")
+"""Outputs recorded for the user but not counted for the end of a replay: the advisor's rate
+follows its inputs' changes, the map's the node's clock, so no offline count says how many
+a replay must hold."""
+#: Graph outputs, recorded during a replay (the gauge scans are read from the bag itself).
+RECORDED_TOPICS = (*OUTPUT_TOPICS, *UNCOUNTED_OUTPUTS, DIAGNOSTICS)
 FIELD_MAP_FILE = "field_map.npz"
 """The map node's field map of the replay, in the output directory (written at its shutdown)."""
 PARAMETERS_FILE = "parameters.yaml"

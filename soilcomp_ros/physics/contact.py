@@ -471,7 +471,7 @@ def paper_contact(vertical_load_n: float, tire: TireSize, inflation_pa: float,
 
     if equilibrium(math.pi / 2.0) <= 0.0:
         raise ValueError(f"vertical_load_n {vertical_load_n!r} sinks the tire to its axle")
-    from scipy.optimize import brentq   # 0.7 s to import: only where a root is sought
+    from scipy.optimize import brentq  # 0.7 s to import: only where a root is sought
 
     theta1 = brentq(equilibrium, hard_road_angle_rad / 2.0, math.pi / 2.0, xtol=1e-10)
     area = (theta1 + theta2) * radius * width

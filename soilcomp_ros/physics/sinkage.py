@@ -184,7 +184,7 @@ def wheel_sinkage(load_n: float, width_m: float, diameter_m: float,
     deepest_m = diameter_m / 2.0
     if _wheel_load_n(deepest_m, width_m, diameter_m, soil) < load_n:
         raise ValueError(f"load_n {load_n!r} sinks the tire beyond its axle on this soil")
-    from scipy.optimize import brentq   # 0.7 s to import: only where a root is sought
+    from scipy.optimize import brentq  # 0.7 s to import: only where a root is sought
 
     return brentq(lambda z: _wheel_load_n(z, width_m, diameter_m, soil) - load_n,
                   0.0, deepest_m, xtol=1e-9)

@@ -95,6 +95,13 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     with AnyReader([result.recording]) as reader:    # the recording reads back as recorded
         recorded = {c.topic: c.msgcount for c in reader.connections}
         assert sum(1 for _ in reader.messages()) == sum(recorded.values())
+        grids = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(
+            [c for c in reader.connections if c.topic == "/soilcomp/risk_map"])]
+    assert bool(grids) == (run.field_map is not None)      # the map node's OccupancyGrid
+    for grid in grids:
+        assert grid.info.resolution == pytest.approx(0.5) and grid.header.frame_id == "map"
+        assert set(np.unique(grid.data).tolist()) <= {-1, 0, 50, 100}
+    assert recorded.get("/soilcomp/advice", 0) > 0      # the advisor advised, at its own rate
     assert {t.lstrip("/") if t != DIAGNOSTICS else t: n for t, n in recorded.items() if n} == \
         {t: n for t, n in result.recorded.items() if n}
 
