@@ -89,7 +89,8 @@ def field_day() -> tuple[float, float, float]:
                   "vehicle/hitch_force": chain.loads.hitch,
                   "vehicle/tire_pressure": chain.loads.tire_pressure}
         counts = Counter()
-        for topic, msg in messages(reader, found, bag, store, counts, False, reader.start_time):
+        for topic, msg in messages(reader, found, bag, store, counts, False, reader.start_time,
+                                   skipped=Counter()):
             if topic in GNSS_TOPICS:
                 samples.append((topic, msg))
             elif topic in routes:
