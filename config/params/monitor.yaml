@@ -133,6 +133,10 @@
     # publish the advice at least this often while contact patches arrive, in sample time;
     #   at once when its inputs change [s]
     advice_period: 1.0
+    # an advice on changed inputs comes no sooner than this after the last advice, in sample
+    #   time (on a bumpy track the loads change every sample; one advice costs about ten
+    #   verdicts) [s]
+    advice_min_gap: 0.25
     # a gear load that changed by more than this fraction of itself (or of the mean gear
     #   load, if that is more) since the last advice is a change of the inputs
     load_tolerance: 0.05

@@ -98,12 +98,17 @@ class AdviceStage:
         accuracy of a measured inflation (``Advisor.pressure_tolerance_pa``).
     inflation_step_pa, load_site
         As ``Advisor``.
+    min_gap_s : float
+        Sample time an advice on changed inputs waits at least after the last advice (s): on
+        a bumpy track the wheel loads change by more than ``load_tolerance`` nearly every
+        sample, and each advice costs about ten verdicts' work.
     """
 
     def __init__(self, model, classes, min_depth_m: float, limits: InputLimits | None = None,
                  moisture: MoistureLimits | None = None, period_s: float = 1.0,
                  load_tolerance: float = 0.05, inflation_tolerance_pa: float = 5e3,
-                 inflation_step_pa: float = 10e3, load_site: str = "hitch") -> None:
+                 inflation_step_pa: float = 10e3, load_site: str = "hitch",
+                 min_gap_s: float = 0.0) -> None:
         if not (math.isfinite(period_s) and period_s > 0.0):
             raise ValueError(f"period_s must be > 0, got {period_s!r}")
         self.model = model
@@ -113,10 +118,11 @@ class AdviceStage:
         self.inputs = ReadingsAssembler(model.vehicle, limits or InputLimits())
         self.moisture = MoistureStrength(model.soil, moisture or MoistureLimits())
         self.period_s, self.load_tolerance = period_s, load_tolerance
+        self.min_gap_s = min_gap_s
         self._tires = [(i, g) for i, g in enumerate(model.vehicle.gears)
                        if isinstance(g, Wheel)]
         self._last: _Inputs | None = None
-        self._next_s = -math.inf
+        self._next_s = self._last_s = -math.inf
 
     @classmethod
     def from_params(cls, model, values: dict) -> AdviceStage:
@@ -130,7 +136,7 @@ class AdviceStage:
         return cls(model, values["risk_classes"], values["risk_min_depth"],
                    advisor_limits(values), moisture_limits(values), values["advice_period"],
                    values["load_tolerance"], values["inflation_tolerance"],
-                   values["inflation_step"], values["load_site"])
+                   values["inflation_step"], values["load_site"], values["advice_min_gap"])
 
     def configure(self, classes, min_depth_m: float) -> None:
         """Take new risk classes and depth judged (ValueError refuses them); advise anew."""
@@ -230,10 +236,14 @@ class AdviceStage:
                        np.array(lowest), strength, True)
 
     def _due(self, stamp_s: float, inputs: _Inputs) -> bool:
-        """Whether the sample is advised on: its period is up, or its inputs changed."""
-        due = stamp_s >= self._next_s or self._changed(inputs)
+        """Whether the sample is advised on: its period is up, or its inputs changed.
+
+        A change counts from ``min_gap_s`` after the last advice on.
+        """
+        due = stamp_s >= self._next_s or (stamp_s >= self._last_s + self.min_gap_s
+                                          and self._changed(inputs))
         if due:
-            self._last, self._next_s = inputs, stamp_s + self.period_s
+            self._last, self._next_s, self._last_s = inputs, stamp_s + self.period_s, stamp_s
         return due
 
     def _changed(self, new: _Inputs) -> bool:
@@ -261,7 +271,7 @@ class AdviceStage:
         """Forget every sample (the clock was reset)."""
         self.inputs.reset()
         self.moisture.reset()
-        self._last, self._next_s = None, -math.inf
+        self._last, self._next_s, self._last_s = None, -math.inf, -math.inf
 
 
 def worst_sample(samples: Iterable[AdviceSample]) -> AdviceSample | None:

@@ -217,6 +217,10 @@ ADVISOR_PARAMS = RISK_PARAMS + MOISTURE_PARAMS + (
     Param("advice_period", 1.0,
           "publish the advice at least this often while contact patches arrive, in sample time; "
           "at once when its inputs change", "s", (0.05, 3600.0)),
+    Param("advice_min_gap", 0.25,
+          "an advice on changed inputs comes no sooner than this after the last advice, in "
+          "sample time (on a bumpy track the loads change every sample; one advice costs "
+          "about ten verdicts)", "s", (0.0, 3600.0)),
     Param("load_tolerance", 0.05,
           "a gear load that changed by more than this fraction of itself (or of the mean gear "
           "load, if that is more) since the last advice is a change of the inputs", "",

@@ -87,6 +87,18 @@ def test_advice_once_per_period_and_at_once_when_an_input_changes(model):
     assert stage.estimate(estimate(model, 2.5, softer)) is not None
 
 
+def test_changes_every_sample_are_advised_on_no_sooner_than_the_minimum_gap(model):
+    # a bumpy track: the hitch load swings beyond the load tolerance at every 10 Hz sample
+    stage = fed(model, period_s=1.0, min_gap_s=0.25)
+    swing = [Readings(**{**WORKING.__dict__, "drawbar_vertical_n": v}) for v in (5e3, 12e3)]
+    due = [round(t, 1) for i, t in enumerate(np.arange(0.1, 1.55, 0.1))
+           if stage.estimate(estimate(model, float(t), swing[i % 2])) is not None]
+    assert due == [0.1, 0.4, 0.7, 1.0, 1.3]
+    eager = fed(model, period_s=1.0)                       # without a gap: every sample
+    assert all(eager.estimate(estimate(model, 0.1 * (i + 1), swing[i % 2])) is not None
+               for i in range(6))
+
+
 def test_not_assessed_samples_give_advice_not_assessed_once_then_per_period(model):
     stage = fed(model)
     assert stage.estimate(estimate(model, 0.1, WORKING)).advice is not None
