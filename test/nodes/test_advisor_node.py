@@ -136,9 +136,10 @@ def test_advice_once_per_period_and_at_once_when_an_input_changes(h, model, stam
     stamped = sorted(m.header.stamp.sec * NS + m.header.stamp.nanosec
                      for m in h.received[ADVICE] if m.header.stamp.sec >= start // NS)
     assert stamped == [start, start + NS, start + 2 * NS]
-    # the rear tires let down to 0.8 bar: a change of the inputs, advised at once
+    # the rear tires let down to 0.8 bar: a change of the inputs, advised at once (once the
+    # advice_min_gap of 0.25 s since the last advice is over)
     soft = {g.name: 0.8e5 for g in model.vehicle.gears}
-    ns = start + 2 * NS + NS // 10
+    ns = start + 2 * NS + 3 * NS // 10
     sample(h, model, ns, working(model, soft), inputs=False)
     out = h.wait_stamped(ADVICE, ns)
     assert [g.inflation for g in out.gears] == pytest.approx([0.8e5] * 4)

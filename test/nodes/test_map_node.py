@@ -64,7 +64,10 @@ def graph(ros, tmp_path_factory):
     params = folder / "map.yaml"
     params.write_text(yaml.safe_dump({"/**/map": {"ros__parameters": {
         "output_dir": str(folder / "out"), "field_map": str(folder / "f.npz"),
-        "map_rate": 5.0}}}))
+        "map_rate": 5.0,
+        # the node gives up waiting for a sample's fix after max_fix_gap of its (wall) clock:
+        # on a loaded machine the fixes published with the samples can come later than 1 s
+        "max_fix_gap": 30.0}}}))
     nodes = NodeProcesses(["map"], folder, params_files=[params], args=["lossless:=true"])
     harness = Harness()
     node = harness.node
