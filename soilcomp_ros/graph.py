@@ -293,6 +293,21 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def call_on_stop_signal(on_signal) -> None:
+    """Call ``on_signal(signum)`` from a watcher thread at the first SIGINT or SIGTERM.
+
+    The signals are blocked in the calling (main) thread and in every thread it starts after
+    this call, so that none interrupts a call into rclpy midway: call before ``rclpy.init``.
+    Later signals are ignored while the process shuts down.
+    """
+    import threading
+
+    signals = {signal.SIGINT, signal.SIGTERM}
+    signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    threading.Thread(target=lambda: on_signal(signal.sigwait(signals)), name="stop-signal",
+                     daemon=True).start()
+
+
 def interrupt_on_signals() -> None:
     """Make SIGINT and SIGTERM raise KeyboardInterrupt in the main thread.
 

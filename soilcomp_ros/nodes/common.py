@@ -11,7 +11,9 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -21,6 +23,7 @@ from rclpy.qos import (
 )
 from rclpy.utilities import remove_ros_args
 
+from soilcomp_ros.graph import call_on_stop_signal
 from soilcomp_ros.pipeline.health import ERROR, OK, STALE, WARN, Status
 
 __all__ = ["OK", "WARN", "ERROR", "STALE", "Status", "Topic", "Diagnostics", "declare",
@@ -248,6 +251,11 @@ def node_main(node_classes, argv=None, description: str | None = None) -> int:
     ``node_classes`` is one class or a sequence of them; each has ``TOPICS`` (Topic) and
     ``PARAMS`` (Param), and its module docstring describes it (or ``description``). Ctrl-C
     and SIGTERM end the process with 0; a bad parameter or ROS argument with 2 and one line.
+
+    rclpy's own signal handlers are not installed: they shut the context down from another
+    thread while this one may be inside rclpy (taking a message, destroying a node), which
+    crashes now and then. A signal completes a future the executor spins on instead, and the
+    nodes are destroyed (the map node writes its outputs) before the context is shut down.
     """
     if isinstance(node_classes, type):
         node_classes = (node_classes,)
@@ -256,7 +264,9 @@ def node_main(node_classes, argv=None, description: str | None = None) -> int:
         node_classes[0].__module__].__doc__)
     try:
         parser.parse_args(remove_ros_args(argv)[1:])
-        rclpy.init(args=argv)
+        stop = Future()
+        call_on_stop_signal(stop.set_result)
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as err:          # rcl refuses the ROS arguments (a bad params file)
         print(f"{parser.prog}: cannot start: {str(err).split(', at ')[0]}", file=sys.stderr)
         return 2
@@ -269,9 +279,7 @@ def node_main(node_classes, argv=None, description: str | None = None) -> int:
             # the first log call of a process maps every loaded module to its file (rclpy
             # finds its caller with inspect): 0.2 s, spent here and not at the first WARN
             nodes[-1].get_logger().info("started")
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        executor.spin_until_future_complete(stop)
     except (ValueError, ParameterException, OSError) as err:   # config and parameters
         if len(nodes) == len(node_classes):
             raise
