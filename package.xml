@@ -38,11 +38,9 @@
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-pyproj</exec_depend>
   <exec_depend>python3-rasterio</exec_depend>
-  <exec_depend>python3-pymodbus</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-ruamel.yaml</exec_depend>
-  <!-- not in rosdep, installed with pip (README): rosbags, mcap, mcap-ros2-support, cantools,
-       pynmea2 -->
+  <!-- not in rosdep, installed with pip: requirements/not-in-rosdep.txt -->
 
   <test_depend>ament_cmake_pytest</test_depend>
   <test_depend>python3-pytest</test_depend>
