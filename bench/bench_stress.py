@@ -18,21 +18,18 @@ for the tractor and the crawler (issue 12). Context: the R package soilphysics
 
 from __future__ import annotations
 
+# isort: off
+import one_core  # noqa: F401  (before numpy: one core, single-threaded BLAS)
+# isort: on
+import contextlib
+import math
 import os
+import sys
+import time
+from pathlib import Path
+from unittest import mock
 
-for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ[_variable] = "1"
-if hasattr(os, "sched_setaffinity"):
-    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
-
-import contextlib  # noqa: E402
-import math  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-from unittest import mock  # noqa: E402
-
-import numpy as np  # noqa: E402
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
