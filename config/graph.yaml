@@ -38,3 +38,9 @@ bridges:              # live hardware: started with `soilcomp monitor --bridges`
   - name: gauge_bridge
     executable: gauge_bridge
     parameters: [params/gauge_bridge.yaml]
+foxglove:             # the live view: `soilcomp monitor --foxglove`, `soilcomp replay --foxglove`
+  # serves the graph's topics to Foxglove over a WebSocket, on 127.0.0.1 unless its parameter
+  # file says otherwise; layout: config/foxglove/soilcomp.json
+  - name: foxglove
+    executable: foxglove_node
+    parameters: [params/foxglove.yaml]

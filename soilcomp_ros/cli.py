@@ -21,6 +21,7 @@ def _monitor(args) -> int:
     from soilcomp_ros.graph import (
         check_namespace,
         check_parameter_files,
+        foxglove_view,
         interrupt_on_signals,
         load_graph,
         start_nodes,
@@ -31,6 +32,7 @@ def _monitor(args) -> int:
     namespace = check_namespace(args.namespace)
     groups = ["monitor_one_process" if args.one_process else "monitor"]
     groups += ["bridges"] if args.bridges else []
+    groups += ["foxglove"] if args.foxglove else []
     specs = load_graph(groups)
     extra = [args.params_file] if args.params_file else []
     check_parameter_files(specs, extra)      # refused here, not by each node's rcl
@@ -38,6 +40,8 @@ def _monitor(args) -> int:
                             params_files=extra)
     print(f"soilcomp monitor: started {', '.join(s.name or s.executable for s in specs)} "
           f"(Ctrl-C stops)", file=sys.stderr)
+    if args.foxglove:
+        print(f"soilcomp monitor: {foxglove_view(extra)}", file=sys.stderr)
     try:
         if args.bridges:
             _bring_up_bridges(namespace)
@@ -91,6 +95,14 @@ def _params_file_argument(parser: argparse.ArgumentParser) -> None:
                              "(config/params/); checked before any node starts")
 
 
+def _foxglove_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--foxglove", action="store_true",
+                        help="also serve the graph's topics to Foxglove (foxglove_node: a "
+                             "WebSocket on 127.0.0.1:8765; config/params/foxglove.yaml or "
+                             "--params-file set address and port; layout "
+                             "config/foxglove/soilcomp.json)")
+
+
 def _discovery_argument(parser: argparse.ArgumentParser) -> None:
     from soilcomp_ros.graph import DISCOVERY, DISCOVERY_VARIABLE
 
@@ -130,6 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     monitor.add_argument("--one-process", action="store_true",
                          help="run dynamics, stress and comparator in one process on one "
                               "executor (small tractor computers)")
+    _foxglove_argument(monitor)
     _params_file_argument(monitor)
     _discovery_argument(monitor)
     monitor.set_defaults(run=_monitor)
@@ -166,6 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "no verdict (default 0.1)")
     replay.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar on stderr (default: when stderr is a terminal)")
+    _foxglove_argument(replay)
     _params_file_argument(replay)
     _discovery_argument(replay)
     replay.set_defaults(run=_replay)

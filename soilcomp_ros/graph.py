@@ -11,7 +11,7 @@ from pathlib import Path
 import yaml
 
 PACKAGE = "soilcomp_ros"
-GROUPS = ("monitor", "monitor_one_process", "bridges")
+GROUPS = ("monitor", "monitor_one_process", "bridges", "foxglove")
 @dataclass(frozen=True)
 class NodeSpec:
     """One process of the graph: node name, executable in lib/soilcomp_ros, parameter files.
@@ -89,6 +89,15 @@ def executable_path(executable: str) -> Path:
     if not path.exists():
         raise ValueError(f"{path} does not exist: is the package built (scripts/setup.sh)?")
     return path
+
+
+def foxglove_view(params_files=()) -> str:
+    """Return where the Foxglove node serves (its parameter file, then ``params_files``)."""
+    from soilcomp_ros.pipeline.params import foxglove_url
+
+    files = [*load_graph(["foxglove"])[0].parameters, *params_files]
+    return (f"Foxglove live view on {foxglove_url(files)} (Foxglove: open connection, "
+            f"Foxglove WebSocket; layout {config_dir() / 'foxglove' / 'soilcomp.json'})")
 
 
 CHAIN_NODES = ("dynamics", "stress", "comparator", "map", "advisor")

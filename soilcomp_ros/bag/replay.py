@@ -31,6 +31,7 @@ from soilcomp_ros.graph import (
     check_namespace,
     check_parameter_files,
     executable_path,
+    foxglove_view,
     load_graph,
     overrides_file,
     security_args,
@@ -253,7 +254,7 @@ def graph_ready(node, namespace: str, subscribers: dict, publishers: dict,
 def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: float = 1.0,
            fast: bool = False, start_offset_s: float = 0.0, progress: bool | None = None,
            namespace: str = "/", timeout_s: float = 30.0, one_process: bool = False,
-           params_file=None) -> ReplayResult:
+           params_file=None, foxglove: bool = False) -> ReplayResult:
     """Play ``bag`` through the live graph and record its outputs into ``out_dir``/recording.
 
     Parameters
@@ -277,6 +278,8 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         Run the estimation nodes in one process (config/graph.yaml monitor_one_process).
     params_file : path, optional
         Parameter file the nodes read after config/params/monitor.yaml.
+    foxglove : bool
+        Also start the Foxglove node (config/graph.yaml foxglove), watched as the others.
 
     Raises
     ------
@@ -296,7 +299,8 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
     recording = out_dir / "recording"
     specs = load_graph(["monitor_one_process" if one_process else "monitor"])
     params_files = [params_file] if params_file else []
-    check_parameter_files(specs, params_files)
+    view = load_graph(["foxglove"]) if foxglove else []
+    check_parameter_files(specs + view, params_files)
     overrides = {**overrides, "lossless": fast, "field_map": str(out_dir / FIELD_MAP_FILE)}
     out_dir.mkdir(parents=True, exist_ok=True)
     params_files.append(overrides_file(out_dir / PARAMETERS_FILE, specs, overrides))
@@ -321,7 +325,7 @@ def replay(bag: Path, out_dir: Path, expected: dict, overrides: dict, *, rate: f
         with Player(node, bag, options) as player, \
                 open(out_dir / "graph.log", "w") as log:
             _fresh_recording(recording, out_dir)
-            graph = Graph(specs, params_files, namespace, recording, log)
+            graph = Graph(specs + view, params_files, namespace, recording, log)
             deadline = time.monotonic() + STARTUP_TIMEOUT_S
             while not graph_ready(node, namespace, subscribers, publishers, len(NODES)):
                 graph.check()
@@ -432,7 +436,7 @@ def _final_diagnostics(player, graph: Graph, nodes: int, timeout_s: float = 5.0)
 def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = False,
                start_offset_s: float = 0.0, progress: bool | None = None,
                namespace: str = "/", timeout_s: float = 30.0,
-               one_process: bool = False, params_file=None) -> tuple:
+               one_process: bool = False, params_file=None, foxglove: bool = False) -> tuple:
     """Replay ``bag`` with its scenario's parameters, against its offline run.
 
     The parameters are those of the offline run: config/params/monitor.yaml (or
@@ -454,11 +458,14 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
     print(f"soilcomp replay: {bag} through the live graph "
           f"({'as fast as possible' if fast else f'rate {rate:g}'}): starting the graph",
           file=sys.stderr)
+    if foxglove:
+        print(f"soilcomp replay: {foxglove_view([params_file] if params_file else [])}",
+              file=sys.stderr)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
                     rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
                     namespace=namespace, timeout_s=timeout_s, one_process=one_process,
-                    params_file=params_file)
+                    params_file=params_file, foxglove=foxglove)
     return result, reference, scenario
 
 
@@ -474,7 +481,8 @@ def run(args) -> int:
         result, reference, scenario = replay_bag(
             bag, out_dir, rate=args.rate, fast=args.fast, start_offset_s=args.start_offset,
             progress=args.progress, namespace=namespace, timeout_s=args.timeout,
-            one_process=args.one_process, params_file=args.params_file)
+            one_process=args.one_process, params_file=args.params_file,
+            foxglove=args.foxglove)
     except BagError as err:
         LOG.error("%s", err)
         return err.exit_code

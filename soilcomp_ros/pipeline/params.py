@@ -372,6 +372,14 @@ GAUGE_BRIDGE_PARAMS = (
     QUEUE_SIZE,
 )
 
+FOXGLOVE_PARAMS = (
+    Param("server_address", "127.0.0.1",
+          "address the Foxglove WebSocket server listens on (127.0.0.1: this computer only; "
+          "0.0.0.0 lets every network in)"),
+    Param("server_port", 8765, "port of the Foxglove WebSocket server (0: any free port, "
+          "named in /diagnostics)", "", (0, 65535)),
+)
+
 BRIDGES = ("vbox_bridge", "tpms_bridge", "hitch_bridge", "gauge_bridge")
 """The bridges' node names (and executables, and config/params/<name>.yaml)."""
 
@@ -385,6 +393,7 @@ NODE_PARAMS = {
     "tpms_bridge": TPMS_BRIDGE_PARAMS,
     "hitch_bridge": HITCH_BRIDGE_PARAMS,
     "gauge_bridge": GAUGE_BRIDGE_PARAMS,
+    "foxglove": FOXGLOVE_PARAMS,
 }
 """Every node's parameters by node name."""
 
@@ -618,23 +627,42 @@ def bridge_yaml(bridge: str) -> str:
     return yaml_text((bridge,), header)
 
 
+def foxglove_yaml() -> str:
+    """Return the text of config/params/foxglove.yaml."""
+    header = textwrap.fill(
+        "Parameters of the Foxglove live view, foxglove_node (`foxglove_node --help` tells "
+        "what it serves): their defaults, written from the table in "
+        "soilcomp_ros/pipeline/params.py (`python -m soilcomp_ros.pipeline.params foxglove`). "
+        "Copy the file to serve on another port, or (with care: the view has no "
+        "authentication) to other computers.", 96, break_on_hyphens=False)
+    return yaml_text(("foxglove",), header)
+
+
+def foxglove_url(params_files) -> str:
+    """Return the address the Foxglove node serves on with ``params_files`` (read in order)."""
+    values = defaults("foxglove")
+    for path in params_files:
+        values.update(params_file_values(path, ["foxglove"])["foxglove"])
+    return f"ws://{values['server_address']}:{values['server_port']}"
+
+
 def packaged_yaml() -> dict[str, str]:
     """Return the text of every config/params/*.yaml file by file name."""
-    files = {"monitor.yaml": monitor_yaml()}
+    files = {"monitor.yaml": monitor_yaml(), "foxglove.yaml": foxglove_yaml()}
     files.update({f"{bridge}.yaml": bridge_yaml(bridge) for bridge in BRIDGES})
     return files
 
 
 def main(argv=None) -> None:
-    """Print config/params/monitor.yaml, or config/params/<bridge>.yaml, as the table gives it."""
+    """Print config/params/monitor.yaml, or config/params/<name>.yaml, as the table gives it."""
     import sys
 
     args = sys.argv[1:] if argv is None else argv
     name = args[0] if args else "monitor"
     files = packaged_yaml()
     if f"{name}.yaml" not in files:
-        raise SystemExit(f"params: no parameter file {name!r} (one of: monitor, "
-                         f"{', '.join(BRIDGES)})")
+        raise SystemExit(f"params: no parameter file {name!r} (one of: "
+                         f"{', '.join(f.removesuffix('.yaml') for f in files)})")
     print(files[f"{name}.yaml"], end="")
 
 
