@@ -150,9 +150,12 @@ class FoxgloveNode(Node):
         super().__init__(self.NAME, **kwargs)
         self.params = declare(self, self.PARAMS)
         self.channels_context = foxglove.Context()
-        self.server = foxglove.start_server(
-            name="soilcomp_ros", host=self.params["server_address"],
-            port=self.params["server_port"], context=self.channels_context)
+        address, port = self.params["server_address"], self.params["server_port"]
+        try:
+            self.server = foxglove.start_server(name="soilcomp_ros", host=address, port=port,
+                                                context=self.channels_context)
+        except RuntimeError as err:           # foxglove's error: the port is taken, ...
+            raise OSError(f"no Foxglove WebSocket server on {address}:{port}: {err}") from err
         self.pending: dict[int, bytes] = {}
         self.depth_channel = foxglove.Channel(
             self.resolve_topic_name(STRESS_DEPTH), schema=STRESS_DEPTH_SCHEMA,

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.serialization import deserialize_message
 from websockets.sync.client import connect
@@ -18,7 +19,12 @@ from soilcomp_ros.graph import load_graph, node_command, overrides_file, start_p
 from soilcomp_ros.msg import CompactionRisk, RiskAssessment, StressProfile, StressProfiles
 from soilcomp_ros.nodes.common import OK
 from soilcomp_ros.nodes.foxglove_layout import layout_json
-from soilcomp_ros.nodes.foxglove_node import SERVED_TOPICS, STRESS_DEPTH, stress_depth
+from soilcomp_ros.nodes.foxglove_node import (
+    SERVED_TOPICS,
+    STRESS_DEPTH,
+    FoxgloveNode,
+    stress_depth,
+)
 from soilcomp_ros.pipeline.params import NODE_PARAMS
 from test.nodes.graph_harness import Harness, stamp
 
@@ -136,6 +142,13 @@ def test_a_client_gets_the_channels_and_the_verdicts(view):
     assert rear["sigma_z"] == [220e3, 195e3, 120e3]       # the peak across the width
     assert rear["ratio"] == pytest.approx([2.0, 1.5, 0.8])
     assert depth["vehicle"]["sigma_z"] == [300e3, 260e3, 170e3]
+
+
+def test_a_port_in_use_is_one_line_naming_it(view):
+    _, port = view
+    with pytest.raises(OSError, match=f"no Foxglove WebSocket server on 127.0.0.1:{port}: "
+                                      ".*in use"):
+        FoxgloveNode(parameter_overrides=[Parameter("server_port", value=port)])
 
 
 def test_the_view_listens_on_loopback_unless_told_otherwise():
