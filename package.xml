@@ -40,7 +40,8 @@
   <exec_depend>python3-rasterio</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-ruamel.yaml</exec_depend>
-  <!-- not in rosdep, installed with pip: requirements/not-in-rosdep.txt -->
+  <!-- not in rosdep, installed with pip: requirements/not-in-rosdep.txt; for the tests
+       websockets >= 13 (python3-websockets of Debian 12 is 10.4, without its sync client) -->
 
   <test_depend>ament_cmake_pytest</test_depend>
   <test_depend>python3-pytest</test_depend>

@@ -1,9 +1,9 @@
 """ros2 launch soilcomp_ros monitor.launch.py: the soilcomp_ros graph.
 
 Arguments: bridges:=true, use_sim_time:=true, namespace:=NS, one_process:=true,
-discovery:=subnet. Starts the nodes described in config/graph.yaml (the same description
-`soilcomp monitor` reads), with DDS discovery on this host only unless discovery:=subnet or
-ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise, each in its SROS2 enclave when
+foxglove:=true, discovery:=subnet. Starts the nodes described in config/graph.yaml (the same
+description `soilcomp monitor` reads), with DDS discovery on this host only unless
+discovery:=subnet or ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise, each in its SROS2 enclave when
 ROS_SECURITY_ENABLE=true (docs/security.md). The
 bridges are managed (lifecycle) nodes: each is asked to configure once it runs, and to
 activate once it reached inactive from configuring; one that fails to configure is logged.
@@ -62,7 +62,9 @@ def _nodes(context):
     use_sim_time = LaunchConfiguration("use_sim_time").perform(context).lower() == "true"
     namespace = LaunchConfiguration("namespace").perform(context)
     one_process = LaunchConfiguration("one_process").perform(context).lower() == "true"
-    for spec in load_graph(["monitor_one_process" if one_process else "monitor"]):
+    groups = ["monitor_one_process" if one_process else "monitor"]
+    groups += ["foxglove"] if LaunchConfiguration("foxglove").perform(context) == "true" else []
+    for spec in load_graph(groups):
         actions.append(Node(package=PACKAGE, executable=spec.executable, name=spec.name or None,
                             namespace=namespace,
                             parameters=[*spec.parameters, {"use_sim_time": use_sim_time}],
@@ -88,6 +90,10 @@ def generate_launch_description():
         DeclareLaunchArgument("namespace", default_value="",
                               description="namespace of the nodes and their relative topics, "
                                           "e.g. /tractor1"),
+        DeclareLaunchArgument("foxglove", default_value="false",
+                              description="also serve the graph's topics to Foxglove (a "
+                                          "WebSocket on 127.0.0.1:8765, config/params/"
+                                          "foxglove.yaml; layout config/foxglove/)"),
         DeclareLaunchArgument("discovery", default_value="",
                               description="DDS discovery: localhost (the default unless "
                                           f"{DISCOVERY_VARIABLE} is set) or subnet"),

@@ -45,12 +45,11 @@ def test_installed_launchers_land_in_lib_soilcomp_ros():
 
 ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
                "matplotlib": "python3-matplotlib", "can": "python3-can",
-               "serial": "python3-serial", "pymodbus": "python3-pymodbus",
-               "tqdm": "python3-tqdm", "ruamel": "python3-ruamel.yaml",
+               "serial": "python3-serial", "tqdm": "python3-tqdm", "ruamel": "python3-ruamel.yaml",
                "pyproj": "python3-pyproj", "rasterio": "python3-rasterio"}
 """Third-party modules imported by soilcomp_ros and their rosdep keys."""
-PIP_ONLY = {"rosbags", "mcap", "cantools", "pynmea2"}
-"""Imported modules rosdep has no key for: installed with pip (README, package.xml comment)."""
+PIP_FILE = ROOT / "requirements" / "not-in-rosdep.txt"
+"""What rosdep lacks (or has too old), installed with pip beside ROS (README, Dockerfile)."""
 ROS_PACKAGES = {"rclpy", "rcl_interfaces", "ament_index_python", "builtin_interfaces",
                 "std_msgs", "sensor_msgs", "geometry_msgs", "diagnostic_msgs", "rosgraph_msgs",
                 "lifecycle_msgs", "nav_msgs", "std_srvs", "launch", "launch_ros"}
@@ -60,8 +59,8 @@ PIP_PACKAGES = {"numpy": "numpy", "scipy": "scipy", "yaml": "PyYAML", "rosbags":
                 "matplotlib": "matplotlib", "tqdm": "tqdm", "mcap": "mcap",
                 "ruamel": "ruamel.yaml", "can": "python-can", "cantools": "cantools",
                 "pymodbus": "pymodbus", "serial": "pyserial", "pynmea2": "pynmea2",
-                "pyproj": "pyproj", "rasterio": "rasterio"}
-"""Imported module -> pip distribution, for setup.py."""
+                "pyproj": "pyproj", "rasterio": "rasterio", "foxglove": "foxglove-sdk"}
+"""Imported module -> pip distribution, for setup.py and PIP_FILE."""
 PIP_PART = ("physics", "protocols", "pipeline", "bag")
 """The folders `pip install .` installs (setup.py's packages)."""
 
@@ -83,15 +82,26 @@ def third_party_imports(paths) -> dict:
     return found
 
 
-def test_package_xml_declares_every_import_rosdep_knows():
+def pip_only_modules() -> set:
+    """Return the modules of the distributions PIP_FILE lists (each must be known)."""
+    lines = PIP_FILE.read_text().splitlines()
+    listed = {re.split(r"[<>=!~ ]", line)[0] for line in lines if line and line[0] != "#"}
+    modules = {m for m, distribution in PIP_PACKAGES.items() if distribution in listed}
+    assert {PIP_PACKAGES[m] for m in modules} == listed, f"unknown in {PIP_FILE.name}"
+    return modules
+
+
+def test_package_xml_and_the_pip_list_declare_every_import():
     package = parse_package(ROOT / "package.xml")
     declared = {d.name for d in package.build_depends + package.exec_depends
                 + package.buildtool_depends + package.build_export_depends}
     sources = [*(ROOT / "soilcomp_ros").rglob("*.py"), *(ROOT / "launch").glob("*.py")]
     imports = third_party_imports(sources)
-    unknown = set(imports) - ROSDEP_KEYS.keys() - PIP_ONLY - ROS_PACKAGES
-    assert not unknown, f"imports with no rosdep key or pip note: {unknown}"
-    needed = {ROSDEP_KEYS.get(m, m) for m in imports if m not in PIP_ONLY}
+    pip_only = pip_only_modules()
+    unknown = set(imports) - ROSDEP_KEYS.keys() - pip_only - ROS_PACKAGES
+    assert not unknown, f"imports with no rosdep key, not in {PIP_FILE.name}: {unknown}"
+    assert pip_only <= set(imports), f"{PIP_FILE.name} lists what nothing imports"
+    needed = {ROSDEP_KEYS.get(m, m) for m in imports if m not in pip_only}
     assert needed <= declared, f"not in package.xml: {needed - declared}"
     assert declared - needed - INFRASTRUCTURE <= {"ament_cmake", "ament_cmake_python",
                                                   "rosidl_default_generators"}, \

@@ -67,7 +67,7 @@ def profiles():
 
 
 def test_every_process_of_the_graph_has_an_enclave_with_a_profile_per_node(profiles):
-    specs = load_graph(["monitor", "monitor_one_process", "bridges"])
+    specs = load_graph(["monitor", "monitor_one_process", "bridges", "foxglove"])
     expected = {f"/soilcomp/{spec.name or spec.executable}": set(spec_nodes(spec))
                 for spec in specs}
     expected["/soilcomp/tools"] = {"soilcomp_player", "soilcomp_replay", "soilcomp_recorder",
@@ -93,7 +93,7 @@ def test_each_node_may_use_exactly_the_topics_of_its_table(profiles):
                 own_services(name), (path, name)
             assert not rules(profile, "services", "request"), (path, name)
             checked += 1
-    assert checked == 5 + 5 + len(BRIDGES)
+    assert checked == 5 + 5 + len(BRIDGES) + 1   # the chain apart, in one process; foxglove
 
 
 def test_the_commands_may_play_the_inputs_record_the_outputs_and_bring_up_the_bridges(profiles):
@@ -119,7 +119,7 @@ def test_the_commands_may_play_the_inputs_record_the_outputs_and_bring_up_the_br
 def test_with_sros2_on_every_process_runs_in_its_enclave_of_the_policy(profiles, monkeypatch):
     from soilcomp_ros.graph import TOOLS_ENCLAVE, node_command, security_args
 
-    specs = load_graph(["monitor", "monitor_one_process", "bridges"])
+    specs = load_graph(["monitor", "monitor_one_process", "bridges", "foxglove"])
     monkeypatch.delenv("ROS_SECURITY_ENABLE", raising=False)
     assert not any("--enclave" in node_command(s) for s in specs) and not security_args("/x")
     monkeypatch.setenv("ROS_SECURITY_ENABLE", "true")

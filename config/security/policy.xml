@@ -298,6 +298,47 @@ test/test_security_policy.py holds this file against the nodes' topic tables.
         </profile>
       </profiles>
     </enclave>
+    <!-- foxglove_node (the live view: it only subscribes; the WebSocket it serves is outside DDS) -->
+    <enclave path="/soilcomp/foxglove">
+      <profiles>
+        <profile ns="/" node="foxglove">
+          <topics publish="ALLOW">
+            <topic>/diagnostics</topic>
+            <topic>/parameter_events</topic>
+            <topic>/rosout</topic>
+          </topics>
+          <topics subscribe="ALLOW">
+            <topic>vehicle/imu</topic>
+            <topic>vehicle/ground_speed</topic>
+            <topic>vehicle/hitch_force</topic>
+            <topic>vehicle/tire_pressure</topic>
+            <topic>soil/earth_pressure</topic>
+            <topic>vehicle/fix</topic>
+            <topic>vehicle/heading</topic>
+            <topic>soil/moisture</topic>
+            <topic>soilcomp/loads</topic>
+            <topic>soilcomp/contact_patches</topic>
+            <topic>soilcomp/stress_profiles</topic>
+            <topic>soilcomp/risk</topic>
+            <topic>soilcomp/gauge_prediction</topic>
+            <topic>soilcomp/advice</topic>
+            <topic>soilcomp/risk_map</topic>
+            <topic>/diagnostics</topic>
+            <topic>/clock</topic>
+            <topic>/parameter_events</topic>
+          </topics>
+          <services reply="ALLOW">
+            <service>~describe_parameters</service>
+            <service>~get_parameter_types</service>
+            <service>~get_parameters</service>
+            <service>~get_type_description</service>
+            <service>~list_parameters</service>
+            <service>~set_parameters</service>
+            <service>~set_parameters_atomically</service>
+          </services>
+        </profile>
+      </profiles>
+    </enclave>
     <!-- vbox_bridge (managed node: lifecycle services) -->
     <enclave path="/soilcomp/vbox_bridge">
       <profiles>
