@@ -12,16 +12,11 @@ import html
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
-import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from soilcomp_ros.bag.run import Run  # noqa: E402
-from soilcomp_ros.bag.summary import RunSummary, hold_durations  # noqa: E402
-from soilcomp_ros.physics.risk import RISK_CLASSES, TERRANIMO  # noqa: E402
+from soilcomp_ros.bag.run import Run
+from soilcomp_ros.bag.summary import RunSummary, hold_durations
+from soilcomp_ros.physics.risk import RISK_CLASSES, TERRANIMO
 
 REPORT_DEPTHS_M = (0.1, 0.2, 0.3, 0.5, 0.8)
 """Depths of the summary table (m)."""
@@ -170,12 +165,27 @@ def format_summary(summary: RunSummary) -> str:
 
 # --- plots -----------------------------------------------------------------------------------
 
+def _pyplot():
+    """Return matplotlib.pyplot on the Agg backend, imported by the first plot only.
+
+    The summary text alone (``--no-report``) needs no matplotlib, whose import costs more
+    than the offline analysis of a bag.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def _elapsed(run: Run, t_s) -> np.ndarray:
     return np.asarray(t_s, dtype=float) - run.start_s
 
 
 def plot_depth_profile(run: Run, summary: RunSummary, path: Path) -> Path:
     """Peak sigma_z against depth per gear, the Pc profile and the class lines; save to path."""
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
     depths = summary.depths_m
     colours = plt.get_cmap("tab10")
@@ -224,6 +234,7 @@ def plot_gauges(run: Run, path: Path) -> Path | None:
     if not run.gauges:
         return None
     depths = sorted({g.depth_m for g in run.gauges.values()})
+    plt = _pyplot()
     fig, axes = plt.subplots(len(depths), 1, figsize=(9, 2.6 * len(depths) + 0.8),
                              sharex=True, squeeze=False)
     predicted_t = [g.predicted_t_s for g in run.gauges.values() if g.predicted_t_s.size]
@@ -256,6 +267,9 @@ def plot_risk_timeline(run: Run, path: Path) -> Path | None:
     t = _elapsed(run, run.risk_t_s[order])
     held = hold_durations(run.risk_t_s[order])
     names = run.risk_names
+    from matplotlib.patches import Patch
+
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 0.55 * len(names) + 1.6))
     for row in range(len(names)):
         levels = run.risk_level[order, row]
@@ -278,6 +292,7 @@ def plot_loads(run: Run, path: Path) -> Path | None:
     """Total vertical load per gear over time (kN)."""
     if not run.load_t_s.size:
         return None
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4))
     for i, name in enumerate(run.gear_names):
         ax.plot(_elapsed(run, run.load_t_s), run.load_n[:, i] * KPA, label=name)
@@ -295,7 +310,7 @@ def plot_field_map(run: Run, path: Path) -> Path | None:
         return None
     from soilcomp_ros.mapping.outputs import picture
 
-    fig, ax = plt.subplots(figsize=(9, 7))
+    fig, ax = _pyplot().subplots(figsize=(9, 7))
     picture(run.field_map, run.risk_classes, ax)
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     fig.set_size_inches(9, min(9.0, max(2.5, 7.5 * abs(y1 - y0) / abs(x1 - x0) + 1.5)))
@@ -305,7 +320,7 @@ def plot_field_map(run: Run, path: Path) -> Path | None:
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    _pyplot().close(fig)
     return path
 
 

@@ -1,6 +1,8 @@
 """Report: summary text tables, PNG plots of sensible size, one HTML page embedding them."""
 import base64
 import struct
+import subprocess
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -49,6 +51,19 @@ def test_summary_lists_warnings_and_no_verdicts():
     assert "overall worst: no assessed verdict" in text
     assert "no verdict came" in text
     assert "Warnings:\n  - no messages on /soilcomp/risk" in text
+
+
+def test_the_summary_alone_imports_no_plotting(input_bag):  # noqa: F811
+    # --no-report prints the summary without importing matplotlib (it costs more than the
+    # analysis of a bag); a fresh interpreter, as the command runs
+    code = ("import sys; from soilcomp_ros.bag.analysis import main; "
+            f"code = main([{str(input_bag)!r}, '--no-report', '--no-progress']); "
+            "print('plotting imported' if 'matplotlib' in sys.modules else 'no plotting'); "
+            "sys.exit(code)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "overall worst" in done.stdout and done.stdout.endswith("no plotting\n")
 
 
 def test_report_files_of_an_offline_run(tmp_path, input_bag, layout):  # noqa: F811
