@@ -14,8 +14,9 @@ A sample not assessed gives an advice not assessed, with the reason, on the same
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -73,6 +74,17 @@ def point_from_estimate(estimate, speed_mps: float | None = None,
     inflation = {k: v for k, v in estimate.inflation_pa.items() if math.isfinite(v)}
     return OperatingPoint(loads.total_n, loads.lateral_shift_m, loads.longitudinal_shift_m,
                           inflation, speed_mps, estimate.patches, site_load_n)
+
+
+def _advice_sample(advisor: Advisor, stamp_s: float, point: OperatingPoint, strength,
+                   degraded_reason: str) -> AdviceSample:
+    """Return the AdviceSample of ``advisor``'s advice at ``point`` against ``strength``."""
+    try:
+        advice = advisor.advise(point, strength)
+    except ValueError as err:
+        return AdviceSample(stamp_s, None, (f"No advice: {err}.",), degraded_reason,
+                            f"no advice: {err}")
+    return AdviceSample(stamp_s, advice, tuple(advice_lines(advice)), degraded_reason)
 
 
 class AdviceStage:
@@ -175,10 +187,19 @@ class AdviceStage:
 
         For the advice of one chosen sample, e.g. a run's worst: call it when a verdict's
         overall sigma_z / Pc beats the run's so far, with the speed, hitch force and soil
-        moisture of that moment still at hand.
+        moisture of that moment still at hand; or see :meth:`advise_later`.
         """
-        return self._advise(estimate.stamp_s, point_from_estimate(estimate),
-                            estimate.degraded_reason, estimate.not_assessed_reason, True)
+        return self.advise_later(estimate)()
+
+    def advise_later(self, estimate) -> Callable[[], AdviceSample]:
+        """Return :meth:`advise` of an Estimate as a call to make later, when needed.
+
+        The speed, hitch force and Pc of the estimate's stamp are taken now; the advice (the
+        costly part) when the returned function is called. For a run's worst moment, which
+        later samples may beat many times before the run ends.
+        """
+        return self._prepare(estimate.stamp_s, point_from_estimate(estimate),
+                             estimate.degraded_reason, estimate.not_assessed_reason, True)
 
     def sample(self, stamp_s: float, point: OperatingPoint | None, degraded_reason: str = "",
                not_assessed_reason: str = "") -> AdviceSample | None:
@@ -187,11 +208,16 @@ class AdviceStage:
         The stage fills in the speed and the hitch's load valid at the sample's stamp (None,
         and a degraded reason, when stale) and the Pc of the soil moisture then.
         """
-        return self._advise(stamp_s, point, degraded_reason, not_assessed_reason, False)
+        advice = self._prepare(stamp_s, point, degraded_reason, not_assessed_reason, False)
+        return None if advice is None else advice()
 
-    def _advise(self, stamp_s: float, point: OperatingPoint | None, degraded_reason: str,
-                not_assessed_reason: str, now: bool) -> AdviceSample | None:
-        """Advise on a sample when it is due, or ``now``."""
+    def _prepare(self, stamp_s: float, point: OperatingPoint | None, degraded_reason: str,
+                 not_assessed_reason: str, now: bool) -> Callable[[], AdviceSample] | None:
+        """Return the advice on a sample, as a function of no argument, when it is due.
+
+        None when it is not due (and not ``now``); the advice's inputs (speed, hitch load, Pc
+        at the stamp) are taken here, the advice itself when the function is called.
+        """
         reasons = [degraded_reason] if degraded_reason else []
         strength = self.moisture.strength(stamp_s)
         if point is None:
@@ -199,8 +225,9 @@ class AdviceStage:
             if not (now or self._due(stamp_s, inputs)):
                 return None
             reason = not_assessed_reason or "no operating point"
-            return AdviceSample(stamp_s, None, (f"No advice: {reason}.",), degraded_reason,
-                                reason)
+            sample = AdviceSample(stamp_s, None, (f"No advice: {reason}.",), degraded_reason,
+                                  reason)
+            return lambda: sample
         speed, why = self.inputs.value_at("ground_speed", stamp_s)
         if why:
             reasons.append(why)
@@ -215,12 +242,8 @@ class AdviceStage:
                                else point.speed_mps, point.patches, site_load)
         if not (now or self._due(stamp_s, self._inputs(point, strength))):
             return None
-        try:
-            advice = self.advisor.advise(point, strength)
-        except ValueError as err:
-            return AdviceSample(stamp_s, None, (f"No advice: {err}.",), "; ".join(reasons),
-                                f"no advice: {err}")
-        return AdviceSample(stamp_s, advice, tuple(advice_lines(advice)), "; ".join(reasons))
+        return partial(_advice_sample, self.advisor, stamp_s, point, strength,
+                       "; ".join(reasons))
 
     def _inputs(self, point: OperatingPoint, strength) -> _Inputs:
         speed = point.speed_mps if point.speed_mps is not None else math.inf

@@ -385,9 +385,9 @@ class OfflineChain:
         self.mapper = mapper
         self.moisture = moisture
         self.advisor = advisor
-        self.worst_advice = None
-        """AdviceSample of the sample with the highest overall sigma_z / Pc so far."""
         self._worst_ratio = -math.inf
+        self._advise_worst = None          # AdviceStage.advise_later of the worst sample
+        self._worst_advice = None
 
     def imu(self, msg) -> ChainOutputs:
         """Take an Imu message through the whole chain."""
@@ -407,8 +407,19 @@ class OfflineChain:
         if self.advisor is not None and verdict is not None and verdict.overall is not None \
                 and verdict.overall.worst_ratio > self._worst_ratio:
             self._worst_ratio = verdict.overall.worst_ratio
-            self.worst_advice = self.advisor.advise(estimate)
+            self._advise_worst, self._worst_advice = self.advisor.advise_later(estimate), None
         return ChainOutputs(estimate, stress, verdict, predictions)
+
+    @property
+    def worst_advice(self):
+        """AdviceSample of the sample with the highest overall sigma_z / Pc so far (None: none).
+
+        Advised when asked for, with the speed, hitch force and Pc of the sample's moment: a
+        run's worst is beaten many times on the way, and each advice costs about ten verdicts.
+        """
+        if self._worst_advice is None and self._advise_worst is not None:
+            self._worst_advice = self._advise_worst()
+        return self._worst_advice
 
     def soil_moisture(self, msg) -> ChainOutputs:
         """Hand a SoilMoisture to the comparator's and the advisor's Pc."""

@@ -157,3 +157,20 @@ def test_advise_now_gives_the_advice_of_a_chosen_sample_and_keeps_the_period(mod
     assert stage.estimate(estimate(model, 1.1, WORKING)) is not None
     missing = stage.advise(Estimate(1.2, not_assessed_reason="x"))
     assert missing.advice is None and missing.not_assessed_reason == "x"
+
+
+def test_advice_later_is_that_of_its_moment_after_the_inputs_moved_on(model):
+    # the chain advises on a run's worst sample when asked, long after it: the speed and
+    # hitch load are those at the sample's stamp, though newer samples have pushed them out
+    # of the stage's history and a 9 km/h speed is now valid
+    stage = fed(model)
+    chosen = estimate(model, 0.1, WORKING)
+    now, later = stage.advise(chosen), stage.advise_later(chosen)
+    for i in range(1, 1500):
+        stage.speed(speed_msg(0.1 + 0.1 * i, 9 * KMH))
+        stage.hitch(hitch_msg(0.1 + 0.1 * i, 40e3, 12e3))
+    advised = later()
+    assert advised.lines == now.lines and not advised.degraded_reason
+    assert advised.advice.speed_mps == pytest.approx(3 * KMH)
+    assert advised.advice.site_load_n == pytest.approx(5.16e3)
+    assert stage.advise(chosen).degraded_reason        # asked now, its inputs are gone

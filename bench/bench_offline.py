@@ -1,0 +1,154 @@
+"""Offline analysis of the default bag on one core: seconds and x real time, new and old path.
+
+Pins itself to one CPU (and BLAS to one thread), then analyses the default bundled bag
+(seed000_6kmh) offline, timed from the first message read to the summary (wall and CPU
+seconds, median of the runs), by
+
+- the new path: the chain's inputs decoded in bulk to the fields it reads, and the run's
+  worst sample advised on once, at the end;
+- the same, advising on every sample that beats the run's worst so far (as before);
+- the old path: every message decoded whole by rosbags, one by one, and advising on every
+  new worst;
+
+checks that all give the same run, and prints the physics core's share (loads, patches and
+profiles of the run's samples, timed alone: the floor of the chain without faster physics).
+Then the whole command (``soilcomp analyze BAG --no-report``) in a fresh interpreter, beside
+the import of matplotlib.pyplot that the summary paid for before plotting was imported lazily.
+
+    python bench/bench_offline.py [BAG] [--runs 5]
+
+Target: 100 x real time or more (new path, median wall time).
+"""
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"          # one core: no BLAS threads (set before numpy loads)
+
+import argparse  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import soilcomp_ros.bag.offline as offline_module  # noqa: E402
+from soilcomp_ros.bag.reading import messages  # noqa: E402
+from soilcomp_ros.bag.replay import DEFAULT_BAG, resolve_bag  # noqa: E402
+from soilcomp_ros.bag.report import format_summary  # noqa: E402
+from soilcomp_ros.bag.summary import summarize  # noqa: E402
+from soilcomp_ros.physics.model import CompactionModel  # noqa: E402
+from soilcomp_ros.pipeline.advisor import AdviceStage  # noqa: E402
+
+TARGET_FACTOR = 100.0
+ADVISE_LATER = AdviceStage.advise_later
+PATHS = {"new": (True, False), "bulk, every worst advised": (True, True),
+         "old (rosbags one by one)": (False, True)}
+"""Path name: (chain_fields, advise_every_worst)."""
+
+
+def _clock():
+    return time.perf_counter(), time.process_time()
+
+
+def _advise_now(stage, estimate):
+    """AdviceStage.advise_later that advises at once (the chain's old way with the worst)."""
+    sample = ADVISE_LATER(stage, estimate)()
+    return lambda: sample
+
+
+def analyse(bag, chain_fields: bool, advise_every_worst: bool):
+    """Return (run, summary, wall s, CPU s) from the first message read to the summary."""
+    started = []
+
+    def timed_messages(*args, **kwargs):
+        started.append(_clock())
+        yield from messages(*args, **{**kwargs, "chain_fields": chain_fields})
+
+    offline_module.messages = timed_messages
+    if advise_every_worst:
+        AdviceStage.advise_later = _advise_now
+    try:
+        run = offline_module.offline(bag, progress=False)
+        summary = summarize(run)
+    finally:
+        offline_module.messages = messages
+        AdviceStage.advise_later = ADVISE_LATER
+    wall, cpu = _clock()
+    return run, summary, wall - started[0][0], cpu - started[0][1]
+
+
+def physics_alone(bag) -> float:
+    """Return the CPU s of the physics core for the run's samples, each called alone."""
+    readings, real = [], CompactionModel.loads_and_patches
+
+    def keep(model, r):
+        readings.append((model, r))
+        return real(model, r)
+
+    CompactionModel.loads_and_patches = keep
+    try:
+        offline_module.offline(bag, progress=False)
+    finally:
+        CompactionModel.loads_and_patches = real
+    start = time.process_time()
+    for model, r in readings:
+        model.profiles(model.loads_and_patches(r)[1])
+    return time.process_time() - start
+
+
+def command_wall_s(argv) -> float:
+    """Return the wall time of a fresh interpreter running ``argv`` (python -c/-m ...)."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, *argv], check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def main(argv=None) -> int:
+    """Run the benchmark; return 0 (the figures are the result, PASS/FAIL is printed)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("bag", nargs="?", default=DEFAULT_BAG, help="bag (default: %(default)s)")
+    parser.add_argument("--runs", type=int, default=5, help="runs of each path (default 5)")
+    args = parser.parse_args(argv)
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    bag = resolve_bag(args.bag)
+    analyse(bag, True, False)                 # warm-up: imports, kernels, typestore
+    times = {name: [] for name in PATHS}
+    results = {}
+    for _ in range(args.runs):                # interleaved, so that load on the machine is shared
+        for name, path in PATHS.items():
+            run, summary, wall, cpu = analyse(bag, *path)
+            times[name].append((wall, cpu))
+            results[name] = (run, summary)
+    duration = run.end_s - run.start_s
+    print(f"bag {bag.name}: {duration:.1f} s, {sum(run.counts.values())} messages and outputs, "
+          f"{run.risk_t_s.size} samples assessed; one CPU, median of {args.runs} runs, from the "
+          "first message read to the summary:")
+    print(f"  {'path':28s} {'wall s':>8s} {'CPU s':>8s} {'x real time':>12s}")
+    for name, samples in times.items():
+        wall, cpu = np.median(samples, axis=0)
+        print(f"  {name:28s} {wall:8.3f} {cpu:8.3f} {duration / wall:12.1f}")
+    (new_run, new_summary), *others = results.values()
+    same = all(format_summary(new_summary) == format_summary(summary)
+               and new_run.advice == run.advice and all(
+                   np.array_equal(getattr(new_run, a), getattr(run, a), equal_nan=True)
+                   for a in ("load_n", "contact_stress_pa", "peak_stress_pa", "risk_level",
+                             "risk_ratio"))
+               for run, summary in others)
+    print(f"  same run, advice and summary from every path: {'yes' if same else 'NO'}")
+    physics = physics_alone(bag)
+    print(f"  physics core alone (loads, patches, profiles of the {run.risk_t_s.size} samples): "
+          f"{physics:.3f} CPU s = {duration / physics:.1f} x real time")
+    factor = duration / np.median([w for w, _ in times["new"]])
+    print(f"\noffline factor: {factor:.1f} x real time (target >= {TARGET_FACTOR:g} x, median "
+          f"wall, new path): {'PASS' if factor >= TARGET_FACTOR else 'FAIL'}")
+    command = ["-m", "soilcomp_ros.bag.analysis", str(bag), "--no-report", "--no-progress"]
+    whole = np.median([command_wall_s(command) for _ in range(3)])
+    pyplot = np.median([command_wall_s(["-c", "import matplotlib.pyplot"]) for _ in range(3)])
+    print(f"whole command `soilcomp analyze {bag.name} --no-report` in a fresh interpreter: "
+          f"{whole:.2f} s wall (imports, bag check, set-up included: {duration / whole:.1f} x); "
+          f"importing matplotlib.pyplot, which it paid before: {pyplot:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
