@@ -20,29 +20,27 @@ the import of matplotlib.pyplot that the summary paid for before plotting was im
 Target: 100 x real time or more (new path, median CPU time on the one CPU: the wall time is
 that too on an idle machine, and longer by whatever else runs on that CPU).
 """
-import os
+# isort: off
+import one_core  # noqa: F401  (before numpy: one core, single-threaded BLAS)
+# isort: on
+import argparse
+import subprocess
+import sys
+import time
+from collections import Counter
+from contextlib import closing
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ[_var] = "1"          # one core: no BLAS threads (set before numpy loads)
+import numpy as np
 
-import argparse  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from collections import Counter  # noqa: E402
-from contextlib import closing  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-import soilcomp_ros.bag.offline as offline_module  # noqa: E402
-from soilcomp_ros.bag.common import build_typestore, open_bag  # noqa: E402
-from soilcomp_ros.bag.reading import connections, messages  # noqa: E402
-from soilcomp_ros.bag.replay import DEFAULT_BAG, resolve_bag  # noqa: E402
-from soilcomp_ros.bag.report import format_summary  # noqa: E402
-from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, MOISTURE_TOPICS  # noqa: E402
-from soilcomp_ros.bag.summary import summarize  # noqa: E402
-from soilcomp_ros.physics.model import CompactionModel  # noqa: E402
-from soilcomp_ros.pipeline.advisor import AdviceStage  # noqa: E402
+import soilcomp_ros.bag.offline as offline_module
+from soilcomp_ros.bag.common import build_typestore, open_bag
+from soilcomp_ros.bag.reading import connections, messages
+from soilcomp_ros.bag.replay import DEFAULT_BAG, resolve_bag
+from soilcomp_ros.bag.report import format_summary
+from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, MOISTURE_TOPICS
+from soilcomp_ros.bag.summary import summarize
+from soilcomp_ros.physics.model import CompactionModel
+from soilcomp_ros.pipeline.advisor import AdviceStage
 
 TARGET_FACTOR = 100.0
 ADVISE_LATER = AdviceStage.advise_later
@@ -126,7 +124,6 @@ def main(argv=None) -> int:
     parser.add_argument("bag", nargs="?", default=DEFAULT_BAG, help="bag (default: %(default)s)")
     parser.add_argument("--runs", type=int, default=5, help="runs of each path (default 5)")
     args = parser.parse_args(argv)
-    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     bag = resolve_bag(args.bag)
     analyse(bag, True, False)                 # warm-up: imports, kernels, typestore
     times = {name: [] for name in PATHS}
