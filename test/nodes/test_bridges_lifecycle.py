@@ -144,18 +144,20 @@ def test_launch_file_starts_the_bridges_as_lifecycle_nodes_configured_then_activ
     arguments = {a.args[0]: a.kwargs["default_value"] for a in description.args[0]
                  if type(a).__name__ == "DeclareLaunchArgument"}
     assert arguments == {"bridges": "false", "use_sim_time": "false", "namespace": "",
-                         "one_process": "false", "discovery": ""}
+                         "one_process": "false", "foxglove": "false", "discovery": ""}
     monkeypatch.setattr(sys.modules["launch.substitutions"].LaunchConfiguration, "perform",
                         lambda self, context: context.arguments[self.args[0]], raising=False)
     monkeypatch.delenv(DISCOVERY_VARIABLE, raising=False)
     actions = space["_nodes"](Context(bridges="true", use_sim_time="false", namespace="/t1",
-                                      one_process="false", discovery=""))
+                                      one_process="false", foxglove="false", discovery=""))
     # DDS discovery on this host unless discovery:=subnet, as soilcomp monitor has it
     assert actions[0].args == (DISCOVERY_VARIABLE, "LOCALHOST")
     opened = space["_nodes"](Context(bridges="false", use_sim_time="false", namespace="",
-                                     one_process="false", discovery="subnet"))
+                                     one_process="false", foxglove="true", discovery="subnet"))
     assert opened[0].args == (DISCOVERY_VARIABLE, "SUBNET")
     assert type(opened[0]).__name__ == "SetEnvironmentVariable"
+    assert [a.kwargs["executable"] for a in opened[1:]] == [
+        s.executable for s in load_graph(["monitor", "foxglove"])]
     nodes = [a for a in actions if type(a).__name__ in ("Node", "LifecycleNode")]
     lifecycle = {a.kwargs["name"]: a for a in nodes if type(a).__name__ == "LifecycleNode"}
     assert set(lifecycle) == {s.name for s in load_graph(["bridges"])}
@@ -175,5 +177,6 @@ def test_launch_file_starts_the_bridges_as_lifecycle_nodes_configured_then_activ
         assert activate.kwargs["event"].kwargs["transition_id"] == Transition.TRANSITION_ACTIVATE
         assert any(h.kwargs["goal_state"] == "unconfigured" for h in handlers), name
     without = space["_nodes"](Context(bridges="false", use_sim_time="true", namespace="",
-                                      one_process="true", discovery="localhost"))
+                                      one_process="true", foxglove="false",
+                                      discovery="localhost"))
     assert not any(type(a).__name__ == "LifecycleNode" for a in without)
