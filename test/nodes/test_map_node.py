@@ -32,18 +32,22 @@ PATCHES, PROFILES, RISK_MAP = ("/soilcomp/contact_patches", "/soilcomp/stress_pr
 SAMPLES = 60
 
 
-def samples():
-    """Yield the fixes, headings and chain outputs of a tractor driving 12 m east at 10 Hz."""
+def samples(t0_s: float):
+    """Yield the fixes, headings and chain outputs of a tractor driving 12 m east at 10 Hz.
+
+    Stamped from ``t0_s`` (s): the node runs on its wall clock, as live, and gives up waiting
+    for the fix after a sample once its clock is max_fix_gap past the sample's stamp.
+    """
     loads, patches, profiles = drive.sample()
     inflation = {g.name: g.inflation_pa for g in drive.model().vehicle.gears}
     for k in range(SAMPLES):
-        t = drive.T0 + k / 10
+        t = t0_s + k / 10
         lat, lon = drive.latlon(0.2 * k, 0.0)
         yield t, lat, lon, Estimate(t, loads, patches, inflation), StressEstimate(t, profiles)
 
 
-def ros_messages(model):
-    for t, lat, lon, estimate, stress in samples():
+def ros_messages(model, t0_s: float):
+    for t, lat, lon, estimate, stress in samples(t0_s):
         ns = round(t * 1e9)
         fix = NavSatFix(latitude=lat, longitude=lon, altitude=100.0)
         fix.status.status = fix.status.STATUS_FIX
@@ -65,9 +69,10 @@ def graph(ros, tmp_path_factory):
     params.write_text(yaml.safe_dump({"/**/map": {"ros__parameters": {
         "output_dir": str(folder / "out"), "field_map": str(folder / "f.npz"),
         "map_rate": 5.0,
-        # the node gives up waiting for a sample's fix after max_fix_gap of its (wall) clock:
-        # on a loaded machine the fixes published with the samples can come later than 1 s
+        # the samples are stamped from now on: on a loaded machine the fix that follows a
+        # sample can come more than the default 1 s of the node's clock after its stamp
         "max_fix_gap": 30.0}}}))
+    t0_s = float(math.floor(time.time()))
     nodes = NodeProcesses(["map"], folder, params_files=[params], args=["lossless:=true"])
     harness = Harness()
     node = harness.node
@@ -83,16 +88,16 @@ def graph(ros, tmp_path_factory):
         harness.wait_for(lambda: all(node.count_subscribers(t) for t in
                                      (FIX, HEADING, PATCHES, PROFILES)), 30.0, "map node up")
         model = drive.model()
-        first = next(ros_messages(model))
+        first = next(ros_messages(model, t0_s))
 
         def first_fix_taken() -> bool:               # the sensor readers are volatile
             harness.publish(FIX, first[0])
             return call(harness, "/map/statistics").success
         harness.wait_for(first_fix_taken, 20.0, "the first fix taken")
-        for messages in ros_messages(model):
+        for messages in ros_messages(model, t0_s):
             for topic, msg in zip((FIX, HEADING, PATCHES, PROFILES), messages, strict=True):
                 harness.publish(topic, msg)
-        yield nodes, harness, folder
+        yield nodes, harness, folder, t0_s
     finally:
         codes = nodes.stop()
         harness.close()
@@ -111,7 +116,7 @@ def call(harness, service: str) -> Trigger.Response:
 
 
 def test_the_statistics_service_answers_while_mapping(graph):
-    _, harness, _ = graph
+    _, harness, _, _ = graph
     harness.wait_for(lambda: json.loads(call(harness, "/map/statistics").message)
                      .get("mapped", 0) >= SAMPLES - 1, 20.0,
                      lambda: call(harness, "/map/statistics").message)
@@ -122,7 +127,7 @@ def test_the_statistics_service_answers_while_mapping(graph):
 
 
 def test_the_risk_map_is_an_occupancy_grid_of_the_levels(graph):
-    _, harness, _ = graph
+    _, harness, _, _ = graph
     harness.wait_for(lambda: harness.received[RISK_MAP], 20.0, "a risk map")
     grid = harness.received[RISK_MAP][-1]
     assert grid.header.frame_id == "map" and grid.info.resolution == pytest.approx(0.5)
@@ -132,7 +137,7 @@ def test_the_risk_map_is_an_occupancy_grid_of_the_levels(graph):
 
 
 def test_the_outputs_are_written_on_request(graph):
-    _, harness, folder = graph
+    _, harness, folder, _ = graph
     answer = call(harness, "/map/write_outputs")
     assert answer.success, answer.message
     geojson = json.loads((folder / "out" / "field.geojson").read_text())
@@ -142,20 +147,21 @@ def test_the_outputs_are_written_on_request(graph):
 
 
 def test_the_map_written_at_shutdown_equals_the_offline_stage(graph):
-    nodes, harness, folder = graph
+    nodes, harness, folder, t0_s = graph
     assert call(harness, "/map/statistics").success
     assert nodes.stop() == [0]
-    live = FieldMap.load(folder / "f.npz", "field", **offline_mapper().expected())
-    offline = offline_mapper().map
+    offline = offline_mapper(t0_s)
+    live = FieldMap.load(folder / "f.npz", "field", **offline.expected())
+    offline = offline.map
     for name in ("column", "row", "ratio", "pc_pa", "passes", "last_s"):
         np.testing.assert_array_equal(getattr(live.cells(), name),
                                       getattr(offline.cells(), name))
 
 
-def offline_mapper() -> FieldMapper:
+def offline_mapper(t0_s: float = drive.T0) -> FieldMapper:
     model = drive.model()
     mapper = FieldMapper(model, MapSettings())
-    for fix, heading, patches, profiles in ros_messages(model):
+    for fix, heading, patches, profiles in ros_messages(model, t0_s):
         mapper.fix(fix)
         mapper.heading(heading)
         mapper.patches(convert.estimate_from_msg(patches, model.vehicle))
