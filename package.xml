@@ -42,7 +42,7 @@
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-ruamel.yaml</exec_depend>
   <!-- not in rosdep, installed with pip (README): rosbags, mcap, mcap-ros2-support, cantools,
-       pynmea2 -->
+       pynmea2, dask, distributed, pyarrow -->
 
   <test_depend>ament_cmake_pytest</test_depend>
   <test_depend>python3-pytest</test_depend>

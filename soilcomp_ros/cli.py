@@ -102,7 +102,9 @@ def _discovery_argument(parser: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``soilcomp``."""
+    from soilcomp_ros.bag.analysis import DESCRIPTION as analysis_description
     from soilcomp_ros.bag.analysis import add_arguments as analysis_arguments
+    from soilcomp_ros.bag.analysis import epilog as analysis_epilog
     from soilcomp_ros.bag.replay import (
         DEFAULT_BAG,
         EXIT_GRAPH_FAILED,
@@ -171,9 +173,10 @@ def build_parser() -> argparse.ArgumentParser:
     replay.set_defaults(run=_replay)
 
     analyze = commands.add_parser(
-        "analyze", help="summary and report of a recorded run, or of a bag of inputs offline",
-        description="Summarise a run and write plots and an HTML page; a bag of sensor inputs "
-                    "only (or --offline) is run through the estimation chain without ROS.")
+        "analyze", help="summary and report of a recorded run, or of a bag of inputs offline; "
+                        "a season of many bags on Dask",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=analysis_description, epilog=analysis_epilog())
     analysis_arguments(analyze)
     analyze.set_defaults(run=_analyze)
 

@@ -49,7 +49,7 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "pyth
                "tqdm": "python3-tqdm", "ruamel": "python3-ruamel.yaml",
                "pyproj": "python3-pyproj", "rasterio": "python3-rasterio"}
 """Third-party modules imported by soilcomp_ros and their rosdep keys."""
-PIP_ONLY = {"rosbags", "mcap", "cantools", "pynmea2"}
+PIP_ONLY = {"rosbags", "mcap", "cantools", "pynmea2", "dask", "distributed", "pyarrow"}
 """Imported modules rosdep has no key for: installed with pip (README, package.xml comment)."""
 ROS_PACKAGES = {"rclpy", "rcl_interfaces", "ament_index_python", "builtin_interfaces",
                 "std_msgs", "sensor_msgs", "geometry_msgs", "diagnostic_msgs", "rosgraph_msgs",

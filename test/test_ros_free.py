@@ -7,7 +7,7 @@ ROS_FREE = ["soilcomp_ros.physics.model", "soilcomp_ros.physics.rut",
             "soilcomp_ros.protocols.vtn416", "soilcomp_ros.pipeline.params",
             "soilcomp_ros.pipeline.gauges", "soilcomp_ros.physics.advice",
             "soilcomp_ros.pipeline.advisor", "soilcomp_ros.pipeline.moisture",
-            "soilcomp_ros.bag.analysis",
+            "soilcomp_ros.bag.analysis", "soilcomp_ros.bag.season",
             "soilcomp_ros.bag.report", "soilcomp_ros.bag.synthesize", "soilcomp_ros.graph"]
 
 PROBE = """

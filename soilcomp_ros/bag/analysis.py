@@ -2,12 +2,16 @@
 
 A bag with graph outputs (soilcomp/...) is read as recorded (``soilcomp_ros.bag.recorded``);
 a bag of sensor inputs only, or any bag with ``--offline``, is driven through the nodes' own
-chain without ROS (``soilcomp_ros.bag.offline``). ``python -m soilcomp_ros.bag.analysis --help``.
+chain without ROS (``soilcomp_ros.bag.offline``). Several bags, or ``--workers`` or
+``--scheduler``, are a season: one task per bag on Dask distributed (``soilcomp_ros.bag.season``),
+one table and one Parquet file.
+``python -m soilcomp_ros.bag.analysis --help``.
 """
 from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from contextlib import closing
 from pathlib import Path
@@ -40,24 +44,46 @@ EXIT_CODES = {EXIT_OK: "summary printed and report written",
 
 def build_parser(prog: str = "soilcomp analyze") -> argparse.ArgumentParser:
     """Return the argument parser of the analysis command."""
-    epilog = "exit codes:\n" + "\n".join(f"  {code:3d}  {text}" for code, text in
-                                         EXIT_CODES.items())
     parser = argparse.ArgumentParser(
-        prog=prog, epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter,
-        description="Summarise a run (peak stress per depth and running gear, time at each "
-                    "risk level, intervals without a verdict, agreement with each gauge) and "
-                    "write plots and an HTML page. A bag with graph outputs (soilcomp/...) is "
-                    "read as recorded; a bag of sensor inputs only, or any bag with --offline, "
-                    "is driven through the estimation chain without ROS.")
+        prog=prog, epilog=epilog(), formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=DESCRIPTION)
     add_arguments(parser)
     return parser
 
 
+DESCRIPTION = (
+    "Summarise a run (peak stress per depth and running gear, time at each risk level, "
+    "intervals without a verdict, agreement with each gauge) and write plots and an HTML page. "
+    "A bag with graph outputs (soilcomp/...) is read as recorded; a bag of sensor inputs only, "
+    "or any bag with --offline, is driven through the estimation chain without ROS. Several "
+    "bags (or --workers, --scheduler) are a season: one Dask task per bag, then one table per "
+    "bag and per field (season.txt, season.csv) and every sample in samples.parquet.")
+
+
+def epilog() -> str:
+    """Return the help's epilog: the bundled bags (BAG may name one) and the exit codes."""
+    from soilcomp_ros.bag.replay import bundled_bags
+
+    return (f"bundled bags: {', '.join(bundled_bags()) or 'none installed'}\n\n"
+            "exit codes (a season: that of the first bag that failed, after the table):\n"
+            + "\n".join(f"  {code:3d}  {text}" for code, text in EXIT_CODES.items()))
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the analysis command's arguments to ``parser``."""
-    parser.add_argument("bags", nargs="+", metavar="BAG",
-                        help="bag directory or file; recorded: outputs and gauge readings may "
-                             "be in two bags")
+    parser.add_argument("bags", nargs="+", metavar="BAG", type=bag_path,
+                        help="bag directory or file, or the name of a bundled bag; several: "
+                             "a season (one task each)")
+    parser.add_argument("--workers", type=_workers, metavar="N",
+                        help="season on a local Dask cluster of N worker processes on "
+                             "127.0.0.1 (default: one per core, at most one per bag; 0: one "
+                             "bag after the other in this process)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="season on the Dask scheduler at ADDRESS (e.g. "
+                             "tcp://127.0.0.1:8786) instead of a local cluster")
+    parser.add_argument("--one-run", action="store_true",
+                        help="the BAGs are one recorded run (outputs and gauge readings in "
+                             "two bags), not a season")
     parser.add_argument("--offline", action="store_true",
                         help="compute the outputs from the sensor inputs of BAG (no ROS)")
     parser.add_argument("--scenario", help="scenario.yaml (default: the one inside BAG)")
@@ -69,9 +95,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--namespace", default="/",
                         help="namespace the graph ran in (default /)")
     parser.add_argument("--out", type=Path,
-                        help="report directory (default ./analysis_<bag name>)")
+                        help="report directory (default ./analysis_<bag name>); of a season: "
+                             "its table and samples (default ./season)")
     parser.add_argument("--no-report", action="store_true", help="print the summary only")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def bag_path(value: str) -> Path:
+    """Return the bag at ``value``: a path, or else the bundled bag of that name."""
+    from soilcomp_ros.graph import bags_dir
+
+    path = Path(value)
+    bundled = bags_dir() / value
+    return bundled if not path.exists() and path.name == value and bundled.exists() else path
+
+
+def _workers(value: str) -> int:
+    workers = int(value)
+    if workers < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {workers}")
+    return workers
+
+
+def is_season(args) -> bool:
+    """Whether the command line asks for a season (several bags, --workers, --scheduler)."""
+    if args.one_run and (args.workers is not None or args.scheduler):
+        raise ValueError("--one-run analyses one run here: it takes no --workers or --scheduler")
+    return not args.one_run and (len(args.bags) > 1 or args.workers is not None
+                                 or bool(args.scheduler))
 
 
 def _has_outputs(bags, namespace: str) -> bool:
@@ -110,8 +161,17 @@ def analyse(args) -> tuple[Run, RunSummary]:
 
 
 def run_command(args) -> int:
-    """Print the summary of a run and write its report; return an exit code (see --help)."""
+    """Print the summary of a run and write its report; return an exit code (see --help).
+
+    A season (:func:`is_season`) goes to :func:`soilcomp_ros.bag.season.run_command`.
+    """
     try:
+        if is_season(args):
+            from soilcomp_ros.bag import season
+
+            if args.workers is None:
+                args.workers = min(len(args.bags), os.cpu_count() or 1)
+            return season.run_command(args)
         run, summary = analyse(args)
         from soilcomp_ros.bag.report import format_summary
 
@@ -139,7 +199,7 @@ def run_command(args) -> int:
 def main(argv=None) -> int:
     """Run the analysis command with ``argv`` (default: the command line)."""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    return run_command(build_parser("python -m soilcomp_ros.bag.analysis").parse_args(argv))
+    return run_command(build_parser("soilcomp-analyze").parse_args(argv))
 
 
 if __name__ == "__main__":
