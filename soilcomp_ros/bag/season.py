@@ -46,6 +46,10 @@ NO_FIELD = "(no position)"
 """The field of bags without a field map (no GNSS, or no verdict with a position)."""
 
 
+DEPTHS = pa.list_(pa.field("element", pa.float64()))
+"""A list of float64 as Parquet names its items (so that the schema reads back equal)."""
+
+
 def _field(name, type_, unit, text):
     return pa.field(name, type_, metadata={"unit": unit, "description": text})
 
@@ -60,8 +64,8 @@ SAMPLE_SCHEMA = pa.schema([
     _field("longitude_deg", pa.float64(), "deg", "WGS 84 longitude, as latitude_deg"),
     _field("load_n", pa.float64(), "N", "total vertical load on the gear"),
     _field("contact_stress_pa", pa.float64(), "Pa", "mean stress of the gear's contact patch"),
-    _field("depths_m", pa.list_(pa.float64()), "m", "the profile depths (+ down)"),
-    _field("sigma_z_pa", pa.list_(pa.float64()), "Pa", "vertical stress under the gear at "
+    _field("depths_m", DEPTHS, "m", "the profile depths (+ down)"),
+    _field("sigma_z_pa", DEPTHS, "Pa", "vertical stress under the gear at "
            "each of depths_m, the largest across the lateral grid"),
     _field("ratio", pa.float64(), "-", "the verdict's worst sigma_z / Pc of the gear (at and "
            "below risk_min_depth); null when not assessed"),
@@ -226,10 +230,10 @@ def sample_table(run: Run, bag_name: str) -> pa.Table:
         "longitude_deg": pa.array(np.repeat(lon, g), from_pandas=True),
         "load_n": pa.array(load.ravel(), from_pandas=True),
         "contact_stress_pa": pa.array(contact.ravel(), from_pandas=True),
-        "depths_m": pa.array([depths] * (n * g), pa.list_(pa.float64())),
+        "depths_m": pa.array([depths] * (n * g), DEPTHS),
         "sigma_z_pa": pa.ListArray.from_arrays(
             pa.array(np.arange(0, n * g + 1) * len(depths), pa.int32()),
-            pa.array(sigma.ravel(), from_pandas=True)),
+            pa.array(sigma.ravel(), from_pandas=True), type=DEPTHS),
         "ratio": pa.array(ratio.ravel(), from_pandas=True),
         "level": pa.array(level.ravel(), pa.int8()),
     }

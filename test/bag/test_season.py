@@ -1,0 +1,135 @@
+"""A season on Dask: a 2-worker local cluster against the serial run.
+
+A corrupt bag among the bundled ones, a worker that dies, the Parquet samples against the
+summaries, the command line.
+"""
+import math
+import os
+import shutil
+import sys
+
+import cloudpickle
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from soilcomp_ros.bag import analysis, season
+from soilcomp_ros.bag.common import EXIT_BAG_UNREADABLE, EXIT_USAGE
+from soilcomp_ros.bag.summary import hold_durations
+from soilcomp_ros.graph import bags_dir
+
+cloudpickle.register_pickle_by_value(sys.modules[__name__])   # workers need not import tests
+
+GNSS_BAG, CRAWLER_BAG = "seed000_6kmh", "t170_0kN"
+
+
+def corrupt_copy(tmp_path, name="seed000_9kmh"):
+    """Return a copy of a bundled bag whose MCAP file lost its second half."""
+    bag = shutil.copytree(bags_dir() / name, tmp_path / f"{name}_truncated")
+    mcap = next(bag.glob("*.mcap"))
+    mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
+    return bag
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    return [bags_dir() / GNSS_BAG, corrupt_copy(tmp_path_factory.mktemp("season")),
+            bags_dir() / CRAWLER_BAG]
+
+
+@pytest.fixture(scope="module")
+def serial(bags):
+    return season.analyse_season(bags, workers=0, progress=False)
+
+
+@pytest.fixture(scope="module")
+def client():
+    with season.open_client(2) as client:
+        yield client
+
+
+@pytest.fixture(scope="module")
+def on_cluster(client, bags):
+    return season.run_tasks(client, season.analyse_bag, bags, season.BagOptions(),
+                            progress=False)
+
+
+def test_two_workers_give_the_serial_table_and_samples(serial, on_cluster, bags):
+    assert [o.bag for o in on_cluster] == [str(b) for b in bags]
+    assert season.season_table(on_cluster) == season.season_table(serial)
+    assert season.season_samples(on_cluster).equals(season.season_samples(serial))
+
+
+def test_a_corrupt_bag_is_a_row_and_the_others_complete(on_cluster):
+    gnss, corrupt, crawler = season.season_rows(on_cluster)[:3]
+    assert corrupt.status.startswith(f"failed (exit {EXIT_BAG_UNREADABLE})")
+    assert "truncated" in corrupt.status and math.isnan(corrupt.hours)
+    assert gnss.status == crawler.status == "ok"
+    assert gnss.worst_level == 1 and crawler.worst_level == 0     # bags/README.md: risk, none
+    assert gnss.field == "field" and 0 < gnss.worked_m2 and math.isclose(sum(gnss.area_share), 1)
+    assert gnss.worst_depth_m == pytest.approx(0.3) and gnss.gauges == 9
+    assert crawler.field == season.NO_FIELD and math.isnan(crawler.worked_m2)
+    assert season.exit_code(on_cluster) == EXIT_BAG_UNREADABLE
+    fields = {r.name: r for r in season.season_rows(on_cluster) if r.kind == "field"}
+    assert fields["field"].hours == gnss.hours and fields[season.NO_FIELD].hours == crawler.hours
+
+
+def die_once(marker):
+    """Kill the worker process the first time (no marker yet), return the second time."""
+    if not os.path.exists(marker):
+        open(marker, "w").close()
+        os._exit(1)
+    return "ran again"
+
+
+def test_a_task_whose_worker_dies_runs_again(client, tmp_path):
+    marker = str(tmp_path / "died")
+    assert season.run_tasks(client, die_once, [marker], progress=False) == ["ran again"]
+
+
+def test_parquet_samples_read_back_match_the_summaries(on_cluster, tmp_path):
+    paths = season.write_season(on_cluster, tmp_path / "out")
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted(season.FILES.values())
+    assert (tmp_path / "out" / "season.txt").read_text() == season.season_table(on_cluster) + "\n"
+    table = pq.read_table(paths[-1])
+    assert table.schema.equals(season.SAMPLE_SCHEMA, check_metadata=True)
+    frame = table.to_pydict()
+    for outcome in (on_cluster[0], on_cluster[2]):
+        s = outcome.summary
+        rows = [i for i, b in enumerate(frame["bag"]) if b == outcome.name]
+        gears = s.peak_load_n.keys()
+        assert len(rows) == outcome.samples.num_rows > 0
+        for gear in gears:
+            mine = [i for i in rows if frame["gear"][i] == gear]
+            sigma = np.array([frame["sigma_z_pa"][i] for i in mine])
+            assert np.array_equal(np.nanmax(sigma, axis=0), s.peak_stress_pa[gear])
+            assert frame["depths_m"][mine[0]] == s.depths_m.tolist()
+            for column, peak in (("load_n", s.peak_load_n), ("ratio", s.worst_ratio),
+                                 ("contact_stress_pa", s.peak_contact_stress_pa)):
+                assert max(frame[column][i] for i in mine if frame[column][i] is not None) \
+                    == peak[gear]
+            t = np.array([frame["t_s"][i] for i in mine])
+            levels = np.array([frame["level"][i] for i in mine])
+            held = hold_durations(t)
+            assert np.allclose([held[levels == lv].sum() for lv in range(4)],
+                               s.time_at_level_s[gear], atol=1e-9)
+    gnss_lat = [frame["latitude_deg"][i] for i, b in enumerate(frame["bag"]) if b == GNSS_BAG]
+    mapped = [v for v in gnss_lat if v is not None]
+    assert len(mapped) > len(gnss_lat) / 2 and all(47.19 < v < 47.21 for v in mapped)
+    assert all(frame["latitude_deg"][i] is None for i, b in enumerate(frame["bag"])
+               if b == CRAWLER_BAG)
+
+
+def test_command_line_of_a_season(tmp_path, capsys):
+    bad = corrupt_copy(tmp_path)
+    out = tmp_path / "out"
+    code = analysis.main([str(bad), str(tmp_path / "nowhere"), "--workers", "0", "--out",
+                          str(out), "--no-progress"])
+    assert code == EXIT_BAG_UNREADABLE
+    printed = capsys.readouterr()
+    assert "nowhere does not exist" in printed.out and "Traceback" not in printed.err
+    assert (out / "samples.parquet").is_file() and pq.read_table(out / "samples.parquet") \
+        .num_rows == 0
+    assert analysis.main([str(bad), "--one-run", "--workers", "2"]) == EXIT_USAGE
+    help_text = analysis.build_parser().format_help()
+    assert "bundled bags: field_day" in help_text and "--scheduler" in help_text
