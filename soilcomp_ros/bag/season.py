@@ -302,20 +302,22 @@ def open_client(workers: int, scheduler: str | None = None):
 
 
 def run_tasks(client, function: Callable, items: list, *args, progress: bool | None = None,
-              on_lost: Callable | None = None) -> list:
+              on_lost: Callable | None = None, priorities=None) -> list:
     """Run ``function(item, *args)`` for every item on the cluster; return the results in order.
 
-    One task per item (none is run twice for its result: ``pure=False``, one key each).
-    Results are taken as tasks complete, under a progress bar over the tasks (stderr; None:
-    on a terminal). A task whose workers died more often than the scheduler allows gives
-    ``on_lost(item, error)`` instead (raises when ``on_lost`` is None).
+    One task per item (none is run twice for its result: ``pure=False``, one key each), those
+    of higher ``priorities`` (one number per item) first. Results are taken as tasks
+    complete, under a progress bar over the tasks (stderr; None: on a terminal). A task whose
+    workers died more often than the scheduler allows gives ``on_lost(item, error)`` instead
+    (raises when ``on_lost`` is None).
     """
     from distributed import as_completed
     from tqdm import tqdm
 
-    futures = [client.submit(function, item, *args, pure=False,
+    priorities = [0] * len(items) if priorities is None else priorities
+    futures = [client.submit(function, item, *args, pure=False, priority=priority,
                              key=f"{getattr(function, '__name__', 'task')}-{i}")
-               for i, item in enumerate(items)]
+               for i, (item, priority) in enumerate(zip(items, priorities, strict=True))]
     index = {future.key: i for i, future in enumerate(futures)}
     results = [None] * len(items)
     with tqdm(total=len(items), file=sys.stderr, unit="bag", desc="season", leave=False,
@@ -330,6 +332,20 @@ def run_tasks(client, function: Callable, items: list, *args, progress: bool | N
                 results[i] = on_lost(items[i], err)
             bar.update()
     return results
+
+
+def largest_first(bags) -> list[int]:
+    """Return a priority per bag: its size in bytes (0 for a bag that is not there).
+
+    The longest tasks start first and the short ones fill the workers at the end.
+    """
+
+    def size(bag) -> int:
+        path = Path(bag)
+        files = path.rglob("*") if path.is_dir() else [path]
+        return sum(f.stat().st_size for f in files if f.is_file()) if path.exists() else 0
+
+    return [size(bag) for bag in bags]
 
 
 def _lost(bag, err) -> BagOutcome:
@@ -352,7 +368,8 @@ def analyse_season(bags: Iterable, options: BagOptions = BagOptions(), workers: 
                 tqdm(bags, file=sys.stderr, unit="bag", desc="season", leave=False,
                      disable=None if progress is None else not progress)]
     with open_client(workers, scheduler) as client:
-        return run_tasks(client, analyse_bag, bags, options, progress=progress, on_lost=_lost)
+        return run_tasks(client, analyse_bag, bags, options, progress=progress, on_lost=_lost,
+                         priorities=largest_first(bags))
 
 
 # --- the season table --------------------------------------------------------------------------
