@@ -26,7 +26,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from soilcomp_ros.bag.common import EXIT_ERROR, EXIT_OK, BagError
+from soilcomp_ros.bag.common import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, BagError
 from soilcomp_ros.bag.run import LEVELS, NOT_ASSESSED, Run
 from soilcomp_ros.bag.summary import RunSummary
 
@@ -153,8 +153,6 @@ def analyse_bag(bag, options: BagOptions = BagOptions()) -> BagOutcome:
     except BagError as err:
         return BagOutcome(str(bag), error=_one_line(err), exit_code=err.exit_code)
     except ValueError as err:       # ScenarioError, ConfigError
-        from soilcomp_ros.bag.common import EXIT_USAGE
-
         return BagOutcome(str(bag), error=_one_line(err), exit_code=EXIT_USAGE)
     except Exception as err:        # a failure of the analysis itself: one bag, not the season
         LOG.exception("analysis of %s failed", bag)
@@ -168,15 +166,23 @@ def _one_line(err: BaseException) -> str:
     return " ".join(str(err).split())
 
 
-def _at(stamps: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Return ``values`` (rows by ``stamps``) at the stamps ``t``; NaN rows where none matches."""
-    out = np.full((t.size, *values.shape[1:]), math.nan)
+def _nearest(stamps: np.ndarray, t: np.ndarray, tolerance_s: float):
+    """Return (index, hit) per stamp of ``t`` (s): its nearest in the sorted ``stamps``.
+
+    ``hit`` says whether that one is within ``tolerance_s``.
+    """
     if not stamps.size:
-        return out
+        return np.zeros(t.size, np.intp), np.zeros(t.size, bool)
     index = np.clip(np.searchsorted(stamps, t), 0, stamps.size - 1)
     before = np.clip(index - 1, 0, stamps.size - 1)
     index = np.where(np.abs(stamps[before] - t) < np.abs(stamps[index] - t), before, index)
-    hit = np.abs(stamps[index] - t) <= STAMP_MATCH_S
+    return index, np.abs(stamps[index] - t) <= tolerance_s
+
+
+def _at(stamps: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Return ``values`` (rows by ``stamps``) at the stamps ``t``; NaN rows where none matches."""
+    out = np.full((t.size, *values.shape[1:]), math.nan)
+    index, hit = _nearest(stamps, t, STAMP_MATCH_S)
     out[hit] = values[index[hit]]
     return out
 
@@ -190,12 +196,7 @@ def _positions(run: Run, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return lat, lon
     track = np.concatenate(tracks)
     track = track[np.argsort(track[:, 0], kind="stable")]
-    rel = t - fmap.epoch_s
-    index = np.clip(np.searchsorted(track[:, 0], rel), 0, len(track) - 1)
-    before = np.clip(index - 1, 0, len(track) - 1)
-    index = np.where(np.abs(track[before, 0] - rel) < np.abs(track[index, 0] - rel), before,
-                     index)
-    hit = np.abs(track[index, 0] - rel) <= TRACK_MATCH_S
+    index, hit = _nearest(track[:, 0], t - fmap.epoch_s, TRACK_MATCH_S)
     if hit.any():
         lat[hit], lon[hit] = fmap.projection.to_wgs84(track[index[hit], 1], track[index[hit], 2])
     return lat, lon
@@ -560,8 +561,6 @@ def run_command(args) -> int:
     Exit code: 0, or that of the first bag that could not be analysed (the table is written
     all the same, with that bag's error in it).
     """
-    from soilcomp_ros.bag.common import EXIT_INTERRUPTED
-
     progress = False if args.no_progress else None
     where = f"scheduler {args.scheduler}" if args.scheduler else "a local cluster"
     try:
