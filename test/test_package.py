@@ -59,7 +59,8 @@ PIP_PACKAGES = {"numpy": "numpy", "scipy": "scipy", "yaml": "PyYAML", "rosbags":
                 "matplotlib": "matplotlib", "tqdm": "tqdm", "mcap": "mcap",
                 "ruamel": "ruamel.yaml", "can": "python-can", "cantools": "cantools",
                 "pymodbus": "pymodbus", "serial": "pyserial", "pynmea2": "pynmea2",
-                "pyproj": "pyproj", "rasterio": "rasterio", "foxglove": "foxglove-sdk"}
+                "pyproj": "pyproj", "rasterio": "rasterio", "foxglove": "foxglove-sdk",
+                "dask": "dask", "distributed": "distributed", "pyarrow": "pyarrow"}
 """Imported module -> pip distribution, for setup.py and PIP_FILE."""
 PIP_PART = ("physics", "protocols", "pipeline", "bag")
 """The folders `pip install .` installs (setup.py's packages)."""
