@@ -90,4 +90,15 @@ if [ $force = 1 ] || [ "$(cat .venv/.build 2>/dev/null)" != "$build_inputs" ] ||
 else
   log "build is up to date"
 fi
+# 4. Debian's chromium for the report's browser test (test/bag/test_report.py), only when it
+#    is missing; quiet, its output in log/apt-chromium.txt.
+if ! command -v chromium >/dev/null && command -v apt-get >/dev/null; then
+  if [ "$(id -u)" = 0 ]; then as_root=(); elif command -v sudo >/dev/null; then as_root=(sudo -n); else as_root=(false); fi
+  log "installing chromium (apt) for the report's browser test"
+  mkdir -p log
+  apt_install() { DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq --no-install-recommends chromium >> log/apt-chromium.txt 2>&1; }
+  if ! apt_install && ! { "${as_root[@]}" apt-get update -qq >> log/apt-chromium.txt 2>&1 && apt_install; }; then
+    log "could not install chromium (log/apt-chromium.txt): the browser test will be skipped"
+  fi
+fi
 log "done: source scripts/env.sh to use soilcomp_ros in this shell"

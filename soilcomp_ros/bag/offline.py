@@ -193,7 +193,7 @@ class _Outputs:
         builder.gear_names = self.gears
         builder.profile_names = (*self.gears, "vehicle")
         builder.risk_names = ("overall", *self.gears)
-        builder.info["vehicle"] = model.vehicle.name
+        builder.info.update(vehicle=model.vehicle.name, soil=model.soil.name)
         self.depths = model.depths_m
 
     def __call__(self, outputs) -> None:
@@ -281,6 +281,8 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
         builder.warnings.append(f"soil {chain.loads.model.soil.name!r} has no "
                                 "precompression-stress profile: no risk verdicts")
     record = _Outputs(chain, builder)
+    if chain.judge is not None:
+        builder.info["risk_min_depth_m"] = float(params["risk_min_depth"])
     routes = {"vehicle/imu": chain.imu, "vehicle/ground_speed": chain.speed,
               "vehicle/hitch_force": chain.hitch, "vehicle/tire_pressure": chain.tire_pressure,
               "soil/earth_pressure": chain.scan, "vehicle/fix": chain.fix,
@@ -300,6 +302,8 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
                 for i, gauge_id in enumerate(msg.gauge_ids):
                     builder.add_gauge("measured", gauge_id, stamp_seconds(msg.header),
                                       msg.depths[i], msg.lateral_offsets[i], msg.stress[i])
+            elif topic == "vehicle/ground_speed":
+                builder.add_speed(stamp_seconds(msg.header), msg.twist.linear.x)
             record(routes[topic](msg))
     chain.finish()
     if chain.mapper is not None:

@@ -52,11 +52,14 @@ def from_recorded(bags, progress: bool | None = None, namespace: str = "/") -> R
     bags = [bags] if isinstance(bags, str | Path) else list(bags)
     builder = RunBuilder("recorded", bags)
     store = build_typestore()
-    expected = {**OUTPUT_TOPICS, "soil/earth_pressure": INPUT_TOPICS["soil/earth_pressure"]}
+    expected = {**OUTPUT_TOPICS, **{t: INPUT_TOPICS[t] for t in ("soil/earth_pressure",
+                                                                  "vehicle/ground_speed")}}
     handlers = {"soilcomp/loads": _loads, "soilcomp/contact_patches": _contacts,
                 "soilcomp/stress_profiles": _profiles, "soilcomp/risk": _risk,
                 "soilcomp/gauge_prediction": _gauges("predicted"),
-                "soil/earth_pressure": _gauges("measured")}
+                "soil/earth_pressure": _gauges("measured"),
+                "vehicle/ground_speed": lambda b, msg: b.add_speed(stamp_seconds(msg.header),
+                                                                    msg.twist.linear.x)}
     last_diagnostics = {}
     for path in bags:
         with closing(open_bag(path)) as reader:

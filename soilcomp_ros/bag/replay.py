@@ -523,6 +523,7 @@ def replayed_run(result: ReplayResult, bag: Path, reference, namespace: str = "/
     run.field_map, warnings = live_field_map(result.field_map, reference.field_map)
     run.warnings.extend(warnings)
     run.advice, run.advice_t_s = reference.advice, reference.advice_t_s
+    run.info = {**reference.info, **run.info}   # vehicle, soil, risk_min_depth: the nodes'
     return run
 
 

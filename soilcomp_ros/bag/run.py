@@ -134,6 +134,8 @@ class Run:
         advisor's, ``soilcomp_ros.pipeline.advice_text``); empty without a verdict.
     advice_t_s : float
         Stamp of that moment (s); NaN without one.
+    speed_t_s, speed_mps : ndarray
+        Stamps (s) and ground speed (m/s, forward +) of vehicle/ground_speed; empty without.
     """
 
     source: str
@@ -165,6 +167,21 @@ class Run:
     field_map: object = None
     advice: tuple = ()
     advice_t_s: float = math.nan
+    speed_t_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    speed_mps: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def distance_at(self, t_s) -> np.ndarray | None:
+        """Return the distance travelled (m) from the run's start at stamps ``t_s`` (s).
+
+        The integral of the ground speed's magnitude (trapezoids), constant before the first
+        and after the last speed sample; None without speed samples.
+        """
+        if self.speed_t_s.size < 2:
+            return None
+        speed = np.abs(self.speed_mps)
+        travelled = np.concatenate(
+            [[0.0], np.cumsum(np.diff(self.speed_t_s) * (speed[1:] + speed[:-1]) / 2)])
+        return np.interp(np.asarray(t_s, dtype=float), self.speed_t_s, travelled)
 
     def output_counts(self) -> dict[str, int]:
         """Return the messages per graph output topic (relative name) the run holds."""
@@ -185,6 +202,7 @@ class RunBuilder:
         self.risk_names: tuple = ()
         self.depths_m = np.zeros(0)
         self.loads, self.contacts, self.stress, self.risk = [], [], [], []
+        self.speeds: list = []
         self.risk_classes = ""
         self.strength = (np.zeros(0), np.zeros(0))
         self.measured: dict[str, list] = {}
@@ -213,6 +231,11 @@ class RunBuilder:
         self.loads.append((t_s, np.asarray(total_n, dtype=float)))
         if degraded_reason:
             self.degraded[degraded_reason] += 1
+
+    def add_speed(self, t_s, speed_mps) -> None:
+        """Take one ground-speed sample (m/s); a non-finite one is left out."""
+        if math.isfinite(t_s) and math.isfinite(speed_mps):
+            self.speeds.append((t_s, speed_mps))
 
     def add_contacts(self, t_s, names, mean_stress_pa) -> None:
         """Take one set of contact patches (mean stress per gear, Pa); none when not assessed."""
@@ -308,7 +331,8 @@ class RunBuilder:
                    contact_t, contact, stress_t, self.profile_names, self.depths_m, stress,
                    risk_t, self.risk_names, levels, ratios, reasons, self.risk_classes,
                    *self.strength, gauges, degraded, warnings, dict(self.counts),
-                   dict(self.info), self.field_map, self.advice, self.advice_t_s)
+                   dict(self.info), self.field_map, self.advice, self.advice_t_s,
+                   *_columns(self.speeds))
 
 
 def _stack(samples, shape) -> tuple[np.ndarray, np.ndarray]:

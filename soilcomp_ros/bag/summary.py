@@ -110,6 +110,12 @@ class RunSummary:
     advice : tuple of str
         What would bring the soil out of risk at the run's worst moment, in plain words, after
         a line naming the moment; empty without a verdict.
+    start_s : float
+        First stamp of the run (s since the epoch); NaN when unknown.
+    distance_m : float
+        Distance travelled (m, from the ground speed); NaN without ground speed.
+    field : str
+        The field map's field name and CRS; empty without a map.
     """
 
     source: str
@@ -130,6 +136,9 @@ class RunSummary:
     info: dict
     field_map: tuple = ()
     advice: tuple = ()
+    start_s: float = math.nan
+    distance_m: float = math.nan
+    field: str = ""
 
     def peak_at(self, name: str, depth_m: float) -> float:
         """Return the peak vertical stress of ``name`` at ``depth_m`` (m), linear in depth (Pa)."""
@@ -245,7 +254,13 @@ def summarize(run: Run) -> RunSummary:
         time_at, worst_level, worst_ratio, run.risk_classes,
         {gid: gauge_agreement(series) for gid, series in run.gauges.items()},
         tuple(verdict_gaps(run)), tuple(warnings), dict(run.info), map_lines(run),
-        advice_lines(run))
+        advice_lines(run), run.start_s, _distance(run),
+        f"{run.field_map.field} ({run.field_map.crs})" if run.field_map is not None else "")
+
+
+def _distance(run: Run) -> float:
+    travelled = run.distance_at([run.end_s])
+    return math.nan if travelled is None else float(travelled[0])
 
 
 def advice_lines(run: Run) -> tuple:
