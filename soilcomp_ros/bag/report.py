@@ -180,18 +180,17 @@ def verdict_lines(summary: RunSummary) -> list[str]:
 
 
 def _relative(path) -> str:
-    """Return a bag's path as the reader knows it.
+    """Return a bag's path as the reader knows it, never an install path.
 
-    Relative to the working directory, a bundled bag as bags/<name>, else its name alone.
+    A bag in a folder named bags (the bundled ones, installed or not) as bags/<name>, else
+    relative to the working directory, else its name alone.
     """
     path = Path(path)
+    if path.parent.name == "bags":
+        return f"bags/{path.name}"
     if not path.is_absolute():
         return str(path)
-    try:
-        return os.path.relpath(path) if path.is_relative_to(Path.cwd()) else \
-            f"{path.parent.name}/{path.name}" if path.parent.name == "bags" else path.name
-    except ValueError:
-        return path.name
+    return os.path.relpath(path) if path.is_relative_to(Path.cwd()) else path.name
 
 
 def about_lines(summary: RunSummary) -> list[str]:

@@ -162,6 +162,15 @@ def test_a_crawler_s_gauges_are_not_titled_with_the_tractor_paper_s_tables():
     assert "seed 000" not in text and "seed 001 Table 1" in text
 
 
+def test_bags_are_named_by_relative_paths_never_by_install_paths(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    installed = "/opt/ws/install/soilcomp_ros/share/soilcomp_ros/bags/seed000_6kmh"
+    summary = replace(summarize(hand_run()), bags=(str(tmp_path / "out" / "recording"),
+                                                   installed, "/elsewhere/run7"))
+    assert report.about_lines(summary)[2] == "Bag: out/recording, bags/seed000_6kmh, run7 " \
+        "(recording of the live graph)."
+
+
 def hand_summary(times, worst, peaks_kpa, min_depth=0.3):
     """Return the hand run's summary with these gears, times, worst levels and peaks."""
     base = summarize(hand_run())
