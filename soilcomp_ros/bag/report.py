@@ -182,15 +182,14 @@ def verdict_lines(summary: RunSummary) -> list[str]:
 def _relative(path) -> str:
     """Return a bag's path as the reader knows it, never an install path.
 
-    A bag in a folder named bags (the bundled ones, installed or not) as bags/<name>, else
-    relative to the working directory, else its name alone.
+    A bag in a folder named bags (the bundled ones, installed or not) as bags/<name>, one
+    under the working directory relative to it, any other as given.
     """
     path = Path(path)
     if path.parent.name == "bags":
         return f"bags/{path.name}"
-    if not path.is_absolute():
-        return str(path)
-    return os.path.relpath(path) if path.is_relative_to(Path.cwd()) else path.name
+    return os.path.relpath(path) if path.is_absolute() and path.is_relative_to(Path.cwd()) \
+        else str(path)
 
 
 def about_lines(summary: RunSummary) -> list[str]:

@@ -167,8 +167,8 @@ def test_bags_are_named_by_relative_paths_never_by_install_paths(tmp_path, monke
     installed = "/opt/ws/install/soilcomp_ros/share/soilcomp_ros/bags/seed000_6kmh"
     summary = replace(summarize(hand_run()), bags=(str(tmp_path / "out" / "recording"),
                                                    installed, "/elsewhere/run7"))
-    assert report.about_lines(summary)[2] == "Bag: out/recording, bags/seed000_6kmh, run7 " \
-        "(recording of the live graph)."
+    assert report.about_lines(summary)[2] == "Bag: out/recording, bags/seed000_6kmh, " \
+        "/elsewhere/run7 (recording of the live graph)."
 
 
 def hand_summary(times, worst, peaks_kpa, min_depth=0.3):
