@@ -136,7 +136,7 @@ def console_errors(events) -> list[str]:
 
 
 def render(page: Path, out_dir: Path, timeout_s: float = 60.0) -> Page:
-    """Open ``page`` in headless Chromium with a fresh profile under ``out_dir``.
+    """Open ``page`` in headless Chromium with a fresh profile (removed after) under ``out_dir``.
 
     Writes ``out_dir/screenshot.png`` (the whole page, WIDTH_PX wide) and
     ``out_dir/chromium.log`` (the browser's own output).
@@ -171,4 +171,5 @@ def render(page: Path, out_dir: Path, timeout_s: float = 60.0) -> Page:
             errors = console_errors(browser.events)
         finally:
             browser.close()
+            shutil.rmtree(profile, ignore_errors=True)
     return Page(errors, images, screenshot, load_s)

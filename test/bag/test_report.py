@@ -22,7 +22,7 @@ from .test_analysis import hand_run, input_bag, input_events, layout, write  # n
 
 ROOT = Path(__file__).resolve().parents[2]
 BROWSER_OUT = ROOT / "out" / "test_report_browser"
-"""Where the browser test leaves its screenshot (screenshot.png) and the page it rendered."""
+"""Where the browser test leaves its screenshot (screenshot.png) and chromium.log."""
 
 
 def png_size(path):
