@@ -83,7 +83,7 @@ def test_the_summary_alone_imports_no_plotting(input_bag):  # noqa: F811
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    assert "overall worst" in done.stdout and done.stdout.endswith("no plotting\n")
+    assert "Peak vertical stress" in done.stdout and done.stdout.endswith("no plotting\n")
 
 
 def test_report_files_of_an_offline_run(tmp_path, input_bag, layout):  # noqa: F811
