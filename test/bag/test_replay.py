@@ -2,7 +2,8 @@
 
 Each test replays a bag as fast as possible without loss (``soilcomp replay --fast``), then
 checks the verdict against the scenario's expected risk, the agreement of predicted with
-measured gauge stress, that no message was lost, and that the recording reads back.
+measured gauge stress, that no message was lost, and that the recording reads back. A bag
+replayed for several tests is replayed once (``fast_replay``).
 
 Gauge agreement threshold: seed 000 Tables 2-4 report r = 0.71-0.87 for its validated model
 against field gauges. The synthesized gauges carry documented field errors (bags/README.md:
@@ -54,6 +55,19 @@ MIN_GAUGE_R_OF = {"seed000_liftoff": 0.5}
 Keller's fitted pressure ratio (extrapolated), with the draught's wander lifting the front."""
 
 
+@pytest.fixture(scope="module")
+def fast_replay(ros, tmp_path_factory):
+    """Return replay_bag(bag, fast=True) of a bundled bag, replayed once for all its tests."""
+    done = {}
+
+    def replayed(name: str):
+        if name not in done:
+            done[name] = replay_bag(BAGS / name, tmp_path_factory.mktemp(name), fast=True,
+                                    progress=False)
+        return done[name]
+    return replayed
+
+
 def test_the_bundled_scenarios_are_all_there():
     assert NAMES == ["field_day", "seed000_3kmh", "seed000_6kmh", "seed000_9kmh", "seed000_accel",
                      "seed000_faults", "seed000_lateral", "seed000_liftoff", "seed000_overload",
@@ -61,10 +75,10 @@ def test_the_bundled_scenarios_are_all_there():
 
 
 @pytest.mark.parametrize("name", LIVE)
-def test_bag_through_the_live_graph(ros, name, tmp_path):
+def test_bag_through_the_live_graph(fast_replay, name):
     bag = BAGS / name
     scenario = yaml.safe_load((bag / "scenario.yaml").read_text())
-    result, reference, _ = replay_bag(bag, tmp_path, fast=True, progress=False)
+    result, reference, _ = fast_replay(name)
 
     with AnyReader([bag]) as reader:
         in_bag = {c.topic: c.msgcount for c in reader.connections}
@@ -302,8 +316,8 @@ def _alive(pid: int) -> bool:
     return stat.exists() and stat.read_text().split(")")[-1].split()[0] != "Z"
 
 
-def test_the_lifted_front_axle_leaves_no_gap_and_the_rear_at_high_risk(ros, tmp_path):
-    result, _, _ = replay_bag(BAGS / "seed000_liftoff", tmp_path, fast=True, progress=False)
+def test_the_lifted_front_axle_leaves_no_gap_and_the_rear_at_high_risk(fast_replay):
+    result, _, _ = fast_replay("seed000_liftoff")
     assert result.lost == {}
     run = from_recorded([result.recording, BAGS / "seed000_liftoff"])
     names = list(run.risk_names)
@@ -316,11 +330,11 @@ def test_the_lifted_front_axle_leaves_no_gap_and_the_rear_at_high_risk(ros, tmp_
     assert (run.risk_level[lifted, front] == 0).all()  # a lifted wheel: no risk, no stress
 
 
-def test_the_faults_show_in_the_summary_and_on_diagnostics(ros, tmp_path):
+def test_the_faults_show_in_the_summary_and_on_diagnostics(fast_replay):
     from soilcomp_ros.bag.common import build_typestore, open_bag
 
     bag = BAGS / "seed000_faults"
-    result, _, _ = replay_bag(bag, tmp_path, fast=True, progress=False)
+    result, _, _ = fast_replay("seed000_faults")
     assert result.lost == {}
     summary = summarize(from_recorded([result.recording, bag]))
     (gap,) = summary.gaps                              # the NaN burst: 1 s, said why
