@@ -43,6 +43,8 @@ MCAP_MAGIC = b"\x89MCAP0\r\n"
 FOOTER_BYTES = 1 + 8 + 8 + 8 + 4
 """Footer record: opcode, length, summary_start, summary_offset_start, summary_crc."""
 _NS = 1_000_000_000
+SALVAGE_HINT = (" (a recorder killed while it wrote? `soilcomp record --reindex` salvages the "
+                "complete records)")
 
 
 class StorageContents:
@@ -248,7 +250,7 @@ def check_mcap(file: Path, bag: Path | None = None) -> StorageContents:
             kind = "a message of an undeclared channel" if isinstance(err, KeyError) \
                 else f"{type(err).__name__}: {one_line(err)}"
             raise BagReadError(f"{where} is corrupt near byte {stream.tell()}: "
-                               f"{kind}") from err
+                               f"{kind}{SALVAGE_HINT}") from err
     return contents
 
 
@@ -272,7 +274,7 @@ def _check_footer(stream, size: int, where: str) -> None:
         stream.seek(start)
         if zlib.crc32(stream.read(footer_start + FOOTER_BYTES - 4 - start)) != crc:
             raise BagReadError(f"{where}: its summary (the index of its chunks) fails its "
-                               "checksum")
+                               f"checksum{SALVAGE_HINT}")
 
 
 def check_contents(reader, path: Path, contents: StorageContents | None, known) -> None:

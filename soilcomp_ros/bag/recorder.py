@@ -1,32 +1,41 @@
-"""Bag recorder: subscribes raw to topics and writes an MCAP rosbag2 that survives a kill.
+"""Bag recorder: subscribes raw to topics and writes an MCAP rosbag2 as rosbag2 Jazzy does.
 
 Run as ``python -m soilcomp_ros.bag.recorder OUTPUT [options]`` (``--help`` lists them).
-The bag is split into one complete MCAP file per ``--split`` seconds (default 1 s, file names
-``<bag>_<i>.mcap`` as rosbag2 splits them) and metadata.yaml is rewritten (atomically) after each
-file is closed, so a recorder killed with SIGKILL leaves a readable bag that lacks only the file
-being written, at most the last second. ``--reindex BAG`` salvages that last file (its complete
-records) and rebuilds metadata.yaml from the MCAP files.
+The bag is one MCAP file per ``--split`` seconds of log time (default 5 min, file names
+``<bag>_<i>.mcap`` as rosbag2 splits them), zstd-chunked, its channels carrying
+``offered_qos_profiles`` and ``topic_type_hash`` as rosbag2 writes them. Every file is a
+complete MCAP file after each flush (:mod:`soilcomp_ros.bag.mcap_file`), and metadata.yaml is
+rewritten (atomically) after it: a flush comes once a message has waited ``FLUSH_S`` of wall
+time or of its topic's log time, so a recorder killed with SIGKILL leaves a bag that rosbags,
+mcap and ``ros2 bag`` read as it is, lacking at most the last half second. ``--reindex BAG``
+salvages a file cut short in the middle of a flush (its complete chunks) and rebuilds
+metadata.yaml from the MCAP files.
+
+The log time of a message is the recorder's clock at its arrival (``--log-time receive``, as
+``ros2 bag record``), or its header stamp (``--log-time header``, the replay's: outputs carry
+the stamps of their inputs, so in a fast replay the log time is the message time, not the time
+the clock has run ahead to). A message without a header stamp (or stamped 0) that arrives before
+the clock runs (sim time 0 before the first /clock) waits for the clock's first time: no message
+is logged at 0.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import logging
+import math
 import os
 import signal
 import sys
 import threading
 import time
 from dataclasses import dataclass, field
-from functools import cache
+from functools import lru_cache
 from io import StringIO
 from pathlib import Path
 
-from mcap.exceptions import McapError
-from mcap.records import Channel, Message, Schema
+from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
-from mcap.writer import CompressionType
-from mcap.writer import Writer as McapWriter
 from rosbags.rosbag2.metadata import dump_qos_v9
 from ruamel.yaml import YAML
 
@@ -36,20 +45,31 @@ from soilcomp_ros.bag.common import (
     BagError,
     BagReadError,
     build_typestore,
+    header_stamp_ns,
     message_class,
     message_definition,
     open_bag,
     qos_from_values,
+    starts_with_header,
 )
+from soilcomp_ros.bag.mcap_file import COMPRESSIONS, McapFile
 from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
 
 METADATA = "metadata.yaml"
 ROOT_KEY = "rosbag2_bagfile_information"
+ROS_DISTRO = "jazzy"
 IGNORED_TOPICS = ("/rosout", "/parameter_events")
 #: Name of the recorder command's node.
 NODE_NAME = "soilcomp_recorder"
 PROGRESS_S = 0.05
 """Shortest wall time between two progress lines (s)."""
+SPLIT_S = 300.0
+"""Default log time (s) one MCAP file of a bag covers."""
+FLUSH_S = 0.5
+"""Longest a message waits unflushed, in wall time and in its topic's log time (s): what a
+killed recorder loses."""
+LOG_TIMES = ("receive", "header")
+_NS = 1_000_000_000
 
 
 @dataclass
@@ -65,7 +85,7 @@ class TopicInfo:
 
 @dataclass
 class FileInfo:
-    """One closed MCAP file of the bag: name, messages per topic, first and last time (ns)."""
+    """One MCAP file of the bag: name, messages per topic, first and last log time (ns)."""
 
     path: str
     counts: dict[str, int] = field(default_factory=dict)
@@ -85,14 +105,21 @@ class FileInfo:
 
 
 class BagWriter:
-    """Writes a rosbag2 (version 9, MCAP) as a series of complete MCAP files.
+    """Writes a rosbag2 (version 9, MCAP) that reads whole at every moment but a flush.
 
     Parameters
     ----------
     path : Path
         Bag directory to create (must not exist).
     compression : str
-        "none" or "zstd" (chunk compression).
+        Chunk compression, "zstd" or "none".
+    split_s : float
+        Log time (s) a file covers: a message logged this long after the first of its file
+        begins the next file (inf: one file).
+    flush_s : float or None
+        Flush the file (its chunk, summary and metadata.yaml) once a topic's unflushed
+        messages span this much log time (s); None: only when a chunk is full, and at the end.
+        The recorder flushes by wall time too (:meth:`flush`).
 
     Raises
     ------
@@ -100,58 +127,81 @@ class BagWriter:
         ``path`` exists already.
     """
 
-    def __init__(self, path, compression: str = "none"):
+    def __init__(self, path, compression: str = "zstd", split_s: float = SPLIT_S,
+                 flush_s: float | None = FLUSH_S):
         self.path = Path(path)
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression must be one of {COMPRESSIONS}, got {compression!r}")
         if self.path.exists():
             raise BagError(f"output bag {self.path} exists already")
         self.path.mkdir(parents=True)
-        self.compression = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD}[
-            compression]
+        self.compression = compression
+        self._split_ns = round(split_s * _NS) if math.isfinite(split_s) else math.inf
+        self._flush_ns = None if flush_s is None else round(flush_s * _NS)
         self.topics: dict[str, TopicInfo] = {}
         self.files: list[FileInfo] = []
-        self._current: FileInfo | None = None
-        self._writer = self._stream = None
+        """The closed files, then the open one."""
+        self._file: McapFile | None = None
         self._channels: dict[str, int] = {}
-        self._channel_metadata: dict[str, dict[str, str]] = {}
+        self._schemas: dict[str, int] = {}
+        self._waiting_since: dict[str, int] = {}
+        """Per topic, the log time (ns) of its oldest message not yet flushed."""
         write_metadata(self.path, self.topics.values(), self.files)
 
     def add_topic(self, info: TopicInfo) -> None:
         """Declare a topic; it enters each file with its first message there."""
         self.topics[info.name] = info
-        self._channel_metadata[info.name] = {
-            "offered_qos_profiles": _yaml(dump_qos_v9(info.offered_qos)).strip()}
 
     def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int = 0) -> None:
         """Append one serialized message of a declared ``topic`` (times in ns)."""
-        if self._writer is None:
+        if self._file is not None and log_time_ns >= self.files[-1].start_ns + self._split_ns:
+            self.roll()
+        if self._file is None:
             self._open_file()
         channel = self._channels.get(topic)
         if channel is None:
-            info = self.topics[topic]
-            schema = self._writer.register_schema(info.msgtype, "ros2msg", info.msgdef.encode())
-            channel = self._writer.register_channel(topic, "cdr", schema,
-                                                    self._channel_metadata[topic])
-            self._channels[topic] = channel
-        self._writer.add_message(channel, log_time_ns, data, publish_time_ns or log_time_ns)
-        self._current.add(topic, log_time_ns)
+            channel = self._channels[topic] = self._add_channel(self.topics[topic])
+        self._file.add_message(channel, log_time_ns, data, publish_time_ns or log_time_ns)
+        self.files[-1].add(topic, log_time_ns)
+        since = self._waiting_since.setdefault(topic, log_time_ns)
+        if self._flush_ns is not None and log_time_ns - since >= self._flush_ns:
+            self.flush()
+
+    def _add_channel(self, info: TopicInfo) -> int:
+        schema = self._schemas.get(info.msgtype)
+        if schema is None:
+            schema = self._schemas[info.msgtype] = self._file.add_schema(
+                info.msgtype, "ros2msg", info.msgdef.encode())
+        return self._file.add_channel(info.name, "cdr", schema, channel_metadata(info))
 
     def _open_file(self) -> None:
         name = f"{self.path.name}_{len(self.files)}.mcap"
-        self._stream = open(self.path / name, "wb")
-        self._writer = McapWriter(self._stream, compression=self.compression)
-        self._writer.start(profile="ros2", library="soilcomp_ros recorder")
-        self._current = FileInfo(name)
-        self._channels = {}
+        self._file = McapFile(self.path / name, self.compression,
+                              library="soilcomp_ros recorder",
+                              metadata={"rosbag2": {"ROS_DISTRO": ROS_DISTRO}})
+        self.files.append(FileInfo(name))
+        self._channels, self._schemas = {}, {}
+
+    def flush(self) -> None:
+        """Write what waits to the open file and rewrite metadata.yaml (nothing waiting: no-op).
+
+        metadata.yaml is staged before the file's write and put in place right after it, so
+        that the two disagree for no more than the microseconds between.
+        """
+        if self._file is None or not self._file.pending:
+            return
+        staged = stage_metadata(self.path, self.topics.values(), self.files)
+        self._file.flush()
+        os.replace(staged, self.path / METADATA)
+        self._waiting_since.clear()
 
     def roll(self) -> None:
-        """Close the current file (if it holds messages) and rewrite metadata.yaml."""
-        if self._writer is None:
+        """Close the open file (flushed) and rewrite metadata.yaml; the next message opens one."""
+        if self._file is None:
             return
-        self._writer.finish()
-        self._stream.close()
-        self.files.append(self._current)
-        self._writer = self._stream = self._current = None
-        write_metadata(self.path, self.topics.values(), self.files)
+        self.flush()
+        self._file.close()
+        self._file = None
 
     def close(self) -> None:
         """Close the bag: the last file and metadata.yaml."""
@@ -159,12 +209,18 @@ class BagWriter:
 
     @property
     def counts(self) -> dict[str, int]:
-        """Messages written per topic, the open file included."""
+        """Messages written per topic, the unflushed ones included."""
         counts = {name: 0 for name in self.topics}
-        for info in self.files + ([self._current] if self._current else []):
+        for info in self.files:
             for topic, n in info.counts.items():
                 counts[topic] += n
         return counts
+
+
+def channel_metadata(info: TopicInfo) -> dict[str, str]:
+    """Return the MCAP channel metadata of a topic as rosbag2 writes it."""
+    return {"offered_qos_profiles": _yaml(dump_qos_v9(info.offered_qos)).strip(),
+            "topic_type_hash": info.rihs01}
 
 
 _YAML = YAML(typ="safe")
@@ -178,11 +234,7 @@ def _yaml(data) -> str:
 
 
 def write_metadata(path: Path, topics, files) -> None:
-    """Write ``path``/metadata.yaml (rosbag2 version 9, MCAP) for closed ``files``, atomically.
-
-    The text is that of one YAML dump of the whole document, assembled from pieces cached per
-    file and per topic (``_metadata_text``): a rewrite takes about 2 ms, where the whole dump
-    took 12 ms plus 0.35 ms per file of the bag.
+    """Write ``path``/metadata.yaml (rosbag2 version 9, MCAP) for ``files``, atomically.
 
     Parameters
     ----------
@@ -191,7 +243,17 @@ def write_metadata(path: Path, topics, files) -> None:
     topics : iterable of TopicInfo
         Topics of the bag.
     files : list of FileInfo
-        Closed MCAP files, in order.
+        The bag's MCAP files, in order.
+    """
+    os.replace(stage_metadata(path, topics, files), path / METADATA)
+
+
+def stage_metadata(path: Path, topics, files) -> Path:
+    """Write the metadata.yaml of ``files`` beside it (``metadata.yaml.tmp``); return that path.
+
+    The text is that of one YAML dump of the whole document, assembled from pieces cached per
+    file and per topic (``_metadata_text``): a rewrite takes about 2 ms, where the whole dump
+    took 12 ms plus 0.35 ms per file of the bag.
     """
     topics = list(topics)
     start = min((f.start_ns for f in files if f.message_count), default=0)
@@ -212,11 +274,11 @@ def write_metadata(path: Path, topics, files) -> None:
         "files": [_file_yaml(f.path, f.start_ns, max(0, f.end_ns - f.start_ns), f.message_count)
                   for f in files if f.message_count],
         "custom_data": None,
-        "ros_distro": "jazzy",
+        "ros_distro": ROS_DISTRO,
     }
-    tmp = path / (METADATA + ".tmp")
-    tmp.write_text(_metadata_text(entries), "utf8")
-    os.replace(tmp, path / METADATA)
+    staged = path / (METADATA + ".tmp")
+    staged.write_text(_metadata_text(entries), "utf8")
+    return staged
 
 
 def _metadata_text(entries: dict) -> str:
@@ -245,14 +307,15 @@ def _item_yaml(key: str, item) -> str:
     return _yaml({ROOT_KEY: {key: [item]}}).split("\n", 2)[2]
 
 
-# The item texts are cached: one per file and topic of the bags this process writes.
-@cache
+# The item texts are cached: one per file and topic of the bags this process writes (the
+# open file's entry changes with each flush: the least recently used go).
+@lru_cache(maxsize=1024)
 def _path_yaml(path: str) -> str:
     """Return the item text of a file in relative_file_paths."""
     return _item_yaml("relative_file_paths", path)
 
 
-@cache
+@lru_cache(maxsize=1024)
 def _file_yaml(path: str, start_ns: int, duration_ns: int, count: int) -> str:
     """Return the item text of a file in files (times in ns)."""
     return _item_yaml("files", {
@@ -260,7 +323,7 @@ def _file_yaml(path: str, start_ns: int, duration_ns: int, count: int) -> str:
         "duration": {"nanoseconds": duration_ns}, "message_count": count})
 
 
-@cache
+@lru_cache(maxsize=1024)
 def _topic_yaml(name: str, msgtype: str, rihs01: str, offered_qos: tuple) -> str:
     """Return the lines of a topic's topic_metadata below its key line."""
     return _item_yaml("topics_with_message_count", {"topic_metadata": {
@@ -282,7 +345,7 @@ def salvage_mcap(path: Path) -> int:
     int
         Messages recovered.
     """
-    schemas, channels, messages = {}, {}, []
+    schemas, channels, metadata, messages = {}, {}, {}, []
     with open(path, "rb") as stream:
         try:
             for record in StreamReader(stream, validate_crcs=True).records:
@@ -290,26 +353,27 @@ def salvage_mcap(path: Path) -> int:
                     schemas[record.id] = record
                 elif isinstance(record, Channel):
                     channels[record.id] = record
+                elif isinstance(record, Metadata):
+                    metadata[record.name] = record.metadata
                 elif isinstance(record, Message) and record.channel_id in channels:
                     messages.append(record)
-        except (McapError, ValueError, EOFError, OSError, KeyError) as err:
+        except Exception as err:  # the mcap reader raises many kinds on a file cut short
             LOG.warning("%s: truncated or corrupt after %d messages (%s)", path, len(messages),
                         type(err).__name__)
     tmp = path.with_suffix(".mcap.tmp")
-    with open(tmp, "wb") as stream:
-        writer = McapWriter(stream, compression=CompressionType.NONE)
-        writer.start(profile="ros2", library="soilcomp_ros reindex")
-        ids = {}
-        for cid, chan in channels.items():
-            schema = schemas.get(chan.schema_id)
-            sid = writer.register_schema(schema.name, schema.encoding, schema.data) \
-                if schema else 0
-            ids[cid] = writer.register_channel(chan.topic, chan.message_encoding, sid,
-                                               chan.metadata)
-        for msg in sorted(messages, key=lambda m: m.log_time):
-            writer.add_message(ids[msg.channel_id], msg.log_time, msg.data, msg.publish_time,
-                               msg.sequence)
-        writer.finish()
+    tmp.unlink(missing_ok=True)
+    out = McapFile(tmp, library="soilcomp_ros reindex", metadata=metadata)
+    schema_ids, ids = {}, {}
+    for cid, chan in channels.items():
+        schema = schemas.get(chan.schema_id)
+        if schema is not None and schema.id not in schema_ids:
+            schema_ids[schema.id] = out.add_schema(schema.name, schema.encoding, schema.data)
+        ids[cid] = out.add_channel(chan.topic, chan.message_encoding,
+                                   schema_ids.get(chan.schema_id, 0), chan.metadata)
+    for msg in sorted(messages, key=lambda m: m.log_time):
+        out.add_message(ids[msg.channel_id], msg.log_time, msg.data, msg.publish_time,
+                        msg.sequence)
+    out.close()
     os.replace(tmp, path)
     return len(messages)
 
@@ -347,7 +411,8 @@ def reindex(bag) -> dict[str, int]:
             info = FileInfo(path.name)
             for conn in reader.connections:
                 topics.setdefault(conn.topic, TopicInfo(
-                    conn.topic, conn.msgtype, conn.msgdef.data, conn.digest,
+                    conn.topic, conn.msgtype, conn.msgdef.data,
+                    conn.digest or reader.typestore.hash_rihs01(conn.msgtype),
                     list(conn.ext.offered_qos_profiles)))
             for conn, stamp, _ in reader.messages():
                 info.add(conn.topic, stamp)
@@ -377,23 +442,27 @@ class Recorder:
     namespace : str or None
         Record every topic under this namespace (with ``topics``, both).
     split_s : float
-        Close an MCAP file and rewrite metadata.yaml every this many seconds (s, > 0).
+        Log time one MCAP file covers (s, > 0).
     discovery_period_s : float
         How often the graph is searched for new topics (s, > 0); without ``namespace`` the
         search stops once every one of ``topics`` is subscribed (or rejected).
     compression : str
-        "none" or "zstd".
+        Chunk compression, "zstd" or "none".
+    log_time : str
+        "receive": the node's clock at arrival; "header": the header stamp of the messages
+        that have one (the clock's time for those that have none, or stamp 0).
 
     Raises
     ------
     ValueError
-        No topic and no namespace, or a period <= 0.
+        No topic and no namespace, a period <= 0, an unknown compression or log time.
     BagError
         ``output`` exists.
     """
 
-    def __init__(self, node, output, topics=None, namespace=None, split_s: float = 1.0,
-                 discovery_period_s: float = 0.2, compression: str = "none"):
+    def __init__(self, node, output, topics=None, namespace=None, split_s: float = SPLIT_S,
+                 discovery_period_s: float = 0.2, compression: str = "zstd",
+                 log_time: str = "receive"):
         from rclpy.clock import Clock, ClockType
 
         if not topics and namespace is None:
@@ -401,17 +470,20 @@ class Recorder:
         for name, value in (("split_s", split_s), ("discovery_period_s", discovery_period_s)):
             if not value > 0:
                 raise ValueError(f"Recorder {name} must be > 0, got {value!r}")
+        if log_time not in LOG_TIMES:
+            raise ValueError(f"Recorder log_time must be one of {LOG_TIMES}, got {log_time!r}")
         self.node = node
         self.wanted = set(topics or ())
         self.namespace = None if namespace is None else namespace.rstrip("/") + "/"
-        self.writer = BagWriter(output, compression)
+        self.log_time = log_time
+        self.writer = BagWriter(output, compression, split_s)
         self.typestore = build_typestore()
         self._subscriptions = {}
         self._writers: dict[str, _MessageWriter] = {}
         self._rejected = set()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery = node.create_timer(discovery_period_s, self.discover, clock=steady)
-        self._timers = [self._discovery, node.create_timer(split_s, self.writer.roll,
+        self._timers = [self._discovery, node.create_timer(FLUSH_S, self.writer.flush,
                                                            clock=steady)]
         self.discover()
 
@@ -477,7 +549,9 @@ class Recorder:
             else ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
             else DurabilityPolicy.VOLATILE)
-        self._writers[topic] = _MessageWriter(topic, self.node.get_clock(), self.writer)
+        self._writers[topic] = _MessageWriter(
+            topic, self.node.get_clock(), self.writer,
+            self.log_time == "header" and starts_with_header(self.typestore, msgtype))
         self._subscriptions[topic] = self.node.create_subscription(
             cls, topic, self._writers[topic], qos, raw=True)
         LOG.info("recording %s (%s)", topic, msgtype)
@@ -497,40 +571,56 @@ class Recorder:
                 idle_since = time.monotonic()
 
     def close(self) -> None:
-        """Stop recording and close the bag (last file and metadata.yaml)."""
+        """Stop recording and close the bag (last file and metadata.yaml).
+
+        Messages that still wait for the clock are written with its time if it runs now;
+        otherwise a warning counts them (they have no time to be logged at).
+        """
         for timer in self._timers:
             self.node.destroy_timer(timer)
         for sub in self._subscriptions.values():
             self.node.destroy_subscription(sub)
+        for topic, writer in self._writers.items():
+            if left := writer.write_waiting():
+                LOG.warning("%s: %d message(s) arrived before the clock ran and it never did: "
+                            "not recorded", topic, left)
         self.writer.close()
 
 
 class _MessageWriter:
-    """Raw subscription callback of one topic: writes each message, stamped with ``clock``.
+    """Raw subscription callback of one topic: writes each message with its log time.
 
-    The log time is the clock's time at arrival (sim time under use_sim_time), the publish
-    time the publisher's source timestamp (ns). Messages that arrive before the clock runs
-    (sim time 0 before the first /clock) wait and are written with its first time, so that
-    no message is logged at 0. ``arrived`` is the monotonic time (s) of the latest message.
+    The log time is the header stamp when ``stamped`` (and the stamp is > 0), else the clock's
+    time at arrival (sim time under use_sim_time); the publish time is the publisher's source
+    timestamp (ns). A message to be logged by a clock that does not run yet (sim time 0 before
+    the first /clock) waits, and is written with its first time. ``arrived`` is the monotonic
+    time (s) of the latest message.
     """
 
-    def __init__(self, topic: str, clock, writer: BagWriter):
+    def __init__(self, topic: str, clock, writer: BagWriter, stamped: bool = False):
         self._topic, self._now, self._write = topic, clock.now, writer.write
+        self._stamped = stamped
         self._waiting = []
         self.arrived = 0.0
 
     def __call__(self, data, info) -> None:
         """Write one message (serialized ``data``, its message ``info``)."""
         self.arrived = time.monotonic()
-        now = self._now().nanoseconds
         published = info.get("source_timestamp", 0) if info else 0
-        if not now:
-            self._waiting.append((data, published))
+        if self._stamped and (stamp := header_stamp_ns(data)) > 0:
+            self._write(self._topic, stamp, data, published)
             return
-        for waiting, at in self._waiting:
-            self._write(self._topic, now, waiting, at)
-        self._waiting.clear()
-        self._write(self._topic, now, data, published)
+        self._waiting.append((data, published))
+        self.write_waiting()
+
+    def write_waiting(self) -> int:
+        """Write the messages that wait, if the clock runs; return how many still wait."""
+        now = self._now().nanoseconds
+        if now:
+            for data, published in self._waiting:
+                self._write(self._topic, now, data, published)
+            self._waiting.clear()
+        return len(self._waiting)
 
 
 def _rosbags_qos(profile):
@@ -544,8 +634,9 @@ def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the recorder command."""
     parser = argparse.ArgumentParser(
         prog="soilcomp record",
-        description="Record topics to an MCAP rosbag2 that loses at most the last second "
-                    "when the recorder is killed.",
+        description="Record topics to an MCAP rosbag2 (as rosbag2 Jazzy writes it: zstd "
+                    "chunks, split by log time) that loses at most the last half second when "
+                    "the recorder is killed.",
         epilog="exit codes: 0 ok, 1 other error (e.g. output exists), 2 usage, "
                "3 bag unreadable (--reindex); SIGINT/SIGTERM stop it normally (0)")
     parser.add_argument("output", type=Path, help="bag directory to create (or repair)")
@@ -554,12 +645,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-n", "--namespace", help="record every topic under this namespace")
     parser.add_argument("-a", "--all", action="store_true",
                         help="record every topic (but /rosout, /parameter_events)")
-    parser.add_argument("--split", type=float, default=1.0, metavar="S",
-                        help="close an MCAP file every S seconds (default 1)")
+    parser.add_argument("--split", type=float, default=SPLIT_S, metavar="S",
+                        help="begin a new MCAP file every S seconds of log time "
+                             f"(default {SPLIT_S:g})")
     parser.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
-    parser.add_argument("--compression", choices=("none", "zstd"), default="none")
+    parser.add_argument("--compression", choices=COMPRESSIONS, default="zstd",
+                        help="chunk compression (default zstd)")
     parser.add_argument("--use-sim-time", action="store_true",
-                        help="stamp messages with /clock time instead of the system clock")
+                        help="the recorder's clock is /clock instead of the system clock")
+    parser.add_argument("--log-time", choices=LOG_TIMES, default="receive",
+                        help="log time of a message: the recorder's clock at its arrival "
+                             "(receive, the default, as ros2 bag record) or its header stamp "
+                             "(header; the clock for messages without one)")
     parser.add_argument("--progress", action="store_true",
                         help="print a line 'progress <time> <counts as JSON>' on stdout when "
                              "the counts change (time: monotonic s of the latest message)")
@@ -606,7 +703,7 @@ def main(argv=None) -> int:
     try:
         recorder = Recorder(node, args.output, args.topics,
                             "/" if args.all else args.namespace, args.split,
-                            compression=args.compression)
+                            compression=args.compression, log_time=args.log_time)
         print(f"recording to {args.output}", flush=True)
         executor = SingleThreadedExecutor()
         executor.add_node(node)

@@ -899,7 +899,7 @@ def write_bag(run: Run, path: Path, store=None) -> dict[str, int]:
     store = store or build_typestore()
     if path.exists():
         shutil.rmtree(path)
-    writer = BagWriter(path, compression="zstd")
+    writer = BagWriter(path, compression="zstd", split_s=math.inf, flush_s=None)
     topics = [t for t in STREAMS if any(m[2] == t for m in run.messages)]
     for topic in topics:
         msgtype = STREAMS[topic][0]

@@ -1,6 +1,8 @@
-"""Recorder in another process: zero loss at speed, namespaces, SIGKILL, repair."""
+"""Recorder in another process: no loss at speed, namespaces, SIGKILL; files whole at each flush."""
 import inspect
+import shutil
 import time
+from contextlib import closing
 from types import SimpleNamespace
 
 import numpy as np
@@ -9,10 +11,18 @@ from mcap.reader import make_reader
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.metadata import dump_qos_v9
 
 import soilcomp_ros.msg as soilcomp_msg
-from soilcomp_ros.bag.common import RELIABLE_QOS, BagError, message_definition
+from soilcomp_ros.bag.common import (
+    RELIABLE_QOS,
+    BagError,
+    BagReadError,
+    message_definition,
+    open_bag,
+)
+from soilcomp_ros.bag.mcap_file import McapFile
 from soilcomp_ros.bag.player import Player, PlayOptions
 from soilcomp_ros.bag.recorder import (
     ROOT_KEY,
@@ -21,14 +31,18 @@ from soilcomp_ros.bag.recorder import (
     TopicInfo,
     _MessageWriter,
     _yaml,
+    channel_metadata,
     reindex,
+    salvage_mcap,
     write_metadata,
 )
 
 from .bags import START_NS, STORE, write_bag
 from .conftest import stop_recorder
+from .recordings import check_recording
 
 NS = 1_000_000_000
+GAUGE = "soilcomp_ros/msg/EarthPressureScan"
 
 
 def read_counts(bag):
@@ -65,28 +79,38 @@ def test_thousands_of_messages_as_fast_as_possible_lose_none(node, recorder, tmp
     assert code == 0, err
     assert written == result.counts == counts == read_counts(out) == {"/imu": 4000,
                                                                      "/gauge": 500}
+    recording = check_recording(out)     # zstd chunks, read by rosbags and by mcap
+    assert recording.compressions == {"zstd"} and len(recording.metadata["files"]) == 1
     # not paced by the stamps (5 s of them): how fast it is, bench/bench_replay.py measures
     assert result.wall_s < 5.0
 
 
-def publish_gauges(node, topic, seconds, rate_hz):
-    """Publish EarthPressureScan (stress = index) at ``rate_hz``; return the publish times (s)."""
+def publish_gauges(node, topic, seconds, rate_hz, speed=1.0):
+    """Publish EarthPressureScan (stress = index); return (publish time s, stamp ns) of each.
+
+    At ``rate_hz`` of wall time, the header stamps ``speed`` times faster.
+    """
+    from builtin_interfaces.msg import Time
+
     pub = node.create_publisher(soilcomp_msg.EarthPressureScan, topic, QoSProfile(
         depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
     end = time.monotonic() + 20
     while pub.get_subscription_count() < 1 and time.monotonic() < end:
         time.sleep(0.02)
     time.sleep(0.5)
-    times = []
+    sent = []
     start = time.monotonic()
     for i in range(round(seconds * rate_hz)):
         delay = start + i / rate_hz - time.monotonic()
         if delay > 0:
             time.sleep(delay)
-        pub.publish(soilcomp_msg.EarthPressureScan(gauge_ids=["g"], stress=[float(i)]))
-        times.append(time.monotonic())
+        stamp = START_NS + round(i * speed * NS / rate_hz)
+        msg = soilcomp_msg.EarthPressureScan(gauge_ids=["g"], stress=[float(i)])
+        msg.header.stamp = Time(sec=stamp // NS, nanosec=stamp % NS)
+        pub.publish(msg)
+        sent.append((time.monotonic(), stamp))
     node.destroy_publisher(pub)
-    return times
+    return sent
 
 
 def gauge_stresses(bag):
@@ -95,23 +119,28 @@ def gauge_stresses(bag):
                 for _, _, raw in reader.messages()]
 
 
-def test_killed_recorder_loses_at_most_the_last_second(node, recorder, tmp_path):
+def test_killed_recorder_in_a_fast_run_loses_at_most_a_second(node, recorder, tmp_path):
+    # stamps 8 times faster than the wall clock, as a fast replay's outputs: the recorder
+    # flushes by their log time (the stamps) as well as by wall time
     out = tmp_path / "killed"
-    proc = recorder(out, "--topics", "/kill/gauge")
-    times = publish_gauges(node, "/kill/gauge", seconds=3.5, rate_hz=50.0)
+    proc = recorder(out, "--topics", "/kill/gauge", "--log-time", "header")
+    sent = publish_gauges(node, "/kill/gauge", seconds=2.5, rate_hz=100.0, speed=8.0)
     proc.kill()
     killed_at = time.monotonic()
     proc.wait(timeout=10)
-    stresses = gauge_stresses(out)  # no repair needed: metadata.yaml lists the closed files
+    with closing(open_bag(out)) as reader:   # as it is: every file, metadata.yaml, CRC checked
+        stresses = [reader.deserialize(raw, c.msgtype).stress[0]
+                    for c, _, raw in reader.messages()]
     kept = len(stresses)
-    assert stresses == [float(i) for i in range(kept)]
-    lost_s = killed_at - times[kept] if kept < len(times) else 0.0
-    print(f"SIGKILL lost {len(times) - kept} of {len(times)} messages, the last {lost_s:.2f} s")
-    assert lost_s <= 1.3, "at most the last second (plus scheduling slack) may be lost"
-    assert kept > 0
-    counts = reindex(out)  # salvages the file being written, rebuilds metadata.yaml
-    assert counts["/kill/gauge"] >= kept
-    assert gauge_stresses(out)[:kept] == stresses
+    assert kept > 0 and stresses == [float(i) for i in range(kept)]
+    recording = check_recording(out)     # rosbags and mcap read it as it is too
+    assert [stamp for _, stamp in sent[:kept]] == [t for _, t, _ in recording.messages]
+    lost_s = (sent[-1][1] - sent[kept - 1][1]) / NS
+    lost_wall_s = killed_at - sent[kept][0] if kept < len(sent) else 0.0
+    print(f"SIGKILL lost {len(sent) - kept} of {len(sent)} messages: {lost_s:.2f} s of their "
+          f"stamps, published in the last {lost_wall_s:.2f} s")
+    assert lost_s <= 1.0 and lost_wall_s <= 1.0
+    assert reindex(out) == {"/kill/gauge": kept}     # nothing to salvage
 
 
 def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
@@ -135,72 +164,123 @@ def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
     assert counts == {"/soil/gauge": 5} == read_counts(out)
     # publish time: the publisher's source timestamp, before the arrival (log) time
     assert all(0 < publish < log for publish, log in publish_and_log_times(out))
+    check_recording(out)
 
 
-def test_bag_writer_splits_files_and_keeps_metadata_current(tmp_path):
-    msgtype = "soilcomp_ros/msg/EarthPressureScan"
-    msgdef, rihs01 = message_definition(STORE, msgtype)
-    writer = BagWriter(tmp_path / "split")
-    writer.add_topic(TopicInfo("/g", msgtype, msgdef, rihs01, []))
-    data = bytes(STORE.serialize_cdr(STORE.types[msgtype](
-        header=STORE.types["std_msgs/msg/Header"](
-            stamp=STORE.types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id=""),
-        gauge_ids=["g"], depths=np.array([0.2]), lateral_offsets=np.zeros(1),
-        stress=np.ones(1), frequency=np.zeros(1), temperature=np.zeros(1)), msgtype))
-    for second in range(3):
-        for i in range(4):
-            writer.write("/g", START_NS + second * NS + i, data)
-        writer.roll()
-        assert read_counts(tmp_path / "split") == {"/g": 4 * (second + 1)}
-    writer.write("/g", START_NS + 9 * NS, data)  # in the open file: not yet in metadata.yaml
-    assert read_counts(tmp_path / "split") == {"/g": 12}
-    assert writer.counts == {"/g": 13}
+def gauge_topic(name="/g"):
+    return TopicInfo(name, GAUGE, *message_definition(STORE, GAUGE), [RELIABLE_QOS])
+
+
+def test_bag_writer_flushes_by_log_time_and_splits_files_by_it(tmp_path):
+    bag = tmp_path / "split"
+    writer = BagWriter(bag, split_s=1.0, flush_s=0.5)
+    writer.add_topic(gauge_topic("/fast"))
+    writer.add_topic(gauge_topic("/slow"))
+    data, written = gauge_data(), []
+    for i in range(30):                                  # 3 s at 10 Hz, one /slow each second
+        for topic in ("/fast", "/slow") if i % 10 == 5 else ("/fast",):
+            writer.write(topic, START_NS + i * NS // 10, data)
+            written.append((topic, START_NS + i * NS // 10))
+            with Reader(bag) as reader:                  # on disk: complete, metadata current
+                readable = [(c.topic, t) for c, t, _ in reader.messages()]
+                assert reader.message_count == len(readable)
+            assert readable == sorted(written[:len(readable)], key=lambda m: m[1])
+            for name in ("/fast", "/slow"):              # unflushed: < 0.5 s of a topic's time
+                times = [t for n, t in written if n == name]
+                waiting = [t for n, t in written[len(readable):] if n == name]
+                assert not waiting or times[-1] - waiting[0] < NS // 2
+    assert writer.counts == {"/fast": 30, "/slow": 3}
     writer.close()
-    assert sorted(p.name for p in (tmp_path / "split").glob("*.mcap")) == [
-        "split_0.mcap", "split_1.mcap", "split_2.mcap", "split_3.mcap"]
-    (tmp_path / "split" / "metadata.yaml").unlink()
-    assert reindex(tmp_path / "split") == {"/g": 13}
-    assert read_counts(tmp_path / "split") == {"/g": 13}
+    recording = check_recording(bag)
+    assert recording.compressions == {"zstd"}
+    assert [(f["path"], f["message_count"]) for f in recording.metadata["files"]] == [
+        ("split_0.mcap", 11), ("split_1.mcap", 11), ("split_2.mcap", 11)]   # 1 s of log time
+    (bag / "metadata.yaml").unlink()
+    assert reindex(bag) == {"/fast": 30, "/slow": 3}
+    assert check_recording(bag).metadata["files"] == recording.metadata["files"]
     with pytest.raises(BagError, match="exists"):
-        BagWriter(tmp_path / "split")
+        BagWriter(bag)
 
 
-def gauge_data():
-    msgtype = "soilcomp_ros/msg/EarthPressureScan"
-    return bytes(STORE.serialize_cdr(STORE.types[msgtype](
+def test_an_mcap_file_is_whole_after_each_flush_and_between(tmp_path):
+    # the file on disk, taken at any moment but within a flush's one write, is a complete
+    # MCAP file of the flushed messages: what a recorder killed then leaves
+    path, copy = tmp_path / "f.mcap", tmp_path / "copy.mcap"
+    mcap = McapFile(path, metadata={"rosbag2": {"ROS_DISTRO": "jazzy"}})
+    info = gauge_topic()
+    channel = mcap.add_channel("/g", "cdr", mcap.add_schema(GAUGE, "ros2msg",
+                                                            info.msgdef.encode()),
+                               channel_metadata(info))
+    flushed, states = 0, []
+    for i in range(12):
+        mcap.add_message(channel, START_NS + (11 - i) * NS, gauge_data(), 0)   # out of order
+        if i % 4 == 3:
+            states.append(path.read_bytes())
+            mcap.flush()
+            flushed = i + 1
+        shutil.copy(path, copy)
+        with AnyReader([copy]) as reader:
+            assert reader.message_count == flushed == sum(1 for _ in reader.messages())
+        with open(copy, "rb") as stream:
+            assert sum(1 for _ in make_reader(stream).iter_messages()) == flushed
+    mcap.close()
+    # killed within the last flush's write: the start of that write over the summary before
+    whole, before = path.read_bytes(), states[-1]
+    with open(path, "rb") as stream:
+        chunk_at = max(c.chunk_start_offset for c in make_reader(stream).get_summary()
+                       .chunk_indexes)
+    for cut in (chunk_at + 10, len(whole) - 10):
+        copy.write_bytes(whole[:cut] + before[cut:])
+        with pytest.raises(BagReadError, match="--reindex"):
+            open_bag(copy)
+        assert salvage_mcap(copy) == (8 if cut < len(whole) - 100 else 12)
+        with AnyReader([copy]) as reader:
+            assert reader.message_count == (8 if cut < len(whole) - 100 else 12)
+
+
+def gauge_data(stamp_ns=0):
+    return bytes(STORE.serialize_cdr(STORE.types[GAUGE](
         header=STORE.types["std_msgs/msg/Header"](
-            stamp=STORE.types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id=""),
+            stamp=STORE.types["builtin_interfaces/msg/Time"](sec=stamp_ns // NS,
+                                                             nanosec=stamp_ns % NS),
+            frame_id=""),
         gauge_ids=["g"], depths=np.array([0.2]), lateral_offsets=np.zeros(1),
-        stress=np.ones(1), frequency=np.zeros(1), temperature=np.zeros(1)), msgtype))
+        stress=np.ones(1), frequency=np.zeros(1), temperature=np.zeros(1)), GAUGE))
 
 
 def test_message_writer_takes_the_message_and_its_info(tmp_path):
-    msgtype = "soilcomp_ros/msg/EarthPressureScan"
     writer = BagWriter(tmp_path / "callback")
-    writer.add_topic(TopicInfo("/g", msgtype, *message_definition(STORE, msgtype), []))
+    writer.add_topic(gauge_topic())
     clock = SimpleNamespace(now=lambda: SimpleNamespace(nanoseconds=START_NS))
     callback = _MessageWriter("/g", clock, writer)
     with pytest.raises(TypeError):  # so rclpy hands it the message info too
         inspect.signature(callback).bind(object())
     inspect.signature(callback).bind(object(), object())
-    callback(gauge_data(), {"source_timestamp": START_NS - 5})
+    callback(gauge_data(START_NS - 9), {"source_timestamp": START_NS - 5})
     writer.close()
     assert publish_and_log_times(tmp_path / "callback") == [(START_NS - 5, START_NS)]
 
 
-def test_messages_before_the_clock_runs_wait_for_its_first_time(tmp_path):
-    msgtype = "soilcomp_ros/msg/EarthPressureScan"
+def test_messages_logged_by_a_clock_that_does_not_run_wait_for_its_first_time(tmp_path):
     writer = BagWriter(tmp_path / "early")
-    writer.add_topic(TopicInfo("/g", msgtype, *message_definition(STORE, msgtype), []))
+    writer.add_topic(gauge_topic())
     now = [0]
     clock = SimpleNamespace(now=lambda: SimpleNamespace(nanoseconds=now[0]))
-    callback = _MessageWriter("/g", clock, writer)
-    callback(gauge_data(), {"source_timestamp": 5})      # sim time not running yet
-    assert writer.counts == {"/g": 0}
+    receive = _MessageWriter("/g", clock, writer)
+    header = _MessageWriter("/g", clock, writer, stamped=True)
+    receive(gauge_data(START_NS - 3), {"source_timestamp": 5})   # sim time not running yet
+    header(gauge_data(START_NS - 2), {"source_timestamp": 6})    # its stamp: no wait
+    header(gauge_data(0), {"source_timestamp": 7})               # stamp 0: the clock's time
+    assert writer.counts == {"/g": 1}
+    assert receive.write_waiting() == 1 and header.write_waiting() == 1
     now[0] = START_NS
-    callback(gauge_data(), {"source_timestamp": 7})
+    receive(gauge_data(), {"source_timestamp": 8})
+    assert header.write_waiting() == 0                    # at the end: with the clock's time
     writer.close()
-    assert publish_and_log_times(tmp_path / "early") == [(5, START_NS), (7, START_NS)]
+    assert publish_and_log_times(tmp_path / "early") == [
+        (6, START_NS - 2), (5, START_NS), (8, START_NS), (7, START_NS)]
+    assert check_recording(tmp_path / "early").metadata["starting_time"] == {
+        "nanoseconds_since_epoch": START_NS - 2}
 
 
 def whole_dump(topics, files):
