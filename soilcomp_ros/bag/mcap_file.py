@@ -38,7 +38,7 @@ from mcap.records import (
 
 MAGIC = b"\x89MCAP0\r\n"
 CHUNK_BYTES = 768 * 1024
-"""Uncompressed size (bytes) at which a chunk is flushed, as in the MCAP C++ writer rosbag2 uses."""
+"""Uncompressed size (bytes) at which to flush a chunk, as the MCAP C++ writer rosbag2 uses does."""
 COMPRESSIONS = ("zstd", "none")
 
 
@@ -110,20 +110,23 @@ class McapFile:
 
     def add_message(self, channel_id: int, log_time_ns: int, data: bytes,
                     publish_time_ns: int, sequence: int = 0) -> None:
-        """Add a message to the chunk in progress; flush it once it holds CHUNK_BYTES."""
+        """Add a message to the chunk in progress (times in ns)."""
         self._chunk_index.setdefault(channel_id, []).append((log_time_ns, self._chunk.count))
         Message(channel_id=channel_id, log_time=log_time_ns, data=data,
                 publish_time=publish_time_ns, sequence=sequence).write(self._chunk)
         self._counts[channel_id] += 1
         for span in (self._span, self._chunk_span):
             span[0], span[1] = min(span[0], log_time_ns), max(span[1], log_time_ns)
-        if self._chunk.count >= CHUNK_BYTES:
-            self.flush()
 
     @property
     def pending(self) -> bool:
         """Whether messages wait in the chunk in progress."""
         return bool(self._chunk_index)
+
+    @property
+    def chunk_bytes(self) -> int:
+        """Uncompressed size of the chunk in progress (bytes)."""
+        return self._chunk.count
 
     def flush(self) -> None:
         """Write the chunk in progress (if it holds messages), then summary and footer."""

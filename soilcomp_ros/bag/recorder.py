@@ -52,7 +52,7 @@ from soilcomp_ros.bag.common import (
     qos_from_values,
     starts_with_header,
 )
-from soilcomp_ros.bag.mcap_file import COMPRESSIONS, McapFile
+from soilcomp_ros.bag.mcap_file import CHUNK_BYTES, COMPRESSIONS, McapFile
 from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
 
 METADATA = "metadata.yaml"
@@ -118,8 +118,9 @@ class BagWriter:
         begins the next file (inf: one file).
     flush_s : float or None
         Flush the file (its chunk, summary and metadata.yaml) once a topic's unflushed
-        messages span this much log time (s); None: only when a chunk is full, and at the end.
-        The recorder flushes by wall time too (:meth:`flush`).
+        messages span this much log time (s); None: only when the chunk holds CHUNK_BYTES
+        (always a flush), and at the end. The recorder flushes by wall time too
+        (:meth:`flush`).
 
     Raises
     ------
@@ -164,7 +165,8 @@ class BagWriter:
         self._file.add_message(channel, log_time_ns, data, publish_time_ns or log_time_ns)
         self.files[-1].add(topic, log_time_ns)
         since = self._waiting_since.setdefault(topic, log_time_ns)
-        if self._flush_ns is not None and log_time_ns - since >= self._flush_ns:
+        if self._file.chunk_bytes >= CHUNK_BYTES or \
+                self._flush_ns is not None and log_time_ns - since >= self._flush_ns:
             self.flush()
 
     def _add_channel(self, info: TopicInfo) -> int:
