@@ -12,15 +12,16 @@ file and the problem. They refuse
   content), a path that leaves the directory, or a file that does not exist;
 - an MCAP file whose records cannot be read: a record longer than the file, a chunk whose
   compression or checksum fails, a summary whose checksum fails (every record is read, and
-  every CRC the file carries is checked);
+  every CRC the file carries is checked; the hint is ``--reindex``, which salvages the
+  complete records of a file a recorder was killed in the middle of writing);
 - metadata that disagrees with the files: messages per topic, the time span, a topic's type;
 - a message definition that differs from the installed definition of the same type.
 
-A .mcap file in the directory that metadata.yaml does not list (the file a killed recorder was
-writing) is not read; a warning names it. A message whose bytes do not decode is the readers'
-business: they skip it and count it. In a file without chunk CRCs (rosbags writes none) a
-flipped bit inside a message that still decodes cannot be told from a real value: a warning
-says so.
+A .mcap file in the directory that metadata.yaml does not list (say, the file a recorder of
+one-second files was writing when it was killed) is not read; a warning names it. A message
+whose bytes do not decode is the readers' business: they skip it and count it. In a file
+without chunk CRCs (rosbags writes none) a flipped bit inside a message that still decodes
+cannot be told from a real value: a warning says so.
 """
 from __future__ import annotations
 

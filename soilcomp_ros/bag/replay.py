@@ -135,11 +135,15 @@ def resolve_bag(name_or_path: str | None) -> Path:
 
 
 class Recording:
-    """The recorder process and what it reports: counts per topic, time of the last message."""
+    """The recorder process and what it reports: counts per topic, time of the last message.
+
+    It logs each output at its header stamp (``--log-time header``): the stamp of the inputs it
+    was made from, so that the recording runs in the bag's time at any replay speed.
+    """
 
     def __init__(self, output: Path, topics, log) -> None:
         command = [str(executable_path("soilcomp")), "record", str(output), "--use-sim-time",
-                   "--progress", "--topics", *topics]
+                   "--log-time", "header", "--progress", "--topics", *topics]
         self.process = start_process(command, stdout=subprocess.PIPE, stderr=log, text=True)
         self.counts: dict[str, int] = {}
         self.last_arrival_s = 0.0

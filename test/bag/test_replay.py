@@ -29,6 +29,7 @@ from soilcomp_ros.bag.offline import monitor_params, offline
 from soilcomp_ros.bag.recorded import from_recorded
 from soilcomp_ros.bag.replay import (
     DIAGNOSTICS,
+    FINAL_DIAGNOSTICS_S,
     OUTPUT_TOPICS,
     GraphFailed,
     graph_ready,
@@ -40,7 +41,10 @@ from soilcomp_ros.bag.replay import (
 from soilcomp_ros.bag.summary import summarize
 from soilcomp_ros.graph import executable_path, load_graph, start_process
 
+from .recordings import check_recording
+
 BAGS = Path(__file__).resolve().parents[2] / "bags"
+NS = 1_000_000_000
 NAMES = sorted(p.name for p in BAGS.iterdir() if (p / "scenario.yaml").exists())
 LIVE = [n for n in NAMES if n != "field_day"]
 """Bags replayed through the live graph here; the field day (210 s) is mapped offline in
@@ -92,9 +96,8 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     assert (run.field_map is None) == ("/vehicle/fix" not in in_bag)
     assert summary.field_map == offline_summary.field_map
 
-    with AnyReader([result.recording]) as reader:    # the recording reads back as recorded
-        recorded = {c.topic: c.msgcount for c in reader.connections}
-        assert sum(1 for _ in reader.messages()) == sum(recorded.values())
+    recorded = check_replay_recording(result, bag).counts
+    with AnyReader([result.recording]) as reader:
         grids = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(
             [c for c in reader.connections if c.topic == "/soilcomp/risk_map"])]
     assert bool(grids) == (run.field_map is not None)      # the map node's OccupancyGrid
@@ -104,6 +107,25 @@ def test_bag_through_the_live_graph(ros, name, tmp_path):
     assert recorded.get("/soilcomp/advice", 0) > 0      # the advisor advised, at its own rate
     assert {t.lstrip("/") if t != DIAGNOSTICS else t: n for t, n in recorded.items() if n} == \
         {t: n for t, n in result.recorded.items() if n}
+
+
+def check_replay_recording(result, bag):
+    """Check a replay's recording as rosbag2 writes one (one zstd file) and return it.
+
+    Its log times are the outputs' header stamps, whatever the replay's speed: it starts at
+    the bag's first stamp and ends at its last, or with the nodes' final /diagnostics.
+    """
+    recording = check_recording(result.recording)
+    assert recording.compressions == {"zstd"}
+    assert len(recording.metadata["relative_file_paths"]) == 1
+    assert all(log == stamp for _, log, stamp in recording.messages)
+    with AnyReader([bag]) as reader:
+        first, last = reader.start_time, reader.end_time - 1
+    start = recording.metadata["starting_time"]["nanoseconds_since_epoch"]
+    end = start + recording.metadata["duration"]["nanoseconds"]
+    assert first <= start < first + NS // 10
+    assert last <= end <= last + 1 + round(FINAL_DIAGNOSTICS_S * NS)   # the player's end
+    return recording
 
 
 def test_the_estimation_nodes_in_one_process_give_what_they_give_apart(ros, tmp_path):
@@ -124,6 +146,7 @@ def test_default_bag_with_its_recorded_timing_loses_nothing(ros, tmp_path):
     result, _, _ = replay_bag(BAGS / "seed000_6kmh", tmp_path, rate=2.0, progress=False)
     assert 14.0 < result.play_wall_s < 30.0, "timed playback at rate 2 takes about 14.4 s"
     assert result.lost == {}
+    check_replay_recording(result, BAGS / "seed000_6kmh")
 
 
 def test_the_graph_is_ready_only_with_every_publisher_and_the_recorder(ros, tmp_path):
