@@ -12,15 +12,16 @@ file and the problem. They refuse
   content), a path that leaves the directory, or a file that does not exist;
 - an MCAP file whose records cannot be read: a record longer than the file, a chunk whose
   compression or checksum fails, a summary whose checksum fails (every record is read, and
-  every CRC the file carries is checked);
+  every CRC the file carries is checked; the hint is ``--reindex``, which salvages the
+  complete records of a file a recorder was killed in the middle of writing);
 - metadata that disagrees with the files: messages per topic, the time span, a topic's type;
 - a message definition that differs from the installed definition of the same type.
 
-A .mcap file in the directory that metadata.yaml does not list (the file a killed recorder was
-writing) is not read; a warning names it. A message whose bytes do not decode is the readers'
-business: they skip it and count it. In a file without chunk CRCs (rosbags writes none) a
-flipped bit inside a message that still decodes cannot be told from a real value: a warning
-says so.
+A .mcap file in the directory that metadata.yaml does not list (say, the file a recorder of
+one-second files was writing when it was killed) is not read; a warning names it. A message
+whose bytes do not decode is the readers' business: they skip it and count it. In a file
+without chunk CRCs (rosbags writes none) a flipped bit inside a message that still decodes
+cannot be told from a real value: a warning says so.
 """
 from __future__ import annotations
 
@@ -43,6 +44,8 @@ MCAP_MAGIC = b"\x89MCAP0\r\n"
 FOOTER_BYTES = 1 + 8 + 8 + 8 + 4
 """Footer record: opcode, length, summary_start, summary_offset_start, summary_crc."""
 _NS = 1_000_000_000
+SALVAGE_HINT = (" (a recorder killed while it wrote? `soilcomp record --reindex` salvages the "
+                "complete records)")
 
 
 class StorageContents:
@@ -248,7 +251,7 @@ def check_mcap(file: Path, bag: Path | None = None) -> StorageContents:
             kind = "a message of an undeclared channel" if isinstance(err, KeyError) \
                 else f"{type(err).__name__}: {one_line(err)}"
             raise BagReadError(f"{where} is corrupt near byte {stream.tell()}: "
-                               f"{kind}") from err
+                               f"{kind}{SALVAGE_HINT}") from err
     return contents
 
 
@@ -272,7 +275,7 @@ def _check_footer(stream, size: int, where: str) -> None:
         stream.seek(start)
         if zlib.crc32(stream.read(footer_start + FOOTER_BYTES - 4 - start)) != crc:
             raise BagReadError(f"{where}: its summary (the index of its chunks) fails its "
-                               "checksum")
+                               f"checksum{SALVAGE_HINT}")
 
 
 def check_contents(reader, path: Path, contents: StorageContents | None, known) -> None:
