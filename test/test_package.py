@@ -60,7 +60,8 @@ PIP_PACKAGES = {"numpy": "numpy", "scipy": "scipy", "yaml": "PyYAML", "rosbags":
                 "ruamel": "ruamel.yaml", "can": "python-can", "cantools": "cantools",
                 "pymodbus": "pymodbus", "serial": "pyserial", "pynmea2": "pynmea2",
                 "pyproj": "pyproj", "rasterio": "rasterio", "foxglove": "foxglove-sdk",
-                "dask": "dask", "distributed": "distributed", "pyarrow": "pyarrow"}
+                "dask": "dask", "distributed": "distributed", "pyarrow": "pyarrow",
+                "zstandard": "zstandard"}
 """Imported module -> pip distribution, for setup.py and PIP_FILE."""
 PIP_PART = ("physics", "protocols", "pipeline", "bag")
 """The folders `pip install .` installs (setup.py's packages)."""
