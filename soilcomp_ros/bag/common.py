@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib
 import logging
+import os
 import re
 import struct
 from dataclasses import dataclass, field
@@ -315,3 +316,16 @@ class ClockJumpDetector:
         elif stamp_ns - last > self.max_gap_ns:
             LOG.warning("bag %s: header.stamp of %s jumps %.3f s forward at %.3f s",
                         self.bag, topic, (stamp_ns - last) / _NS, stamp_ns / _NS)
+
+
+def shown_path(path) -> str:
+    """Return a bag's path as the reader knows it, never an install path.
+
+    A bag in a folder named bags (the bundled ones, installed or not) as bags/<name>, one
+    under the working directory relative to it, any other as given.
+    """
+    path = Path(path)
+    if path.parent.name == "bags":
+        return f"bags/{path.name}"
+    return os.path.relpath(path) if path.is_absolute() and path.is_relative_to(Path.cwd()) \
+        else str(path)

@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from soilcomp_ros.bag.common import EXIT_INTERRUPTED, EXIT_OK, LOG, BagError
+from soilcomp_ros.bag.common import EXIT_INTERRUPTED, EXIT_OK, LOG, BagError, shown_path
 from soilcomp_ros.bag.run import OUTPUT_TOPICS
 from soilcomp_ros.graph import (
     TOOLS_ENCLAVE,
@@ -459,7 +459,7 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
     scenario = load_scenario(scenario_file) if scenario_file else {}
     reference = offline(bag, scenario_file, params_file=params_file, progress=False,
                         start_offset_s=start_offset_s)
-    print(f"soilcomp replay: {bag} through the live graph "
+    print(f"soilcomp replay: {shown_path(bag)} through the live graph "
           f"({'as fast as possible' if fast else f'rate {rate:g}'}): starting the graph",
           file=sys.stderr)
     if foxglove:

@@ -13,11 +13,11 @@ import base64
 import datetime
 import html
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
+from soilcomp_ros.bag.common import shown_path
 from soilcomp_ros.bag.run import NOT_ASSESSED, Run
 from soilcomp_ros.bag.summary import RunSummary, hold_durations
 from soilcomp_ros.physics.risk import RISK_CLASSES, TERRANIMO
@@ -175,19 +175,6 @@ def verdict_lines(summary: RunSummary) -> list[str]:
     return lines
 
 
-def _relative(path) -> str:
-    """Return a bag's path as the reader knows it, never an install path.
-
-    A bag in a folder named bags (the bundled ones, installed or not) as bags/<name>, one
-    under the working directory relative to it, any other as given.
-    """
-    path = Path(path)
-    if path.parent.name == "bags":
-        return f"bags/{path.name}"
-    return os.path.relpath(path) if path.is_absolute() and path.is_relative_to(Path.cwd()) \
-        else str(path)
-
-
 def about_lines(summary: RunSummary) -> list[str]:
     """Return what was run: vehicle, soil, field, date, length, bag(s) and the expectation."""
     info = summary.info
@@ -203,7 +190,7 @@ def about_lines(summary: RunSummary) -> list[str]:
              f"Soil: {info.get('soil', 'not recorded')}. "
              f"Field: {summary.field or 'no field map (no GNSS positions)'}.",
              f"Date: {date}, {_number(summary.duration_s)} s{travelled}.",
-             f"Bag: {', '.join(_relative(b) for b in summary.bags)} ({source})."]
+             f"Bag: {', '.join(shown_path(b) for b in summary.bags)} ({source})."]
     if info.get("name"):
         expected = f", expected {info['expected_risk'].replace('_', ' ')}" \
             if info.get("expected_risk") else ""
