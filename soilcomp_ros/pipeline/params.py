@@ -639,11 +639,15 @@ def foxglove_yaml() -> str:
 
 
 def foxglove_url(params_files) -> str:
-    """Return the address the Foxglove node serves on with ``params_files`` (read in order)."""
+    """Return the address the Foxglove node serves on with ``params_files`` (read in order).
+
+    Port 0 (a free port, chosen by the node) reads "a free port: see the node's log".
+    """
     values = defaults("foxglove")
     for path in params_files:
         values.update(params_file_values(path, ["foxglove"])["foxglove"])
-    return f"ws://{values['server_address']}:{values['server_port']}"
+    port = values["server_port"] or "<a free port: see the foxglove node's log>"
+    return f"ws://{values['server_address']}:{port}"
 
 
 def packaged_yaml() -> dict[str, str]:

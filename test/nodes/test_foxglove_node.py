@@ -25,7 +25,7 @@ from soilcomp_ros.nodes.foxglove_node import (
     FoxgloveNode,
     stress_depth,
 )
-from soilcomp_ros.pipeline.params import NODE_PARAMS
+from soilcomp_ros.pipeline.params import NODE_PARAMS, foxglove_url
 from test.nodes.graph_harness import Harness, stamp
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -151,9 +151,13 @@ def test_a_port_in_use_is_one_line_naming_it(view):
         FoxgloveNode(parameter_overrides=[Parameter("server_port", value=port)])
 
 
-def test_the_view_listens_on_loopback_unless_told_otherwise():
+def test_the_view_listens_on_loopback_unless_told_otherwise(tmp_path):
     defaults = {p.name: p.default for p in NODE_PARAMS["foxglove"]}
     assert defaults == {"server_address": "127.0.0.1", "server_port": 8765}
+    assert foxglove_url([]) == "ws://127.0.0.1:8765"
+    free = tmp_path / "free.yaml"          # port 0: the node picks one, the URL says where
+    free.write_text("/**/foxglove:\n  ros__parameters:\n    server_port: 0\n")
+    assert foxglove_url([free]) == "ws://127.0.0.1:<a free port: see the foxglove node's log>"
 
 
 def test_the_packaged_layout_is_the_one_the_code_builds_and_names_served_topics():
