@@ -305,15 +305,27 @@ def _interrupt(signum, frame):
 def call_on_stop_signal(on_signal) -> None:
     """Call ``on_signal(signum)`` from a watcher thread at the first SIGINT or SIGTERM.
 
-    The signals are blocked in the calling (main) thread and in every thread it starts after
-    this call, so that none interrupts a call into rclpy midway: call before ``rclpy.init``.
-    Later signals are ignored while the process shuts down.
+    The kernel hands a process signal to any thread that does not block it (numpy's BLAS
+    threads, started at import, are such threads), and Python's C-level handler then only
+    marks it for the main thread, which may sit in rclpy's wait for ever. So the handler's
+    wake-up byte, written from whichever thread took the signal, is what the watcher reads;
+    the Python-level handler does nothing, and nothing interrupts a call into rclpy midway.
+    Later signals are ignored while the process shuts down. Call from the main thread; the
+    watcher holds both ends of the wake-up socket open.
     """
+    import socket
     import threading
 
-    signals = {signal.SIGINT, signal.SIGTERM}
-    signal.pthread_sigmask(signal.SIG_BLOCK, signals)
-    threading.Thread(target=lambda: on_signal(signal.sigwait(signals)), name="stop-signal",
+    reader, writer = socket.socketpair()
+    writer.setblocking(False)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: None)
+    signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
+
+    def watch(reader, writer):
+        on_signal(reader.recv(1)[0])
+
+    threading.Thread(target=watch, args=(reader, writer), name="stop-signal",
                      daemon=True).start()
 
 

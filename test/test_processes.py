@@ -2,6 +2,7 @@
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -66,6 +67,30 @@ def environ(pid: int) -> dict:
     """Return a process's environment (Linux /proc)."""
     items = Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
     return dict(item.decode().split("=", 1) for item in items if b"=" in item)
+
+
+STOP_WATCHER = """
+import os, signal, threading, time
+from soilcomp_ros.graph import call_on_stop_signal
+
+def library_thread():                 # started before the watcher, as numpy's BLAS threads are
+    started.wait()
+    signal.pthread_kill(threading.get_ident(), signal.SIG{name})
+    time.sleep(30)
+
+started = threading.Event()
+threading.Thread(target=library_thread, daemon=True).start()
+call_on_stop_signal(lambda signum: os._exit(100 + signum))
+started.set()
+time.sleep(30)                        # the main thread deep in a call that never looks up
+"""
+
+
+@pytest.mark.parametrize("name", ["INT", "TERM"])
+def test_a_stop_signal_taken_by_any_thread_reaches_the_watcher(name):
+    child = subprocess.run([sys.executable, "-c", STOP_WATCHER.format(name=name)],
+                           capture_output=True, text=True, timeout=20)
+    assert child.returncode == 100 + getattr(signal, f"SIG{name}"), child.stderr
 
 
 @pytest.mark.slow
