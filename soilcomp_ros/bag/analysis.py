@@ -57,7 +57,8 @@ DESCRIPTION = (
     "A bag with graph outputs (soilcomp/...) is read as recorded; a bag of sensor inputs only, "
     "or any bag with --offline, is driven through the estimation chain without ROS. Several "
     "bags (or --workers, --scheduler) are a season: one Dask task per bag, then one table per "
-    "bag and per field (season.txt, season.csv) and every sample in samples.parquet.")
+    "bag and per field (season.txt, season.csv), every sample in samples.parquet and one "
+    "merged map per field in maps/ (GeoJSON, GeoTIFF, the .npz map file).")
 
 
 def epilog() -> str:

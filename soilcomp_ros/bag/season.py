@@ -5,7 +5,8 @@ Each bag is analysed as ``soilcomp analyze`` analyses one
 local cluster bound to 127.0.0.1, on an existing scheduler (:func:`open_client`), or in this
 process (``workers=0``). The outcomes come back in any order and are put in the order of the
 bags given, so the season table (:func:`season_table`) and the per-sample Parquet file
-(:data:`SAMPLE_SCHEMA`) are the same however the tasks were spread. A bag that cannot be
+(:data:`SAMPLE_SCHEMA`) are the same however the tasks were spread; so are the field maps,
+each field's bags' maps merged into one (:func:`field_maps`). A bag that cannot be
 analysed is a row of the table with its error; a worker that dies while analysing a bag has
 its task run again on another (``distributed.scheduler.allowed-failures`` times). Outputs are
 written atomically: a reader sees the old file or the new one, never a part.
@@ -29,6 +30,7 @@ import pyarrow.parquet as pq
 from soilcomp_ros.bag.common import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, BagError
 from soilcomp_ros.bag.run import LEVELS, NOT_ASSESSED, Run
 from soilcomp_ros.bag.summary import RunSummary
+from soilcomp_ros.mapping.field_map import FieldMap, FieldMapError, merged
 
 LOG = logging.getLogger("soilcomp_ros.bag.season")
 
@@ -113,8 +115,10 @@ class BagOutcome:
         None when the bag could not be analysed.
     samples : pyarrow.Table or None
         Rows of :data:`SAMPLE_SCHEMA`.
-    area : FieldArea or None
-        None without a field map.
+    field_map : FieldMap or None
+        The run's field map (None without one, or without a worked cell).
+    risk_classes : str
+        The risk classes the run's verdicts and its map's levels were judged with.
     worst_depth_m : dict of str to float
         Per "overall" and gear: the depth of the worst sigma_z / Pc (m), NaN without one.
     error : str
@@ -126,7 +130,8 @@ class BagOutcome:
     bag: str
     summary: RunSummary | None = None
     samples: pa.Table | None = None
-    area: FieldArea | None = None
+    field_map: FieldMap | None = None
+    risk_classes: str = ""
     worst_depth_m: dict = field(default_factory=dict)
     error: str = ""
     exit_code: int = EXIT_OK
@@ -135,6 +140,11 @@ class BagOutcome:
     def name(self) -> str:
         """The bag's name (directory or file name)."""
         return Path(self.bag).name
+
+    @property
+    def area(self) -> FieldArea | None:
+        """The run's field map in numbers; None without a map."""
+        return field_area(self.field_map, self.risk_classes)
 
 
 # --- one bag ---------------------------------------------------------------------------------
@@ -158,7 +168,9 @@ def analyse_bag(bag, options: BagOptions = BagOptions()) -> BagOutcome:
         LOG.exception("analysis of %s failed", bag)
         return BagOutcome(str(bag), error=f"analysis failed: {type(err).__name__}: "
                                           f"{_one_line(err)}", exit_code=EXIT_ERROR)
-    return BagOutcome(str(bag), summary, sample_table(run, Path(bag).name), field_area(run),
+    worked = run.field_map is not None and run.field_map.bounds is not None
+    return BagOutcome(str(bag), summary, sample_table(run, Path(bag).name),
+                      run.field_map if worked else None, run.risk_classes,
                       worst_depths(summary))
 
 
@@ -241,14 +253,14 @@ def sample_table(run: Run, bag_name: str) -> pa.Table:
     return pa.Table.from_pydict(columns, schema=SAMPLE_SCHEMA)
 
 
-def field_area(run: Run) -> FieldArea | None:
-    """Return the run's field map in numbers; None without a map or a worked cell."""
-    if run.field_map is None or run.field_map.bounds is None:
+def field_area(field_map: FieldMap | None, classes: str) -> FieldArea | None:
+    """Return a field map in numbers, its levels judged with ``classes``; None without one."""
+    if field_map is None or field_map.bounds is None:
         return None
     from soilcomp_ros.mapping.outputs import statistics
 
-    stats = statistics(run.field_map, run.risk_classes)
-    return FieldArea(run.field_map.field, stats.worked_area_m2, stats.level_area_m2)
+    stats = statistics(field_map, classes)
+    return FieldArea(field_map.field, stats.worked_area_m2, stats.level_area_m2)
 
 
 def worst_depths(summary: RunSummary) -> dict[str, float]:
@@ -424,18 +436,40 @@ def _median(values) -> float:
     return float(np.median(finite)) if finite else math.nan
 
 
+def field_maps(outcomes: list[BagOutcome]) -> dict[str, tuple[FieldMap | None, str]]:
+    """Return per field its bags' maps merged (:func:`~soilcomp_ros.mapping.field_map.merged`).
+
+    Each value is (map, classes): the levels judged with the classes of the field's first
+    bag; (None, why) when the field's maps could not be merged (another soil or grid under one
+    field name). Fields are in the order of their first bag; the maps do not depend on the
+    order in which the tasks completed.
+    """
+    fields: dict[str, list[BagOutcome]] = {}
+    for outcome in outcomes:
+        if outcome.field_map is not None:
+            fields.setdefault(outcome.field_map.field, []).append(outcome)
+    result = {}
+    for name, members in fields.items():
+        try:
+            result[name] = (merged([o.field_map for o in members]), members[0].risk_classes)
+        except FieldMapError as err:
+            result[name] = (None, _one_line(err))
+    return result
+
+
 def _field_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
     """Return one row per field of the analysed bags.
 
-    Time is summed over the field's bags, and so are the areas (a cell worked in two bags
-    counts twice: the maps are not merged); the worst is that of its worst bag, the gauge
+    Time is summed over the field's bags; the areas are those of the field's merged map (a
+    cell worked in two bags counts once); the worst is that of its worst bag, the gauge
     figures the median over all its gauges.
     """
     fields: dict[str, list[BagOutcome]] = {}
     for outcome in outcomes:
         if outcome.summary is not None:
-            fields.setdefault(outcome.area.field if outcome.area else NO_FIELD,
+            fields.setdefault(outcome.field_map.field if outcome.field_map else NO_FIELD,
                               []).append(outcome)
+    maps = field_maps(outcomes)
     rows = []
     for name, members in fields.items():
         seconds = np.sum([o.summary.time_at_level_s.get("overall", np.zeros(len(LEVELS)))
@@ -443,9 +477,10 @@ def _field_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
         total = float(seconds.sum())
         worst = max(members, key=lambda o: (o.summary.worst_level.get("overall", -1),
                                             _finite(o.summary.worst_ratio.get("overall"))))
-        areas = [o.area for o in members if o.area]
-        worked = sum(a.worked_m2 for a in areas)
-        level_m2 = [sum(a.level_m2[i] for a in areas) for i in range(3)]
+        field_map, classes = maps.get(name, (None, ""))
+        area = field_area(field_map, classes)
+        status = f"{len(members)} bag(s)" if field_map is not None or name not in maps else \
+            f"{len(members)} bag(s); maps not merged: {classes}"
         gauges = [g for o in members for g in o.summary.gauges.values()]
         vehicles = sorted({o.summary.info.get("vehicle", "") for o in members} - {""})
         rows.append(SeasonRow(
@@ -455,10 +490,11 @@ def _field_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
             max(o.summary.worst_level.get("overall", -1) for o in members),
             max(_finite(o.summary.worst_ratio.get("overall")) for o in members),
             worst.worst_depth_m.get("overall", math.nan),
-            worked if areas else math.nan,
-            tuple(a / worked for a in level_m2) if worked else (math.nan,) * 3,
+            area.worked_m2 if area else math.nan,
+            tuple(a / area.worked_m2 for a in area.level_m2) if area and area.worked_m2
+            else (math.nan,) * 3,
             len(gauges), _median([g.r for g in gauges]), _median([g.bias_pa for g in gauges]),
-            f"{len(members)} bag(s)"))
+            status))
     return rows
 
 
@@ -533,15 +569,41 @@ def write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
     return path
 
 
+def write_field_maps(outcomes: list[BagOutcome], folder: Path) -> list[Path]:
+    """Write each field's merged map into ``folder``: GeoJSON, GeoTIFF and the .npz file.
+
+    ``<field>.npz`` is the map a later run on the field continues (``field_map``
+    parameter).
+    """
+    from soilcomp_ros.mapping.outputs import file_stem, write_geojson, write_geotiff
+
+    written = []
+    for field_map, classes in field_maps(outcomes).values():
+        if field_map is None:
+            continue
+        path = Path(folder) / file_stem(field_map.field)
+        written += [
+            write_atomically(path.with_name(f"{path.name}.geojson"),
+                             lambda p, m=field_map, c=classes: write_geojson(m, c, p)),
+            write_atomically(path.with_name(f"{path.name}.tif"),
+                             lambda p, m=field_map: write_geotiff(m, p)),
+            field_map.save(path.with_name(f"{path.name}.npz"))]
+    return written
+
+
 def write_season(outcomes: list[BagOutcome], out: Path) -> list[Path]:
-    """Write the season table (text, CSV) and samples.parquet into ``out``; return the paths."""
+    """Write the season's table (text, CSV), samples and merged maps into ``out``.
+
+    Returns the paths: season.txt, season.csv, samples.parquet, then ``maps/``'s files.
+    """
     out = Path(out)
     table, csv_text = season_table(outcomes) + "\n", season_csv(outcomes)
     samples = season_samples(outcomes)
     return [write_atomically(out / FILES["table"], lambda p: p.write_text(table)),
             write_atomically(out / FILES["csv"], lambda p: p.write_text(csv_text)),
             write_atomically(out / FILES["samples"],
-                             lambda p: pq.write_table(samples, p, compression="zstd"))]
+                             lambda p: pq.write_table(samples, p, compression="zstd")),
+            *write_field_maps(outcomes, out / "maps")]
 
 
 def exit_code(outcomes: list[BagOutcome]) -> int:

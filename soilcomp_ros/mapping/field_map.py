@@ -20,6 +20,8 @@ wheel in the front wheel's track, count once; the vehicle back on the track late
 and ``last_s`` (time of the last loading, s since ``epoch_s``, float32: 2 ms resolution over
 the first 8 hours, 0.25 s over a year).
 
+Maps of one field from runs analysed apart are taken together by :func:`merged`.
+
 A map is saved as one ``.npz`` file (:meth:`FieldMap.save`) that the next run on the same field
 loads and continues (:meth:`FieldMap.load`); a file of another field, CRS, cell size, depths or
 soil is refused, naming both.
@@ -326,3 +328,55 @@ class FieldMap:
         result._tracks = [array.array("d", run[~np.isnan(run[:, 0])].ravel()) for run in runs
                           if np.isfinite(run[:, 0]).any()]
         return result
+
+
+def merged(maps) -> FieldMap:
+    """Return one map of the cells of several maps of one field: their runs taken together.
+
+    Per cell and depth the largest ratio and the largest Pc, the passes summed (at most
+    65,535), the latest pass; the epoch is the earliest of the maps', the tracks are all of
+    theirs. Each run was judged from the soil's own Pc, not from the state another left, so
+    the merged Pc is what the hardest of them did to the cell (a lower bound of what they did
+    one after the other). The result does not depend on the order of ``maps``.
+
+    Raises
+    ------
+    FieldMapError
+        When the maps are not of one field, CRS, cell size, depths and soil (naming both).
+    ValueError
+        When ``maps`` is empty.
+    """
+    maps = list(maps)
+    if not maps:
+        raise ValueError("no field map to merge")
+    first = maps[0]
+    for other in maps[1:]:
+        for key in ("field", "crs", "cell_m", "depths_m", "pc0_pa"):
+            mine, theirs = getattr(first, key), getattr(other, key)
+            if np.shape(mine) != np.shape(theirs) or not np.all(np.asarray(mine) == theirs):
+                raise FieldMapError(f"field maps of {first.field!r} and {other.field!r} differ in "
+                                    f"{key}: {np.asarray(mine).tolist()} and "
+                                    f"{np.asarray(theirs).tolist()}: not merged")
+    epoch = min(m.epoch_s for m in maps)
+    result = FieldMap(first.field, first.crs, min(m.origin_m for m in maps), first.cell_m,
+                      first.depths_m, first.pc0_pa, first.compression,
+                      max(m.pass_gap_s for m in maps), epoch)
+    for other in maps:
+        shift = np.float32(other.epoch_s - epoch)
+        for key, tile in other.tiles.items():
+            mine = result.tiles.get(key)
+            if mine is None:
+                mine = result.tiles[key] = Tile.empty(result.pc0_pa)
+            np.maximum(mine.ratio, tile.ratio, out=mine.ratio)
+            np.maximum(mine.pc, tile.pc, out=mine.pc)
+            mine.passes[:] = np.minimum(mine.passes.astype(np.int64) + tile.passes,
+                                        np.iinfo(np.uint16).max)
+            np.maximum(mine.last_s, tile.last_s + shift, out=mine.last_s)
+        for track in other.track:
+            result._tracks.append(array.array("d", (track + [float(shift), 0.0, 0.0]).ravel()))
+        if other.bounds is not None:
+            b, o = result._bounds, other.bounds
+            result._bounds = [min(b[0], o[0]), min(b[1], o[1]), max(b[2], o[2]),
+                              max(b[3], o[3])]
+    result._tracks.sort(key=lambda track: tuple(track[:3]))
+    return result

@@ -309,11 +309,16 @@ def picture(field_map: FieldMap, classes, ax) -> None:
               loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
 
 
+def file_stem(field: str) -> str:
+    """Return a field's name as a file name: letters, digits, "-", "_" and "." kept."""
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in field) or "field"
+
+
 def write_outputs(field_map: FieldMap, classes, folder) -> list[Path]:
     """Write ``<field>.geojson`` and ``<field>.tif`` (when cells were worked) into ``folder``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    stem = "".join(c if c.isalnum() or c in "-_." else "_" for c in field_map.field) or "field"
+    stem = file_stem(field_map.field)
     written = [write_geojson(field_map, classes, folder / f"{stem}.geojson")]
     if field_map.bounds is not None:
         written.append(write_geotiff(field_map, folder / f"{stem}.tif"))

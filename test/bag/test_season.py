@@ -3,6 +3,7 @@
 A corrupt bag among the bundled ones, a worker that dies, the Parquet samples against the
 summaries, the command line.
 """
+import json
 import math
 import os
 import shutil
@@ -12,6 +13,7 @@ import cloudpickle
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+import rasterio
 
 from soilcomp_ros.bag import analysis, season
 from soilcomp_ros.bag.common import EXIT_BAG_UNREADABLE, EXIT_USAGE
@@ -58,6 +60,9 @@ def test_two_workers_give_the_serial_table_and_samples(serial, on_cluster, bags)
     assert [o.bag for o in on_cluster] == [str(b) for b in bags]
     assert season.season_table(on_cluster) == season.season_table(serial)
     assert season.season_samples(on_cluster).equals(season.season_samples(serial))
+    maps = [season.field_maps(outcomes)["field"][0].cells() for outcomes in (on_cluster, serial)]
+    for name in ("column", "row", "ratio", "pc_pa", "passes", "last_s"):
+        assert np.array_equal(getattr(maps[0], name), getattr(maps[1], name))
 
 
 def test_a_corrupt_bag_is_a_row_and_the_others_complete(on_cluster):
@@ -72,6 +77,26 @@ def test_a_corrupt_bag_is_a_row_and_the_others_complete(on_cluster):
     assert season.exit_code(on_cluster) == EXIT_BAG_UNREADABLE
     fields = {r.name: r for r in season.season_rows(on_cluster) if r.kind == "field"}
     assert fields["field"].hours == gnss.hours and fields[season.NO_FIELD].hours == crawler.hours
+
+
+def test_the_bags_of_a_field_make_one_map(serial, tmp_path):
+    again = season.analyse_bag(shutil.copytree(bags_dir() / GNSS_BAG, tmp_path / "again"))
+    outcomes = [serial[0], again]
+    one, two, field = season.season_rows(outcomes)
+    assert field.kind == "field" and field.hours == pytest.approx(2 * one.hours)
+    assert field.worked_m2 == one.worked_m2 == two.worked_m2 > 0    # the same cells, once
+    assert field.area_share == one.area_share and field.status == "2 bag(s)"
+    merged, classes = season.field_maps(outcomes)["field"]
+    assert classes == serial[0].risk_classes
+    alone, both = serial[0].field_map.cells(), merged.cells()
+    assert np.array_equal(both.passes, 2 * alone.passes)        # each pass twice
+    assert np.array_equal(both.ratio, alone.ratio)
+    written = season.write_field_maps(outcomes, tmp_path / "maps")
+    assert [p.name for p in written] == ["field.geojson", "field.tif", "field.npz"]
+    with rasterio.open(written[1]) as tif:
+        assert tif.count == merged.depths_m.size and tif.crs.to_string() == merged.crs
+    features = json.loads(written[0].read_text())["features"]
+    assert {f["properties"]["passes"] for f in features} >= {2}
 
 
 def die_once(marker):
@@ -89,9 +114,10 @@ def test_a_task_whose_worker_dies_runs_again(client, tmp_path):
 
 def test_parquet_samples_read_back_match_the_summaries(on_cluster, tmp_path):
     paths = season.write_season(on_cluster, tmp_path / "out")
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted(season.FILES.values())
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == \
+        sorted([*season.FILES.values(), "maps"])
     assert (tmp_path / "out" / "season.txt").read_text() == season.season_table(on_cluster) + "\n"
-    table = pq.read_table(paths[-1])
+    table = pq.read_table(paths[2])
     assert table.schema.equals(season.SAMPLE_SCHEMA, check_metadata=True)
     frame = table.to_pydict()
     for outcome in (on_cluster[0], on_cluster[2]):

@@ -10,7 +10,7 @@ from pyproj import Transformer
 from shapely.geometry import shape
 
 from soilcomp_ros.mapping import outputs
-from soilcomp_ros.mapping.field_map import TILE, FieldMap, FieldMapError
+from soilcomp_ros.mapping.field_map import TILE, FieldMap, FieldMapError, merged
 from soilcomp_ros.mapping.footprint import Pose, body_pose
 from soilcomp_ros.mapping.projection import FieldProjection, crs_metres, utm_crs
 from soilcomp_ros.pipeline.mapper import NO_POSITION, FieldMapper, MapSettings
@@ -151,6 +151,40 @@ def test_a_second_pass_judged_on_the_state_the_first_left():
     fm.mark(drive.T0 + 120, [e], [n], np.array([[180e3, 60e3]]))
     np.testing.assert_allclose(fm.cells().ratio, [[1.5, 0.5]])          # 180 / 150 = 1.2
     np.testing.assert_allclose(fm.cells().pc_pa, [[180e3, 120e3]])
+
+
+def test_maps_of_two_runs_merge_cell_by_cell_in_any_order():
+    first, second = new_map(), new_map(epoch_s=drive.T0 + 3600)
+    e, n = first.projection.to_metres(drive.LAT0, drive.LON0)
+    first.mark(drive.T0 + 5, [e, e + 1.0], [n, n], np.array([[150e3, 60e3], [50e3, 60e3]]))
+    first.add_to_track(drive.T0 + 5, e, n)
+    second.mark(drive.T0 + 3610, [e, e + 40.0], [n, n], np.array([[90e3, 180e3],
+                                                                  [30e3, 30e3]]))
+    second.add_to_track(drive.T0 + 3610, e + 40.0, n)
+    both = merged([first, second])
+    cells = both.cells()
+    order = np.lexsort((cells.row, cells.column))
+    assert cells.passes[order].tolist() == [2, 1, 1]       # the shared cell, then one each
+    np.testing.assert_allclose(cells.ratio[order], [[1.5, 1.5], [0.5, 0.5], [0.3, 0.25]])
+    np.testing.assert_allclose(cells.pc_pa[order][0], [150e3, 180e3])
+    np.testing.assert_allclose(cells.last_s[order], [3610, 5, 3610])    # from the earlier epoch
+    assert both.epoch_s == drive.T0 and len(both.track) == 2
+    assert both.bounds == (first.bounds[0], first.bounds[1], second.bounds[2], first.bounds[3])
+    assert outputs.statistics(both, "terranimo").worked_area_m2 == 3 * 0.25  # not 4: one shared
+    again = merged([second, first]).cells()
+    for name in ("ratio", "pc_pa", "passes", "last_s"):
+        np.testing.assert_array_equal(getattr(again, name)[np.lexsort((again.row,
+                                                                       again.column))],
+                                      getattr(cells, name)[order])
+
+
+def test_maps_of_other_fields_or_soils_are_not_merged():
+    with pytest.raises(FieldMapError, match="differ in pc0_pa"):
+        merged([new_map(), new_map(pc0_pa=[100e3, 130e3])])
+    with pytest.raises(FieldMapError, match="differ in cell_m"):
+        merged([new_map(), new_map(cell_m=1.0)])
+    with pytest.raises(ValueError, match="no field map"):
+        merged([])
 
 
 # --- bad input ---------------------------------------------------------------------------
