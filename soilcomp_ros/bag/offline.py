@@ -231,7 +231,8 @@ class _Outputs:
         assessments = [verdict.overall, *verdict.per_gear.values()]
         self.builder.add_risk(verdict.stamp_s, self.builder.risk_names,
                               [int(a.level) for a in assessments],
-                              [a.worst_ratio for a in assessments], classes, strength)
+                              [a.worst_ratio for a in assessments], classes, strength,
+                              depths_m=[a.worst_depth_m for a in assessments])
 
 
 def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gauge_layout=None,

@@ -110,7 +110,7 @@ def _risk(builder: RunBuilder, msg) -> None:
     builder.add_risk(stamp_seconds(msg.header), ["overall", *(g.name for g in msg.gears)],
                      [v.level for v in verdicts], [v.worst_ratio for v in verdicts],
                      msg.risk_classes, (msg.strength_depths, msg.precompression_stress),
-                     reason.removeprefix("not assessed: "))
+                     reason.removeprefix("not assessed: "), [v.worst_depth for v in verdicts])
 
 
 def _gauges(kind: str):

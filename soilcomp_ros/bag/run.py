@@ -110,7 +110,8 @@ class Run:
         "overall", then the gears.
     risk_level, risk_ratio : ndarray
         Level (0/1/2, 3 not assessed) and worst stress / Pc ratio (NaN when not assessed)
-        per verdict and name, shape (n, n_name).
+        per verdict and name, shape (n, n_name); ``risk_depth_m`` (a keyword field, last) the
+        depth of that ratio (m, NaN when not assessed or not recorded).
     not_assessed_reasons : list of str
         The reason of every verdict not assessed, in stamp order of those verdicts.
     risk_classes : str
@@ -169,6 +170,11 @@ class Run:
     advice_t_s: float = math.nan
     speed_t_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
     speed_mps: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    risk_depth_m: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.risk_depth_m is None:
+            self.risk_depth_m = np.full(self.risk_ratio.shape, math.nan)
 
     def distance_at(self, t_s) -> np.ndarray | None:
         """Return the distance travelled (m) from the run's start at stamps ``t_s`` (s).
@@ -264,12 +270,17 @@ class RunBuilder:
                                           dtype=float)))
 
     def add_risk(self, t_s, names, levels, ratios, classes, strength,
-                 not_assessed_reason: str = "") -> None:
-        """Take one verdict: level and worst ratio per name ("overall", then the gears)."""
+                 not_assessed_reason: str = "", depths_m=None) -> None:
+        """Take one verdict per name ("overall", then the gears): level, worst ratio, depth.
+
+        ``depths_m``: the depth of each worst ratio (m); None when not known (NaN).
+        """
         if not self._same("risk_names", tuple(names), "soilcomp/risk"):
             return
+        depths = np.full(len(names), math.nan) if depths_m is None else \
+            np.asarray(depths_m, dtype=float)
         self.risk.append((t_s, np.asarray(levels, dtype=np.int8),
-                          np.asarray(ratios, dtype=float), not_assessed_reason))
+                          np.asarray(ratios, dtype=float), not_assessed_reason, depths))
         self.risk_classes = classes
         if len(strength[0]):
             self.strength = tuple(np.asarray(s, dtype=float) for s in strength)
@@ -311,6 +322,7 @@ class RunBuilder:
         risk_t = np.array([r[0] for r in risk], dtype=float)
         levels = np.array([r[1] for r in risk], dtype=np.int8).reshape(-1, n_risk)
         ratios = np.array([r[2] for r in risk], dtype=float).reshape(-1, n_risk)
+        depths = np.array([r[4] for r in risk], dtype=float).reshape(-1, n_risk)
         reasons = [r[3] for r in risk if r[3]]
         gauges = {}
         for gauge_id, (depth, lateral) in self.sites.items():
@@ -332,7 +344,7 @@ class RunBuilder:
                    risk_t, self.risk_names, levels, ratios, reasons, self.risk_classes,
                    *self.strength, gauges, degraded, warnings, dict(self.counts),
                    dict(self.info), self.field_map, self.advice, self.advice_t_s,
-                   *_columns(self.speeds))
+                   *_columns(self.speeds), risk_depth_m=depths)
 
 
 def _stack(samples, shape) -> tuple[np.ndarray, np.ndarray]:

@@ -19,7 +19,7 @@ import os
 import sys
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -119,8 +119,6 @@ class BagOutcome:
         The run's field map (None without one, or without a worked cell).
     risk_classes : str
         The risk classes the run's verdicts and its map's levels were judged with.
-    worst_depth_m : dict of str to float
-        Per "overall" and gear: the depth of the worst sigma_z / Pc (m), NaN without one.
     error : str
         One line: why the bag has no summary ("" when it has).
     exit_code : int
@@ -132,7 +130,6 @@ class BagOutcome:
     samples: pa.Table | None = None
     field_map: FieldMap | None = None
     risk_classes: str = ""
-    worst_depth_m: dict = field(default_factory=dict)
     error: str = ""
     exit_code: int = EXIT_OK
 
@@ -170,8 +167,7 @@ def analyse_bag(bag, options: BagOptions = BagOptions()) -> BagOutcome:
                                           f"{_one_line(err)}", exit_code=EXIT_ERROR)
     worked = run.field_map is not None and run.field_map.bounds is not None
     return BagOutcome(str(bag), summary, sample_table(run, Path(bag).name),
-                      run.field_map if worked else None, run.risk_classes,
-                      worst_depths(summary))
+                      run.field_map if worked else None, run.risk_classes)
 
 
 def _one_line(err: BaseException) -> str:
@@ -261,34 +257,6 @@ def field_area(field_map: FieldMap | None, classes: str) -> FieldArea | None:
 
     stats = statistics(field_map, classes)
     return FieldArea(field_map.field, stats.worked_area_m2, stats.level_area_m2)
-
-
-def worst_depths(summary: RunSummary) -> dict[str, float]:
-    """Return per "overall" and gear the depth (m) of the verdicts' worst sigma_z / Pc.
-
-    The worst ratio of a gear over the run is its profile's peak sigma_z over Pc at one depth
-    at or below risk_min_depth: that depth is the deepest whose peak / Pc equals it (the
-    closest, when Pc moved with the soil moisture). "overall" takes the worst gear's.
-    """
-    depths = {}
-    if not summary.pc_pa.size:
-        return {name: math.nan for name in summary.worst_ratio}
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for name, worst in summary.worst_ratio.items():
-            if name not in summary.peak_stress_pa or not math.isfinite(worst):
-                continue
-            ratios = summary.peak_stress_pa[name] / summary.pc_pa
-            misfit = np.where(np.isfinite(ratios), np.abs(ratios - worst), np.inf)
-            best = misfit.min()
-            if not math.isfinite(best):
-                continue
-            close = np.flatnonzero(misfit <= best + 1e-9 * worst)
-            depths[name] = float(summary.depths_m[close[-1]])
-    gears = [g for g in summary.worst_ratio if g in depths]
-    if gears:
-        worst_gear = max(gears, key=lambda g: summary.worst_ratio[g])
-        depths["overall"] = depths[worst_gear]
-    return {name: depths.get(name, math.nan) for name in summary.worst_ratio}
 
 
 # --- many bags ---------------------------------------------------------------------------------
@@ -424,7 +392,7 @@ def _bag_row(outcome: BagOutcome) -> SeasonRow:
         s.duration_s / 3600.0,
         tuple(float(x) / total if total else math.nan for x in seconds),
         s.worst_level.get("overall", -1), s.worst_ratio.get("overall", math.nan),
-        outcome.worst_depth_m.get("overall", math.nan),
+        s.worst_depth_m.get("overall", math.nan),
         area.worked_m2 if area else math.nan,
         tuple(a / area.worked_m2 for a in area.level_m2) if area and area.worked_m2 else nan3,
         len(gauges), _median([g.r for g in gauges]), _median([g.bias_pa for g in gauges]),
@@ -489,7 +457,7 @@ def _field_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
             tuple(float(x) / total if total else math.nan for x in seconds),
             max(o.summary.worst_level.get("overall", -1) for o in members),
             max(_finite(o.summary.worst_ratio.get("overall")) for o in members),
-            worst.worst_depth_m.get("overall", math.nan),
+            worst.summary.worst_depth_m.get("overall", math.nan),
             area.worked_m2 if area else math.nan,
             tuple(a / area.worked_m2 for a in area.level_m2) if area and area.worked_m2
             else (math.nan,) * 3,

@@ -7,6 +7,7 @@ predicted with measured stress per gauge (r and bias, seed 000 Tables 2-4).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
 from dataclasses import dataclass
@@ -116,6 +117,9 @@ class RunSummary:
         Distance travelled (m, from the ground speed); NaN without ground speed.
     field : str
         The field map's field name and CRS; empty without a map.
+    worst_depth_m : dict of str to float
+        Per "overall" and gear: the depth of the verdicts' largest stress / Pc (m), as the
+        verdict gave it; NaN when none was assessed or the depth was not recorded.
     """
 
     source: str
@@ -139,6 +143,7 @@ class RunSummary:
     start_s: float = math.nan
     distance_m: float = math.nan
     field: str = ""
+    worst_depth_m: dict = dataclasses.field(default_factory=dict)
 
     def peak_at(self, name: str, depth_m: float) -> float:
         """Return the peak vertical stress of ``name`` at ``depth_m`` (m), linear in depth (Pa)."""
@@ -234,13 +239,18 @@ def summarize(run: Run) -> RunSummary:
         else np.zeros(0)
     held = hold_durations(run.risk_t_s)
     levels = run.risk_level
-    time_at, worst_level, worst_ratio = {}, {}, {}
+    time_at, worst_level, worst_ratio, worst_depth = {}, {}, {}, {}
     for i, name in enumerate(run.risk_names):
         time_at[name] = np.array([held[levels[:, i] == lv].sum() for lv in LEVELS])
         assessed = levels[:, i] != NOT_ASSESSED
+        ratios = np.where(assessed & np.isfinite(run.risk_ratio[:, i]), run.risk_ratio[:, i],
+                          -np.inf)
+        worst = int(np.argmax(ratios)) if ratios.size else 0
         worst_level[name] = int(levels[assessed, i].max()) if assessed.any() else -1
-        worst_ratio[name] = float(np.nanmax(run.risk_ratio[assessed, i])) if assessed.any() \
+        worst_ratio[name] = float(ratios[worst]) if ratios.size and ratios[worst] > -np.inf \
             else math.nan
+        worst_depth[name] = float(run.risk_depth_m[worst, i]) \
+            if math.isfinite(worst_ratio[name]) else math.nan
 
     def column_peak(values, i):
         column = values[:, i] if values.size else values
@@ -255,7 +265,8 @@ def summarize(run: Run) -> RunSummary:
         {gid: gauge_agreement(series) for gid, series in run.gauges.items()},
         tuple(verdict_gaps(run)), tuple(warnings), dict(run.info), map_lines(run),
         advice_lines(run), run.start_s, _distance(run),
-        f"{run.field_map.field} ({run.field_map.crs})" if run.field_map is not None else "")
+        f"{run.field_map.field} ({run.field_map.crs})" if run.field_map is not None else "",
+        worst_depth)
 
 
 def _distance(run: Run) -> float:

@@ -152,7 +152,9 @@ def hand_run():
                np.array([0.0, 0.1]), np.array([[80e3, 40e3], [90e3, 35e3]]),
                np.array([0.0, 0.1, 0.2]), ("a", "b", "vehicle"), depths, peak,
                risk_t, ("overall", "a", "b"), levels, levels * 0.6, [], "terranimo",
-               np.array([0.0, 1.0]), np.array([60e3, 100e3]), {"g": gauge})
+               np.array([0.0, 1.0]), np.array([60e3, 100e3]), {"g": gauge},
+               risk_depth_m=np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 1.0], [0.5, 0.5, 0.5],
+                                      [1.0, 0.5, 0.25], [0.0, 0.0, 0.0]]))
 
 
 def test_hold_durations_cap_gaps_at_twice_the_median_interval():
@@ -176,6 +178,8 @@ def test_summary_of_a_hand_made_run():
     assert s.gaps[0].length_s == pytest.approx(0.8) and "no verdict came" in s.gaps[0].reason
     assert s.worst_level == {"overall": 2, "a": 2, "b": 1}
     assert s.worst_ratio["a"] == pytest.approx(1.2)
+    # the depth the worst verdict named (at 0.3 s for all three)
+    assert s.worst_depth_m == {"overall": 1.0, "a": 0.5, "b": 0.25}
     assert s.peak_load_n == {"a": 25e3, "b": 10e3}
     assert s.peak_contact_stress_pa == {"a": 90e3, "b": 40e3}
     g = s.gauges["g"]
@@ -230,6 +234,7 @@ def test_recorded_bag_summary_by_hand(tmp_path):
     # levels 0, 1, 2 every 0.1 s: each held 0.1 s
     assert s.time_at_level_s["overall"] == pytest.approx([0.1, 0.1, 0.1, 0.0], abs=1e-6)
     assert s.worst_ratio["rear_left"] == pytest.approx(0.9)
+    assert s.worst_depth_m == {"overall": 0.5, "rear_left": 0.5}   # as the verdicts said
     g = s.gauges["g"]
     # predicted = 1.2 measured + 1 kPa: a straight line, r = 1, bias = mean(0.2 m + 1 kPa)
     assert (g.n, g.r) == (3, pytest.approx(1.0))
