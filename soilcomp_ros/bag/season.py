@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import shutil
 import sys
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager
@@ -44,6 +45,9 @@ TRACK_MATCH_S = 0.01
 """A position of the vehicle's track this close (s) to a sample is the sample's position (the
 track keeps its times in single precision)."""
 FILES = {"table": "season.txt", "csv": "season.csv", "samples": "samples.parquet"}
+PARTS = ".samples-parts"
+"""Folder of ``--out`` where the tasks write their bags' samples until samples.parquet is
+written from them."""
 NO_FIELD = "(no position)"
 """The field of bags without a field map (no GNSS, or no verdict with a position)."""
 
@@ -114,7 +118,9 @@ class BagOutcome:
     summary : RunSummary or None
         None when the bag could not be analysed.
     samples : pyarrow.Table or None
-        Rows of :data:`SAMPLE_SCHEMA`.
+        Rows of :data:`SAMPLE_SCHEMA`; None when the task wrote them to ``samples_file``.
+    samples_file : str
+        The Parquet part the task wrote its samples to ("" when they came back here).
     field_map : FieldMap or None
         The run's field map (None without one, or without a worked cell).
     risk_classes : str
@@ -128,6 +134,7 @@ class BagOutcome:
     bag: str
     summary: RunSummary | None = None
     samples: pa.Table | None = None
+    samples_file: str = ""
     field_map: FieldMap | None = None
     risk_classes: str = ""
     error: str = ""
@@ -146,11 +153,13 @@ class BagOutcome:
 
 # --- one bag ---------------------------------------------------------------------------------
 
-def analyse_bag(bag, options: BagOptions = BagOptions()) -> BagOutcome:
+def analyse_bag(bag, options: BagOptions = BagOptions(), samples_dir=None) -> BagOutcome:
     """Analyse one bag as ``soilcomp analyze BAG`` does (no report); never raises for the bag.
 
     A bag that cannot be read, lacks its topics or has a bad scenario gives an outcome with
     ``error`` and the command's exit code for it; so does an unexpected failure (exit code 1).
+    With ``samples_dir`` (a folder the task can write to) the samples are written there as a
+    Parquet part (:func:`part_path`, atomically) instead of coming back in the outcome.
     """
     from soilcomp_ros.bag.analysis import analyse
 
@@ -166,8 +175,24 @@ def analyse_bag(bag, options: BagOptions = BagOptions()) -> BagOutcome:
         return BagOutcome(str(bag), error=f"analysis failed: {type(err).__name__}: "
                                           f"{_one_line(err)}", exit_code=EXIT_ERROR)
     worked = run.field_map is not None and run.field_map.bounds is not None
-    return BagOutcome(str(bag), summary, sample_table(run, Path(bag).name),
+    samples, samples_file = sample_table(run, Path(bag).name), ""
+    if samples_dir is not None:
+        samples_file = str(write_atomically(part_path(samples_dir, bag), lambda p: pq.write_table(
+            samples, p, compression="zstd")))
+        samples = None
+    return BagOutcome(str(bag), summary, samples, samples_file,
                       run.field_map if worked else None, run.risk_classes)
+
+
+def part_path(samples_dir, bag) -> Path:
+    """Return the Parquet part of a bag's samples in ``samples_dir``.
+
+    Named by the bag's name and a hash of its path: two bags of one name get two parts.
+    """
+    import hashlib
+
+    digest = hashlib.sha256(str(bag).encode()).hexdigest()[:12]
+    return Path(samples_dir) / f"{Path(bag).name}-{digest}.parquet"
 
 
 def _one_line(err: BaseException) -> str:
@@ -335,22 +360,24 @@ def _lost(bag, err) -> BagOutcome:
 
 
 def analyse_season(bags: Iterable, options: BagOptions = BagOptions(), workers: int = 2,
-                   scheduler: str | None = None, progress: bool | None = None) \
-        -> list[BagOutcome]:
+                   scheduler: str | None = None, progress: bool | None = None,
+                   samples_dir=None) -> list[BagOutcome]:
     """Analyse every bag, one task each; return the outcomes in the order of ``bags``.
 
-    ``workers`` 0 (and no ``scheduler``): one after the other in this process.
+    ``workers`` 0 (and no ``scheduler``): one after the other in this process. With
+    ``samples_dir`` each task writes its bag's samples there (a folder its worker can
+    write to) and only the summary and the map come back.
     """
     bags = [str(b) for b in bags]
     if scheduler is None and workers == 0:
         from tqdm import tqdm
 
-        return [analyse_bag(bag, options) for bag in
+        return [analyse_bag(bag, options, samples_dir) for bag in
                 tqdm(bags, file=sys.stderr, unit="bag", desc="season", leave=False,
                      disable=None if progress is None else not progress)]
     with open_client(workers, scheduler) as client:
-        return run_tasks(client, analyse_bag, bags, options, progress=progress, on_lost=_lost,
-                         priorities=largest_first(bags))
+        return run_tasks(client, analyse_bag, bags, options, samples_dir, progress=progress,
+                         on_lost=_lost, priorities=largest_first(bags))
 
 
 # --- the season table --------------------------------------------------------------------------
@@ -517,9 +544,26 @@ def season_csv(outcomes: list[BagOutcome]) -> str:
 
 
 def season_samples(outcomes: list[BagOutcome]) -> pa.Table:
-    """Return the samples of every analysed bag, in the order of the bags."""
-    tables = [o.samples for o in outcomes if o.samples is not None]
+    """Return the samples of every analysed bag, in the order of the bags (all in memory)."""
+    tables = [_samples_of(o) for o in outcomes if o.samples is not None or o.samples_file]
     return pa.concat_tables(tables) if tables else SAMPLE_SCHEMA.empty_table()
+
+
+def _samples_of(outcome: BagOutcome) -> pa.Table:
+    return outcome.samples if outcome.samples is not None else \
+        pq.read_table(outcome.samples_file, schema=SAMPLE_SCHEMA)
+
+
+def write_samples(outcomes: list[BagOutcome], path: Path) -> None:
+    """Write every analysed bag's samples to one Parquet file, in the order of the bags.
+
+    One bag's samples are in memory at a time (a row group or more each): those in the
+    outcomes, or read from the parts the tasks wrote.
+    """
+    with pq.ParquetWriter(path, SAMPLE_SCHEMA, compression="zstd") as writer:
+        for outcome in outcomes:
+            if outcome.samples is not None or outcome.samples_file:
+                writer.write_table(_samples_of(outcome))
 
 
 # --- outputs -----------------------------------------------------------------------------------
@@ -566,11 +610,9 @@ def write_season(outcomes: list[BagOutcome], out: Path) -> list[Path]:
     """
     out = Path(out)
     table, csv_text = season_table(outcomes) + "\n", season_csv(outcomes)
-    samples = season_samples(outcomes)
     return [write_atomically(out / FILES["table"], lambda p: p.write_text(table)),
             write_atomically(out / FILES["csv"], lambda p: p.write_text(csv_text)),
-            write_atomically(out / FILES["samples"],
-                             lambda p: pq.write_table(samples, p, compression="zstd")),
+            write_atomically(out / FILES["samples"], lambda p: write_samples(outcomes, p)),
             *write_field_maps(outcomes, out / "maps")]
 
 
@@ -593,9 +635,13 @@ def run_command(args) -> int:
     """
     progress = False if args.no_progress else None
     where = f"scheduler {args.scheduler}" if args.scheduler else "a local cluster"
+    out = Path(args.out or "season")
+    # tasks on this machine write their samples beside the outputs; a remote cluster's
+    # workers may not see this folder, so theirs come back with the summaries
+    parts = None if args.scheduler else out / PARTS
     try:
         outcomes = analyse_season(args.bags, bag_options(args), args.workers, args.scheduler,
-                                  progress)
+                                  progress, parts)
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
     except OSError as err:      # no scheduler at the address, or no port for a local one
@@ -603,8 +649,10 @@ def run_command(args) -> int:
         return EXIT_ERROR
     try:
         print(season_table(outcomes))
-        for path in write_season(outcomes, args.out or Path("season")):
+        for path in write_season(outcomes, out):
             print(f"wrote {path}")
+        if parts is not None:
+            shutil.rmtree(parts, ignore_errors=True)   # all in samples.parquet now
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
     except OSError as err:

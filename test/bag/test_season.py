@@ -79,6 +79,20 @@ def test_a_corrupt_bag_is_a_row_and_the_others_complete(on_cluster):
     assert fields["field"].hours == gnss.hours and fields[season.NO_FIELD].hours == crawler.hours
 
 
+def test_tasks_write_their_samples_as_parts_and_the_client_reads_them_back(client, on_cluster,
+                                                                           tmp_path):
+    bag = bags_dir() / GNSS_BAG
+    [outcome] = season.run_tasks(client, season.analyse_bag, [bag], season.BagOptions(),
+                                 tmp_path / "parts", progress=False)
+    assert outcome.samples is None and outcome.summary.worst_ratio == \
+        on_cluster[0].summary.worst_ratio
+    assert outcome.samples_file == str(season.part_path(tmp_path / "parts", bag))
+    assert season.season_samples([outcome]).equals(on_cluster[0].samples)
+    season.write_samples([outcome, on_cluster[2]], tmp_path / "both.parquet")
+    assert pq.read_table(tmp_path / "both.parquet").equals(
+        season.season_samples([on_cluster[0], on_cluster[2]]))
+
+
 def test_the_bags_of_a_field_make_one_map(serial, tmp_path):
     again = season.analyse_bag(shutil.copytree(bags_dir() / GNSS_BAG, tmp_path / "again"))
     outcomes = [serial[0], again]
@@ -156,6 +170,7 @@ def test_command_line_of_a_season(tmp_path, capsys):
     assert "nowhere does not exist" in printed.out and "Traceback" not in printed.err
     assert (out / "samples.parquet").is_file() and pq.read_table(out / "samples.parquet") \
         .num_rows == 0
+    assert not (out / season.PARTS).exists()
     assert analysis.main([str(bad), "--one-run", "--workers", "2"]) == EXIT_USAGE
     help_text = analysis.build_parser().format_help()
     assert "bundled bags: field_day" in help_text and "--scheduler" in help_text
