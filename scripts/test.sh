@@ -15,7 +15,9 @@ set -u
 # A DDS domain of its own for this run, so that parallel runs on one host do not talk to each other.
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( $$ % 100 + 1 ))}"
 status=0
-python -m pytest "$@" || status=$?
+# Two pytest workers: the tests that start graphs (marked slow) one after the other on one of
+# them, the ROS-free tests on the other (test/conftest.py); `-n 0` as an argument runs serially.
+python -m pytest -n 2 --dist loadgroup "$@" || status=$?
 if [ $status = 5 ]; then
   echo "[test] pytest collected no tests: failing" >&2
   exit 1
