@@ -300,11 +300,20 @@ def open_client(workers: int, scheduler: str | None = None):
         with Client(scheduler, timeout="30s") as client:
             yield client
         return
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           host=LOOPBACK, scheduler_port=0, dashboard_address=f"{LOOPBACK}:0",
-                           worker_dashboard_address=None, silence_logs=logging.ERROR)
-    with cluster, Client(cluster) as client:
-        yield client
+    # the scheduler runs in this process, and Dask's own logging set-up prints its every
+    # step (INFO) on stderr: only its warnings and errors are of use to a season's reader
+    scheduler_log = logging.getLogger("distributed")
+    level = scheduler_log.level
+    scheduler_log.setLevel(logging.WARNING)
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               host=LOOPBACK, scheduler_port=0,
+                               dashboard_address=f"{LOOPBACK}:0", worker_dashboard_address=None,
+                               silence_logs=logging.ERROR)
+        with cluster, Client(cluster) as client:
+            yield client
+    finally:
+        scheduler_log.setLevel(level)
 
 
 def run_tasks(client, function: Callable, items: list, *args, progress: bool | None = None,

@@ -7,6 +7,7 @@ import json
 import math
 import os
 import shutil
+import subprocess
 import sys
 
 import cloudpickle
@@ -160,17 +161,24 @@ def test_parquet_samples_read_back_match_the_summaries(on_cluster, tmp_path):
                if b == CRAWLER_BAG)
 
 
-def test_command_line_of_a_season(tmp_path, capsys):
+def test_command_line_of_a_season(tmp_path, capfd):
     bad = corrupt_copy(tmp_path)
     out = tmp_path / "out"
     code = analysis.main([str(bad), str(tmp_path / "nowhere"), "--workers", "0", "--out",
                           str(out), "--no-progress"])
     assert code == EXIT_BAG_UNREADABLE
-    printed = capsys.readouterr()
+    printed = capfd.readouterr()
     assert "nowhere does not exist" in printed.out and "Traceback" not in printed.err
     assert (out / "samples.parquet").is_file() and pq.read_table(out / "samples.parquet") \
         .num_rows == 0
     assert not (out / season.PARTS).exists()
+    # on a local cluster, in a process of its own (as a user runs it): the table, and none
+    # of the scheduler's INFO lines
+    child = subprocess.run([sys.executable, "-m", "soilcomp_ros.bag.analysis", str(bad),
+                            "--workers", "2", "--out", str(out), "--no-progress"],
+                           capture_output=True, text=True, timeout=120)
+    assert child.returncode == EXIT_BAG_UNREADABLE and "truncated" in child.stdout
+    assert "INFO" not in child.stderr, child.stderr
     assert analysis.main([str(bad), "--one-run", "--workers", "2"]) == EXIT_USAGE
     help_text = analysis.build_parser().format_help()
     assert "bundled bags: field_day" in help_text and "--scheduler" in help_text
