@@ -4,14 +4,12 @@ Pins itself to one CPU (and BLAS to one thread), then analyses the default bundl
 (seed000_6kmh) offline, timed from the first message read to the summary (wall and CPU
 seconds, median of the runs), by
 
-- the new path: the chain's inputs decoded in bulk to the fields it reads, and the run's
-  worst sample advised on once, at the end;
-- the same, advising on every sample that beats the run's worst so far (as before);
-- the old path: every message decoded whole by rosbags, one by one, and advising on every
-  new worst;
+- the new path: the run's worst sample advised on once, at the end;
+- the old path: advising on every sample that beats the run's worst so far;
 
-checks that all give the same run, and prints the physics core's share (loads, patches and
-profiles of the run's samples, timed alone: the floor of the chain without faster physics).
+checks that both give the same run, and prints the shares of reading and decoding the bag
+(rosbags) and of the physics core (loads, patches and profiles of the run's samples, timed
+alone: the floor of the chain without faster physics).
 Then the whole command (``soilcomp analyze BAG --no-report``) in a fresh interpreter, beside
 the import of matplotlib.pyplot that the summary paid for before plotting was imported lazily.
 
@@ -44,9 +42,8 @@ from soilcomp_ros.pipeline.advisor import AdviceStage
 
 TARGET_FACTOR = 100.0
 ADVISE_LATER = AdviceStage.advise_later
-PATHS = {"new": (True, False), "bulk, every worst advised": (True, True),
-         "old (rosbags one by one)": (False, True)}
-"""Path name: (chain_fields, advise_every_worst)."""
+PATHS = {"new": False, "old (every worst advised)": True}
+"""Path name: advise_every_worst."""
 STORE = build_typestore()
 
 
@@ -60,13 +57,13 @@ def _advise_now(stage, estimate):
     return lambda: sample
 
 
-def analyse(bag, chain_fields: bool, advise_every_worst: bool):
+def analyse(bag, advise_every_worst: bool):
     """Return (run, summary, wall s, CPU s) from the first message read to the summary."""
     started = []
 
     def timed_messages(*args, **kwargs):
         started.append(_clock())
-        yield from messages(*args, **{**kwargs, "chain_fields": chain_fields})
+        yield from messages(*args, **kwargs)
 
     offline_module.messages = timed_messages
     if advise_every_worst:
@@ -100,13 +97,12 @@ def physics_alone(bag) -> float:
     return time.process_time() - start
 
 
-def reading_alone(bag, chain_fields: bool) -> float:
+def reading_alone(bag) -> float:
     """Return the CPU s of reading and decoding the bag's chain inputs, without the chain."""
     with closing(open_bag(bag)) as reader:
         found = connections(reader, bag, {**INPUT_TOPICS, **GNSS_TOPICS, **MOISTURE_TOPICS})
         start = time.process_time()
-        for _ in messages(reader, found, bag, STORE, Counter(), False, skipped=Counter(),
-                          chain_fields=chain_fields):
+        for _ in messages(reader, found, bag, STORE, Counter(), False, skipped=Counter()):
             pass
         return time.process_time() - start
 
@@ -125,12 +121,12 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", type=int, default=5, help="runs of each path (default 5)")
     args = parser.parse_args(argv)
     bag = resolve_bag(args.bag)
-    analyse(bag, True, False)                 # warm-up: imports, kernels, typestore
+    analyse(bag, False)                       # warm-up: imports, kernels, typestore
     times = {name: [] for name in PATHS}
     results = {}
     for _ in range(args.runs):                # interleaved, so that load on the machine is shared
         for name, path in PATHS.items():
-            run, summary, wall, cpu = analyse(bag, *path)
+            run, summary, wall, cpu = analyse(bag, path)
             times[name].append((wall, cpu))
             results[name] = (run, summary)
     duration = run.end_s - run.start_s
@@ -151,10 +147,8 @@ def main(argv=None) -> int:
                              "risk_ratio"))
                for run, summary in others)
     print(f"  same run, advice and summary from every path: {'yes' if same else 'NO'}")
-    read = {chain_fields: np.median([reading_alone(bag, chain_fields) for _ in range(args.runs)])
-            for chain_fields in (True, False)}
-    print(f"  reading and decoding alone (no chain): bulk {read[True]:.3f} CPU s, rosbags one by "
-          f"one {read[False]:.3f} CPU s")
+    read = np.median([reading_alone(bag) for _ in range(args.runs)])
+    print(f"  reading and decoding alone (rosbags, no chain): {read:.3f} CPU s")
     physics = physics_alone(bag)
     print(f"  physics core alone (loads, patches, profiles of the {run.risk_t_s.size} samples): "
           f"{physics:.3f} CPU s = {duration / physics:.1f} x real time")

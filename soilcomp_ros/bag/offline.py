@@ -297,7 +297,7 @@ def offline(input_bag, scenario=None, vehicle_config=None, soil_config=None, gau
         builder.warnings += missing_input_warnings(input_bag, found, chain)
         start_ns = reader.start_time + round(start_offset_s * 1e9)
         for topic, msg in messages(reader, found, input_bag, store, builder.counts, progress,
-                                   start_ns, skipped=builder.skipped, chain_fields=True):
+                                   start_ns, skipped=builder.skipped):
             builder.stamp(stamp_seconds(msg.header))
             if topic == "soil/earth_pressure":
                 for i, gauge_id in enumerate(msg.gauge_ids):

@@ -1,4 +1,4 @@
-"""The chain's inputs decoded in bulk: the values rosbags gives, the same messages left out."""
+"""A bag's messages read: each decoded, or left out and counted when its bytes do not decode."""
 import math
 from collections import Counter
 from contextlib import closing
@@ -7,7 +7,7 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from soilcomp_ros.bag.common import RELIABLE_QOS, open_bag
-from soilcomp_ros.bag.reading import CHAIN_FIELDS, connections, messages
+from soilcomp_ros.bag.reading import connections, messages
 
 from .bags import NS, STORE
 
@@ -65,40 +65,18 @@ def write(path):
     return path
 
 
-def read(bag, chain_fields):
+def test_messages_that_do_not_decode_are_left_out_and_counted(tmp_path):
+    bag = write(tmp_path / "inputs")
     counts, skipped = Counter(), Counter()
     with closing(open_bag(bag)) as reader:
         found = connections(reader, bag, TOPICS)
-        got = list(messages(reader, found, bag, STORE, counts, False, skipped=skipped,
-                            chain_fields=chain_fields))
-    return got, counts, skipped
-
-
-def assert_same_fields(record, msg, where):
-    """Every field of the light record equals the rosbags message's (NaN equal to NaN)."""
-    for name in record._fields:
-        ours, theirs = getattr(record, name), getattr(msg, name)
-        if hasattr(ours, "_fields"):
-            assert_same_fields(ours, theirs, f"{where}.{name}")
-        else:
-            assert type(ours) is type(theirs), f"{where}.{name}"
-            assert ours == theirs or ours != ours and theirs != theirs, f"{where}.{name}"
-
-
-def test_the_chain_fields_are_those_rosbags_decodes(tmp_path):
-    bag = write(tmp_path / "inputs")
-    bulk, bulk_counts, bulk_skipped = read(bag, True)
-    whole, counts, skipped = read(bag, False)
-    assert [t for t, _ in bulk] == [t for t, _ in whole]
-    assert bulk_counts == counts and bulk_skipped == skipped
-    # rosbags leaves out the cut, the too long and the bad UTF-8 messages; so must the bulk
+        got = list(messages(reader, found, bag, STORE, counts, False, skipped=skipped))
+    # per topic and frame: the message, big-endian, padded by 3 decode; padded by 4, cut and
+    # with a bad UTF-8 frame_id (not for the empty one) do not
+    assert sum(counts.values()) == len(got) == len(TOPICS) * 3 * len(FRAMES)
     assert sum(skipped.values()) == len(TOPICS) * (3 * len(FRAMES) - 1)
-    assert sum(counts.values()) == len(TOPICS) * 3 * len(FRAMES)
-    light = 0
-    for i, ((topic, ours), (_, theirs)) in enumerate(zip(bulk, whole, strict=True)):
-        if hasattr(ours, "_fields"):              # a light record (else rosbags' own message)
-            light += 1
-            assert_same_fields(ours, theirs, f"message {i} on {topic}")
-    # little-endian messages, padded or not, are decoded in bulk; big-endian ones by rosbags
-    assert light == 2 * len(TOPICS) * len(FRAMES)
-    assert set(CHAIN_FIELDS) == set(TOPICS.values())
+    assert set(skipped) == {f"{t} (not decodable as {m})" for t, m in TOPICS.items()}
+    assert [t for t, _ in got[:3]] == ["imu"] * 3
+    stamps = [msg.header.stamp.sec * NS + msg.header.stamp.nanosec for _, msg in got]
+    assert stamps == sorted(stamps) and stamps[0] == T0_NS
+    assert {msg.header.frame_id for _, msg in got} == set(FRAMES)
