@@ -23,10 +23,12 @@ from pathlib import Path
 
 import rclpy
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from soilcomp_ros.bag.common import open_bag
 from soilcomp_ros.graph import executable_path, start_process
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # the tests' paced publisher
+from test.bag.recordings import publish_gauges  # noqa: E402
 
 NS = 1_000_000_000
 TOPIC = "/bench_kill/gauge_{run}"
@@ -38,36 +40,14 @@ def run_once(node, out: Path, topic: str, rate_hz: float, speed: float, seconds:
     """Record, kill, read back; return (published, readable, stamp loss s, wall loss s)."""
     import subprocess
 
-    from builtin_interfaces.msg import Time
-
-    from soilcomp_ros.msg import EarthPressureScan
-
     proc = start_process([str(executable_path("soilcomp")), "record", str(out), "--topics",
                           topic, "--log-time", log_time], stdout=subprocess.PIPE,
                          stderr=subprocess.DEVNULL, text=True)
     assert proc.stdout.readline().startswith("recording to")
-    pub = node.create_publisher(EarthPressureScan, topic, QoSProfile(
-        depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
-    deadline = time.monotonic() + 20
-    while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-        time.sleep(0.02)
-    time.sleep(0.5)
-    start_ns, step_ns = 1_750_000_000 * NS, round(speed * NS / rate_hz)
-    sent = []
-    begin = time.monotonic()
-    for i in range(round(seconds * rate_hz)):
-        delay = begin + i / rate_hz - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
-        stamp = start_ns + i * step_ns
-        msg = EarthPressureScan(gauge_ids=["g"], stress=[float(i)])
-        msg.header.stamp = Time(sec=stamp // NS, nanosec=stamp % NS)
-        pub.publish(msg)
-        sent.append((time.monotonic(), stamp))
+    sent = publish_gauges(node, topic, seconds, rate_hz, speed)
     proc.kill()
     killed = time.monotonic()
     proc.wait()
-    node.destroy_publisher(pub)
     with closing(open_bag(out)) as reader:
         indices = [int(reader.deserialize(raw, conn.msgtype).stress[0])
                    for conn, _, raw in reader.messages()]

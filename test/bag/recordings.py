@@ -1,5 +1,6 @@
 """A recording checked as rosbag2 Jazzy writes one: read by rosbags and by mcap (mcap-ros2-support).
 
+:func:`publish_gauges` publishes numbered messages into a recorder at a paced rate;
 :func:`check_recording` reads every MCAP file of a bag twice, with rosbags (through metadata.yaml)
 and with mcap's indexed reader (every message; mcap-ros2-support decodes each channel's first and
 last one of a file: it decodes arrays element by element, 1.5 s for a replay's recording), and
@@ -7,6 +8,7 @@ holds metadata.yaml (start, duration, counts per topic and per file, the files) 
 messages and the channels' metadata (``offered_qos_profiles``, ``topic_type_hash``) against the
 topics'.
 """
+import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +21,7 @@ from rosbags.rosbag2.metadata import parse_qos
 
 from soilcomp_ros.bag.common import header_stamp_ns, starts_with_header
 
-from .bags import STORE
+from .bags import NS, START_NS, STORE
 
 
 @dataclass
@@ -95,3 +97,34 @@ def check_recording(bag: Path) -> Recording:
         assert Counter(c.topic for c, _, _ in reader.messages()) == recording.counts
         assert all(c.digest == STORE.hash_rihs01(c.msgtype) for c in reader.connections)
     return recording
+
+
+def publish_gauges(node, topic, seconds, rate_hz, speed=1.0):
+    """Publish EarthPressureScan (stress = index); return (publish time s, stamp ns) of each.
+
+    At ``rate_hz`` of wall time, the header stamps ``speed`` times faster.
+    """
+    from builtin_interfaces.msg import Time
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    from soilcomp_ros.msg import EarthPressureScan
+
+    pub = node.create_publisher(EarthPressureScan, topic, QoSProfile(
+        depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
+    end = time.monotonic() + 20
+    while pub.get_subscription_count() < 1 and time.monotonic() < end:
+        time.sleep(0.02)
+    time.sleep(0.5)
+    sent = []
+    start = time.monotonic()
+    for i in range(round(seconds * rate_hz)):
+        delay = start + i / rate_hz - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        stamp = START_NS + round(i * speed * NS / rate_hz)
+        msg = EarthPressureScan(gauge_ids=["g"], stress=[float(i)])
+        msg.header.stamp = Time(sec=stamp // NS, nanosec=stamp % NS)
+        pub.publish(msg)
+        sent.append((time.monotonic(), stamp))
+    node.destroy_publisher(pub)
+    return sent

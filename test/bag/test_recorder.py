@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from mcap.reader import make_reader
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
@@ -39,7 +39,7 @@ from soilcomp_ros.bag.recorder import (
 
 from .bags import START_NS, STORE, write_bag
 from .conftest import stop_recorder
-from .recordings import check_recording
+from .recordings import check_recording, publish_gauges
 
 NS = 1_000_000_000
 GAUGE = "soilcomp_ros/msg/EarthPressureScan"
@@ -83,34 +83,6 @@ def test_thousands_of_messages_as_fast_as_possible_lose_none(node, recorder, tmp
     assert recording.compressions == {"zstd"} and len(recording.metadata["files"]) == 1
     # not paced by the stamps (5 s of them): how fast it is, bench/bench_replay.py measures
     assert result.wall_s < 5.0
-
-
-def publish_gauges(node, topic, seconds, rate_hz, speed=1.0):
-    """Publish EarthPressureScan (stress = index); return (publish time s, stamp ns) of each.
-
-    At ``rate_hz`` of wall time, the header stamps ``speed`` times faster.
-    """
-    from builtin_interfaces.msg import Time
-
-    pub = node.create_publisher(soilcomp_msg.EarthPressureScan, topic, QoSProfile(
-        depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
-    end = time.monotonic() + 20
-    while pub.get_subscription_count() < 1 and time.monotonic() < end:
-        time.sleep(0.02)
-    time.sleep(0.5)
-    sent = []
-    start = time.monotonic()
-    for i in range(round(seconds * rate_hz)):
-        delay = start + i / rate_hz - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
-        stamp = START_NS + round(i * speed * NS / rate_hz)
-        msg = soilcomp_msg.EarthPressureScan(gauge_ids=["g"], stress=[float(i)])
-        msg.header.stamp = Time(sec=stamp // NS, nanosec=stamp % NS)
-        pub.publish(msg)
-        sent.append((time.monotonic(), stamp))
-    node.destroy_publisher(pub)
-    return sent
 
 
 def gauge_stresses(bag):
