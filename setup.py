@@ -39,7 +39,7 @@ setup(
     install_requires=["numpy>=1.24", "scipy>=1.10", "PyYAML>=6", "rosbags>=0.11",
                       "matplotlib>=3.7", "tqdm>=4", "mcap>=1.1", "ruamel.yaml>=0.17",
                       "pyproj>=3.6", "rasterio>=1.3", "dask>=2024.1", "distributed>=2024.1",
-                      "pyarrow>=14", "zstandard>=0.21"],
+                      "pyarrow>=14", "zstandard>=0.21", "fsspec>=2023.1"],
     extras_require={"sensors": ["python-can>=4.3", "cantools>=39", "pymodbus==3.16.1",
                                 "pyserial>=3.5", "pynmea2>=1.19"]},
     entry_points={"console_scripts": ["soilcomp-analyze = soilcomp_ros.bag.analysis:main"]},

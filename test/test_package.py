@@ -61,7 +61,7 @@ PIP_PACKAGES = {"numpy": "numpy", "scipy": "scipy", "yaml": "PyYAML", "rosbags":
                 "pymodbus": "pymodbus", "serial": "pyserial", "pynmea2": "pynmea2",
                 "pyproj": "pyproj", "rasterio": "rasterio", "foxglove": "foxglove-sdk",
                 "dask": "dask", "distributed": "distributed", "pyarrow": "pyarrow",
-                "zstandard": "zstandard"}
+                "zstandard": "zstandard", "fsspec": "fsspec"}
 """Imported module -> pip distribution, for setup.py and PIP_FILE."""
 PIP_PART = ("physics", "protocols", "pipeline", "bag")
 """The folders `pip install .` installs (setup.py's packages)."""

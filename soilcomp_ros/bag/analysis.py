@@ -73,8 +73,10 @@ def epilog() -> str:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the analysis command's arguments to ``parser``."""
     parser.add_argument("bags", nargs="+", metavar="BAG", type=bag_path,
-                        help="bag directory or file, or the name of a bundled bag; several: "
-                             "a season (one task each)")
+                        help="bag directory or file, the name of a bundled bag, or a URL "
+                             "(s3://bucket/bag with s3fs installed, file://, any fsspec "
+                             "protocol: a season, each bag fetched by its task); several: a "
+                             "season (one task each)")
     parser.add_argument("--workers", type=_workers, metavar="N",
                         help="season on a local Dask cluster of N worker processes on "
                              "127.0.0.1 (default: one per core, at most one per bag; 0: one "
@@ -102,10 +104,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def bag_path(value: str) -> Path:
-    """Return the bag at ``value``: a path, or else the bundled bag of that name."""
+def bag_path(value: str) -> Path | str:
+    """Return the bag at ``value``: a URL as it is, a path, or else the bundled bag of that name."""
     from soilcomp_ros.graph import bags_dir
 
+    if "://" in value:          # fetched by the season's task (season.fetched)
+        return value
     path = Path(value)
     bundled = bags_dir() / value
     return bundled if not path.exists() and path.name == value and bundled.exists() else path
@@ -119,11 +123,13 @@ def _workers(value: str) -> int:
 
 
 def is_season(args) -> bool:
-    """Whether the command line asks for a season (several bags, --workers, --scheduler)."""
-    if args.one_run and (args.workers is not None or args.scheduler):
-        raise ValueError("--one-run analyses one run here: it takes no --workers or --scheduler")
+    """Whether the command line asks for a season: several bags, --workers, --scheduler, a URL."""
+    urls = any("://" in str(bag) for bag in args.bags)
+    if args.one_run and (args.workers is not None or args.scheduler or urls):
+        raise ValueError("--one-run analyses one run here: it takes no --workers, --scheduler "
+                         "or URL")
     return not args.one_run and (len(args.bags) > 1 or args.workers is not None
-                                 or bool(args.scheduler))
+                                 or bool(args.scheduler) or urls)
 
 
 def _has_outputs(bags, namespace: str) -> bool:

@@ -28,7 +28,14 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from soilcomp_ros.bag.common import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, BagError
+from soilcomp_ros.bag.common import (
+    EXIT_ERROR,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USAGE,
+    BagError,
+    BagReadError,
+)
 from soilcomp_ros.bag.run import LEVELS, NOT_ASSESSED, Run
 from soilcomp_ros.bag.summary import RunSummary
 from soilcomp_ros.mapping.field_map import FieldMap, FieldMapError, merged
@@ -163,9 +170,10 @@ def analyse_bag(bag, options: BagOptions = BagOptions(), samples_dir=None) -> Ba
     """
     from soilcomp_ros.bag.analysis import analyse
 
-    args = SimpleNamespace(bags=[str(bag)], no_progress=True, **vars(options))
     try:
-        run, summary = analyse(args)
+        with fetched(bag) as local:
+            run, summary = analyse(SimpleNamespace(bags=[str(local)], no_progress=True,
+                                                   **vars(options)))
     except BagError as err:
         return BagOutcome(str(bag), error=_one_line(err), exit_code=err.exit_code)
     except ValueError as err:       # ScenarioError, ConfigError
@@ -182,6 +190,47 @@ def analyse_bag(bag, options: BagOptions = BagOptions(), samples_dir=None) -> Ba
         samples = None
     return BagOutcome(str(bag), summary, samples, samples_file,
                       run.field_map if worked else None, run.risk_classes)
+
+
+def is_url(bag) -> bool:
+    """Whether a bag is given as a URL (``s3://bucket/season/bag1``, ``file:///...``)."""
+    return "://" in str(bag)
+
+
+@contextmanager
+def fetched(bag):
+    """Yield the bag as a local path: a URL's bag fetched into a scratch folder, removed after.
+
+    A URL is read with fsspec (``s3://`` needs s3fs, ``gs://`` gcsfs, ``file://`` and
+    ``memory://`` nothing more); its bag is a folder (metadata.yaml and its files) or one
+    .mcap file. A local path is yielded as it is.
+
+    Raises
+    ------
+    BagReadError
+        The URL's bag cannot be fetched (no such bag, no filesystem for the protocol...).
+    """
+    if not is_url(bag):
+        yield bag
+        return
+    import tempfile
+
+    from fsspec.core import url_to_fs
+
+    with tempfile.TemporaryDirectory(prefix="soilcomp-bag-") as scratch:
+        try:
+            fs, path = url_to_fs(str(bag))
+            path = path.rstrip("/")
+            local = Path(scratch) / (Path(path).name or "bag")
+            if fs.isdir(path):
+                fs.get(path + "/", str(local), recursive=True)
+            elif fs.isfile(path):
+                fs.get(path, str(local))
+            else:
+                raise FileNotFoundError("no such folder or file")
+        except (ImportError, ValueError, OSError) as err:
+            raise BagReadError(f"cannot fetch bag {bag}: {_one_line(err)}") from err
+        yield local
 
 
 def part_path(samples_dir, bag) -> Path:
@@ -350,12 +399,14 @@ def run_tasks(client, function: Callable, items: list, *args, progress: bool | N
 
 
 def largest_first(bags) -> list[int]:
-    """Return a priority per bag: its size in bytes (0 for a bag that is not there).
+    """Return a priority per bag: its size in bytes (0 for a bag that is not there, or a URL).
 
     The longest tasks start first and the short ones fill the workers at the end.
     """
 
     def size(bag) -> int:
+        if is_url(bag):
+            return 0            # not asked of the object store, one request per bag
         path = Path(bag)
         files = path.rglob("*") if path.is_dir() else [path]
         return sum(f.stat().st_size for f in files if f.is_file()) if path.exists() else 0

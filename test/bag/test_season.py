@@ -9,6 +9,8 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 import cloudpickle
 import numpy as np
@@ -92,6 +94,27 @@ def test_tasks_write_their_samples_as_parts_and_the_client_reads_them_back(clien
     season.write_samples([outcome, on_cluster[2]], tmp_path / "both.parquet")
     assert pq.read_table(tmp_path / "both.parquet").equals(
         season.season_samples([on_cluster[0], on_cluster[2]]))
+
+
+def test_bags_given_as_urls_are_fetched_and_analysed_as_local_ones(serial, tmp_path):
+    import fsspec
+
+    local = bags_dir() / GNSS_BAG
+    fsspec.filesystem("memory").put(f"{local}/", f"/season/{GNSS_BAG}", recursive=True)
+    mcap = next(local.glob("*.mcap"))
+    urls = [f"memory://season/{GNSS_BAG}", f"file://{local}", f"file://{mcap}",
+            "memory://season/nothing_here", "nosuchfs://bucket/season/bag1"]
+    scratch = set(Path(tempfile.gettempdir()).glob("soilcomp-bag-*"))
+    outcomes = season.analyse_season(urls, workers=0, progress=False)
+    for outcome in outcomes[:2]:
+        assert outcome.summary.worst_ratio == serial[0].summary.worst_ratio
+        assert outcome.samples.equals(serial[0].samples)
+    assert outcomes[2].summary is not None and outcomes[2].name == mcap.name
+    missing, unknown = outcomes[3:]
+    assert missing.exit_code == unknown.exit_code == EXIT_BAG_UNREADABLE
+    assert missing.error == "cannot fetch bag memory://season/nothing_here: no such folder or file"
+    assert unknown.error.startswith("cannot fetch bag nosuchfs://bucket/season/bag1: ")
+    assert set(Path(tempfile.gettempdir()).glob("soilcomp-bag-*")) <= scratch, "scratch removed"
 
 
 def test_the_bags_of_a_field_make_one_map(serial, tmp_path):
@@ -180,5 +203,10 @@ def test_command_line_of_a_season(tmp_path, capfd):
     assert child.returncode == EXIT_BAG_UNREADABLE and "truncated" in child.stdout
     assert "INFO" not in child.stderr, child.stderr
     assert analysis.main([str(bad), "--one-run", "--workers", "2"]) == EXIT_USAGE
+    # a URL, kept as it is (not a Path), is a season of its own
+    url = analysis.build_parser().parse_args(["nosuchfs://bucket//bag1"])
+    assert url.bags == ["nosuchfs://bucket//bag1"] and analysis.is_season(url)
+    assert analysis.main(["nosuchfs://bucket/bag1", "--workers", "0", "--out", str(out),
+                          "--no-progress"]) == EXIT_BAG_UNREADABLE
     help_text = analysis.build_parser().format_help()
     assert "bundled bags: field_day" in help_text and "--scheduler" in help_text
