@@ -13,6 +13,7 @@ load fluctuation, lag, noise); offline their r is 0.69-0.99. Each bag's mean r m
 prediction that has lost the passes (wrong position, wrong gear, wrong load) falls far below
 either.
 """
+import math
 import os
 import shutil
 import signal
@@ -106,6 +107,8 @@ def test_bag_through_the_live_graph(fast_replay, name):
     assert bool(summary.gaps) == (name == "seed000_faults")
     for name_, seconds in summary.time_at_level_s.items():
         np.testing.assert_allclose(seconds, offline_summary.time_at_level_s[name_])
+    assert summary.worst_depth_m == offline_summary.worst_depth_m    # as each verdict named it
+    assert all(math.isfinite(d) for d in summary.worst_depth_m.values())
     # with GNSS, the map node's field map is the offline run's (no warning says otherwise)
     assert (run.field_map is None) == ("/vehicle/fix" not in in_bag)
     assert summary.field_map == offline_summary.field_map
