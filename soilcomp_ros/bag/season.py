@@ -532,10 +532,10 @@ def _field_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
         total = float(seconds.sum())
         worst = max(members, key=lambda o: (o.summary.worst_level.get("overall", -1),
                                             _finite(o.summary.worst_ratio.get("overall"))))
-        field_map, classes = maps.get(name, (None, ""))
-        area = field_area(field_map, classes)
+        field_map, classes_or_why = maps.get(name, (None, ""))
+        area = field_area(field_map, classes_or_why)
         status = f"{len(members)} bag(s)" if field_map is not None or name not in maps else \
-            f"{len(members)} bag(s); maps not merged: {classes}"
+            f"{len(members)} bag(s); maps not merged: {classes_or_why}"
         gauges = [g for o in members for g in o.summary.gauges.values()]
         vehicles = sorted({o.summary.info.get("vehicle", "") for o in members} - {""})
         rows.append(SeasonRow(

@@ -137,6 +137,23 @@ def test_the_bags_of_a_field_make_one_map(serial, tmp_path):
     assert {f["properties"]["passes"] for f in features} >= {2}
 
 
+def test_maps_of_one_field_name_that_do_not_merge_say_so(serial):
+    from dataclasses import replace
+
+    from soilcomp_ros.mapping.field_map import FieldMap
+
+    mine = serial[0].field_map
+    lat, lon = mine.projection.to_wgs84(*mine.origin_m)
+    coarse = FieldMap.at_fix(mine.field, lat, lon, cell_m=1.0, depths_m=mine.depths_m,
+                             pc0_pa=mine.pc0_pa, compression=None, pass_gap_s=10.0,
+                             epoch_s=mine.epoch_s)
+    coarse.mark(mine.epoch_s, [mine.origin_m[0]], [mine.origin_m[1]],
+                np.full((1, mine.depths_m.size), 1e3))
+    field = season.season_rows([serial[0], replace(serial[0], field_map=coarse)])[-1]
+    assert field.kind == "field" and math.isnan(field.worked_m2)
+    assert field.status.startswith("2 bag(s); maps not merged: ") and "cell_m" in field.status
+
+
 def die_once(marker):
     """Kill the worker process the first time (no marker yet), return the second time."""
     if not os.path.exists(marker):
