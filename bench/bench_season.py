@@ -57,7 +57,7 @@ def main(argv=None) -> int:
         failed = [o.bag for o in outcomes if o.summary is None]
         if failed:
             raise SystemExit(f"bench_season: not analysed: {', '.join(failed)}")
-        table = season.season_table(outcomes)
+        table = season.season_table(season.season_rows(outcomes))
         if reference is None:
             reference = table
         elif table != reference:

@@ -25,6 +25,7 @@ from soilcomp_ros.bag.common import (
     EXIT_UNKNOWN_TYPES,
     EXIT_USAGE,
     BagError,
+    is_url,
     open_bag,
 )
 from soilcomp_ros.bag.offline import MONITOR_PARAMS, ScenarioError, find_scenario, load_scenario
@@ -108,7 +109,7 @@ def bag_path(value: str) -> Path | str:
     """Return the bag at ``value``: a URL as it is, a path, or else the bundled bag of that name."""
     from soilcomp_ros.graph import bags_dir
 
-    if "://" in value:          # fetched by the season's task (season.fetched)
+    if is_url(value):           # fetched by the season's task (season.fetched)
         return value
     path = Path(value)
     bundled = bags_dir() / value
@@ -124,7 +125,7 @@ def _workers(value: str) -> int:
 
 def is_season(args) -> bool:
     """Whether the command line asks for a season: several bags, --workers, --scheduler, a URL."""
-    urls = any("://" in str(bag) for bag in args.bags)
+    urls = any(is_url(bag) for bag in args.bags)
     if args.one_run and (args.workers is not None or args.scheduler or urls):
         raise ValueError("--one-run analyses one run here: it takes no --workers, --scheduler "
                          "or URL")

@@ -318,6 +318,11 @@ class ClockJumpDetector:
                         self.bag, topic, (stamp_ns - last) / _NS, stamp_ns / _NS)
 
 
+def is_url(bag) -> bool:
+    """Whether a bag is given as a URL (``s3://bucket/season/bag1``, ``file:///...``)."""
+    return "://" in str(bag)
+
+
 def shown_path(path) -> str:
     """Return a bag's path as the reader knows it, never an install path.
 

@@ -35,6 +35,7 @@ from soilcomp_ros.bag.common import (
     EXIT_USAGE,
     BagError,
     BagReadError,
+    is_url,
 )
 from soilcomp_ros.bag.run import LEVELS, NOT_ASSESSED, Run
 from soilcomp_ros.bag.summary import RunSummary
@@ -190,11 +191,6 @@ def analyse_bag(bag, options: BagOptions = BagOptions(), samples_dir=None) -> Ba
         samples = None
     return BagOutcome(str(bag), summary, samples, samples_file,
                       run.field_map if worked else None, run.risk_classes)
-
-
-def is_url(bag) -> bool:
-    """Whether a bag is given as a URL (``s3://bucket/season/bag1``, ``file:///...``)."""
-    return "://" in str(bag)
 
 
 @contextmanager
@@ -512,19 +508,18 @@ def field_maps(outcomes: list[BagOutcome]) -> dict[str, tuple[FieldMap | None, s
     return result
 
 
-def _field_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
+def _field_rows(outcomes: list[BagOutcome], maps: dict) -> list[SeasonRow]:
     """Return one row per field of the analysed bags.
 
     Time is summed over the field's bags; the areas are those of the field's merged map (a
     cell worked in two bags counts once); the worst is that of its worst bag, the gauge
-    figures the median over all its gauges.
+    figures the median over all its gauges. ``maps``: :func:`field_maps` of the outcomes.
     """
     fields: dict[str, list[BagOutcome]] = {}
     for outcome in outcomes:
         if outcome.summary is not None:
             fields.setdefault(outcome.field_map.field if outcome.field_map else NO_FIELD,
                               []).append(outcome)
-    maps = field_maps(outcomes)
     rows = []
     for name, members in fields.items():
         seconds = np.sum([o.summary.time_at_level_s.get("overall", np.zeros(len(LEVELS)))
@@ -557,9 +552,13 @@ def _finite(value) -> float:
     return value if value is not None and math.isfinite(value) else -math.inf
 
 
-def season_rows(outcomes: list[BagOutcome]) -> list[SeasonRow]:
-    """Return the season table's rows: every bag in the order given, then every field."""
-    return [_bag_row(o) for o in outcomes] + _field_rows(outcomes)
+def season_rows(outcomes: list[BagOutcome], maps: dict | None = None) -> list[SeasonRow]:
+    """Return the season table's rows: every bag in the order given, then every field.
+
+    ``maps``: :func:`field_maps` of the outcomes, when merged already (else merged here).
+    """
+    maps = field_maps(outcomes) if maps is None else maps
+    return [_bag_row(o) for o in outcomes] + _field_rows(outcomes, maps)
 
 
 COLUMNS = ("", "name", "field", "vehicle", "hours", *(f"time {n} %" for n in LEVEL_NAMES),
@@ -580,9 +579,9 @@ def _cells(row: SeasonRow) -> list[str]:
             num(row.gauge_bias_pa * 1e-3, 1), row.status]
 
 
-def season_table(outcomes: list[BagOutcome]) -> str:
-    """Return the season table as text: one line per bag, then per field."""
-    table = [list(COLUMNS), *(_cells(r) for r in season_rows(outcomes))]
+def season_table(rows: list[SeasonRow]) -> str:
+    """Return the season table (:func:`season_rows`) as text: one line per bag, then field."""
+    table = [list(COLUMNS), *(_cells(r) for r in rows)]
     widths = [max(len(row[i]) for row in table) for i in range(len(COLUMNS))]
     lines = ["  ".join(cell.ljust(w) if i < 4 or i == len(COLUMNS) - 1 else cell.rjust(w)
                        for i, (cell, w) in enumerate(zip(row, widths, strict=True))).rstrip()
@@ -591,15 +590,15 @@ def season_table(outcomes: list[BagOutcome]) -> str:
     return "\n".join(lines)
 
 
-def season_csv(outcomes: list[BagOutcome]) -> str:
-    """Return the season table as CSV (the same cells as the text table)."""
+def season_csv(rows: list[SeasonRow]) -> str:
+    """Return the season table (:func:`season_rows`) as CSV: the text table's cells."""
     import csv
     import io
 
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["kind", *COLUMNS[1:]])
-    writer.writerows(_cells(r) for r in season_rows(outcomes))
+    writer.writerows(_cells(r) for r in rows)
     return buffer.getvalue()
 
 
@@ -641,8 +640,8 @@ def write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
     return path
 
 
-def write_field_maps(outcomes: list[BagOutcome], folder: Path) -> list[Path]:
-    """Write each field's merged map into ``folder``: GeoJSON, GeoTIFF and the .npz file.
+def write_field_maps(maps: dict, folder: Path) -> list[Path]:
+    """Write each field's merged map (:func:`field_maps`) into ``folder``: .geojson, .tif, .npz.
 
     ``<field>.npz`` is the map a later run on the field continues (``field_map``
     parameter).
@@ -650,7 +649,7 @@ def write_field_maps(outcomes: list[BagOutcome], folder: Path) -> list[Path]:
     from soilcomp_ros.mapping.outputs import file_stem, write_geojson, write_geotiff
 
     written = []
-    for field_map, classes in field_maps(outcomes).values():
+    for field_map, classes in maps.values():
         if field_map is None:
             continue
         path = Path(folder) / file_stem(field_map.field)
@@ -663,17 +662,21 @@ def write_field_maps(outcomes: list[BagOutcome], folder: Path) -> list[Path]:
     return written
 
 
-def write_season(outcomes: list[BagOutcome], out: Path) -> list[Path]:
+def write_season(outcomes: list[BagOutcome], out: Path, maps: dict | None = None,
+                 rows: list[SeasonRow] | None = None) -> list[Path]:
     """Write the season's table (text, CSV), samples and merged maps into ``out``.
 
+    ``maps`` and ``rows`` (:func:`field_maps`, :func:`season_rows`): when made already.
     Returns the paths: season.txt, season.csv, samples.parquet, then ``maps/``'s files.
     """
     out = Path(out)
-    table, csv_text = season_table(outcomes) + "\n", season_csv(outcomes)
+    maps = field_maps(outcomes) if maps is None else maps
+    rows = season_rows(outcomes, maps) if rows is None else rows
+    table, csv_text = season_table(rows) + "\n", season_csv(rows)
     return [write_atomically(out / FILES["table"], lambda p: p.write_text(table)),
             write_atomically(out / FILES["csv"], lambda p: p.write_text(csv_text)),
             write_atomically(out / FILES["samples"], lambda p: write_samples(outcomes, p)),
-            *write_field_maps(outcomes, out / "maps")]
+            *write_field_maps(maps, out / "maps")]
 
 
 def exit_code(outcomes: list[BagOutcome]) -> int:
@@ -708,8 +711,10 @@ def run_command(args) -> int:
         LOG.error("cannot run the season on %s: %s", where, _one_line(err))
         return EXIT_ERROR
     try:
-        print(season_table(outcomes))
-        for path in write_season(outcomes, out):
+        maps = field_maps(outcomes)              # merged once for the table and the files
+        rows = season_rows(outcomes, maps)
+        print(season_table(rows))
+        for path in write_season(outcomes, out, maps, rows):
             print(f"wrote {path}")
         if parts is not None:
             shutil.rmtree(parts, ignore_errors=True)   # all in samples.parquet now

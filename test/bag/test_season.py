@@ -61,7 +61,8 @@ def on_cluster(client, bags):
 
 def test_two_workers_give_the_serial_table_and_samples(serial, on_cluster, bags):
     assert [o.bag for o in on_cluster] == [str(b) for b in bags]
-    assert season.season_table(on_cluster) == season.season_table(serial)
+    assert season.season_table(season.season_rows(on_cluster)) == \
+        season.season_table(season.season_rows(serial))
     assert season.season_samples(on_cluster).equals(season.season_samples(serial))
     maps = [season.field_maps(outcomes)["field"][0].cells() for outcomes in (on_cluster, serial)]
     for name in ("column", "row", "ratio", "pc_pa", "passes", "last_s"):
@@ -129,7 +130,7 @@ def test_the_bags_of_a_field_make_one_map(serial, tmp_path):
     alone, both = serial[0].field_map.cells(), merged.cells()
     assert np.array_equal(both.passes, 2 * alone.passes)        # each pass twice
     assert np.array_equal(both.ratio, alone.ratio)
-    written = season.write_field_maps(outcomes, tmp_path / "maps")
+    written = season.write_field_maps(season.field_maps(outcomes), tmp_path / "maps")
     assert [p.name for p in written] == ["field.geojson", "field.tif", "field.npz"]
     with rasterio.open(written[1]) as tif:
         assert tif.count == merged.depths_m.size and tif.crs.to_string() == merged.crs
@@ -171,7 +172,8 @@ def test_parquet_samples_read_back_match_the_summaries(on_cluster, tmp_path):
     paths = season.write_season(on_cluster, tmp_path / "out")
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == \
         sorted([*season.FILES.values(), "maps"])
-    assert (tmp_path / "out" / "season.txt").read_text() == season.season_table(on_cluster) + "\n"
+    assert (tmp_path / "out" / "season.txt").read_text() == \
+        season.season_table(season.season_rows(on_cluster)) + "\n"
     table = pq.read_table(paths[2])
     assert table.schema.equals(season.SAMPLE_SCHEMA, check_metadata=True)
     frame = table.to_pydict()
