@@ -3,7 +3,8 @@
 # Name of the running gear, e.g. "rear_left".
 string gear_name
 
-# Model that produced the patch, e.g. "keller2005", "seed000_eq20", "track_linear".
+# Model that produced the patch: "keller" (Keller 2005) or "paper" (seed 000 eq. 20) for a tire,
+# "track" for a crawler track, "lifted" for a gear off the ground.
 string model
 
 # Contact area (m2).

@@ -206,7 +206,8 @@ class _Outputs:
                 b.add_loads(estimate.stamp_s, self.gears, estimate.loads.total_n,
                             estimate.degraded_reason)
                 b.add_contacts(estimate.stamp_s, self.gears,
-                               [p.mean_stress_pa for p in estimate.patches])
+                               [p.mean_stress_pa for p in estimate.patches],
+                               [p.model for p in estimate.patches])
         if stress is not None:
             names = [p.name for p in stress.profiles]
             b.add_profiles(stress.stamp_s, names, self.depths,

@@ -90,7 +90,7 @@ def _loads(builder: RunBuilder, msg) -> None:
 
 def _contacts(builder: RunBuilder, msg) -> None:
     builder.add_contacts(stamp_seconds(msg.header), [p.gear_name for p in msg.patches],
-                         [p.mean_stress for p in msg.patches])
+                         [p.mean_stress for p in msg.patches], [p.model for p in msg.patches])
 
 
 def _profiles(builder: RunBuilder, msg) -> None:

@@ -133,14 +133,26 @@ def _gear_verdict(summary: RunSummary, name: str) -> str:
     return text + f"{unassessed}."
 
 
-def _gear_label(names: list[str]) -> str:
+def _gear_label(names: list[str], summary: RunSummary) -> str:
     """'Rear tires' for rear_left and rear_right, 'Tracks', 'Front left tire', ..."""
     words = names[0].split("_")
-    kind = "track" if "track" in words else "tire"
+    kind = "track" if _is_track(names[0], summary) else "tire"
     if len(names) > 1:
         stem = [w for w in words if w not in (*SIDES, kind)]
         return " ".join([*stem, kind + "s"]).capitalize()
     return " ".join([*(w for w in words if w != kind), kind]).capitalize()
+
+
+def _is_track(gear: str, summary: RunSummary) -> bool:
+    """Whether a gear is a crawler track: by its contact patches' model, else by its name.
+
+    The run knows a gear's kind from its patches (``info["tracks"]``, ``info["tires"]``); a
+    gear no patch told of (none recorded, or only lifted ones) is a track when a word of its
+    name is "track".
+    """
+    if gear in summary.info.get("tracks", ()) or gear in summary.info.get("tires", ()):
+        return gear in summary.info.get("tracks", ())
+    return "track" in gear.split("_")
 
 
 def verdict_lines(summary: RunSummary) -> list[str]:
@@ -148,9 +160,9 @@ def verdict_lines(summary: RunSummary) -> list[str]:
 
     E.g. "Rear tires put the subsoil at high risk at 0.30-0.45 m for 100 % of the run.",
     "Front tires: no risk."; the depths are those at and below risk_min_depth where the peak
-    sigma_z reaches the level's bound; the share is of the time with a verdict. A gear named
-    ``*track*`` is a track, any other a tire. When the gears' superposed stress is worse than
-    every gear alone, a line says so.
+    sigma_z reaches the level's bound; the share is of the time with a verdict. A gear is a
+    tire or a track as its contact patches say (by its name when no patch said). When the
+    gears' superposed stress is worse than every gear alone, a line says so.
     """
     gears = [n for n in summary.time_at_level_s if n != "overall"]
     if not gears:
@@ -162,7 +174,7 @@ def verdict_lines(summary: RunSummary) -> list[str]:
         groups.setdefault((stem, verdicts[name]), []).append(name)
     lines = []
     for (_, verdict), names in groups.items():
-        subject = _gear_label(names)
+        subject = _gear_label(names, summary)
         if verdict.startswith(" put") and len(names) == 1:
             verdict = verdict.replace(" put", " puts", 1)
         lines.append(subject + verdict)
@@ -290,7 +302,7 @@ def gaps_table(summary: RunSummary) -> tuple[list[str], list[list[str]]]:
 def _gauge_title(summary: RunSummary) -> str:
     """Return the gauge table's title, citing the paper of the vehicle's kind (tires/tracks)."""
     gears = [n for n in summary.peak_stress_pa if n != "vehicle"]
-    if gears and all("track" in n.split("_") for n in gears):
+    if gears and all(_is_track(n, summary) for n in gears):
         depths = "/".join(f"{100 * d:.0f}" for d in sorted({g.depth_m
                                                              for g in summary.gauges.values()}))
         return (f"Gauges under the tracks at {depths} cm: predicted against measured stress "

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from soilcomp_ros.physics.model import CONTACT_MODELS
 from soilcomp_ros.pipeline.health import rejection_warning
 
 INPUT_TOPICS = {
@@ -243,12 +244,22 @@ class RunBuilder:
         if math.isfinite(t_s) and math.isfinite(speed_mps):
             self.speeds.append((t_s, speed_mps))
 
-    def add_contacts(self, t_s, names, mean_stress_pa) -> None:
-        """Take one set of contact patches (mean stress per gear, Pa); none when not assessed."""
+    def add_contacts(self, t_s, names, mean_stress_pa, models=()) -> None:
+        """Take one set of contact patches (mean stress per gear, Pa); none when not assessed.
+
+        ``models`` are the patches' contact models (``ContactPatch.model``): a gear with a
+        "track" patch goes into ``info["tracks"]``, one with a tire's into ``info["tires"]``
+        (a lifted patch tells neither).
+        """
         if not names:
             self.contacts.append((t_s, np.full(len(self.gear_names), math.nan)))
         elif self._same("gear_names", tuple(names), "soilcomp/contact_patches"):
             self.contacts.append((t_s, np.asarray(mean_stress_pa, dtype=float)))
+            for name, model in zip(names, models, strict=False):
+                if model in (*CONTACT_MODELS, "track"):
+                    kind = "tracks" if model == "track" else "tires"
+                    if name not in self.info.get(kind, ()):
+                        self.info[kind] = (*self.info.get(kind, ()), name)
 
     def add_profiles(self, t_s, names, depths_m, vertical_pa) -> None:
         """Take one set of profiles: vertical_pa per profile, (n_depth, n_lateral) (Pa).

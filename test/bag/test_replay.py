@@ -108,6 +108,10 @@ def test_bag_through_the_live_graph(fast_replay, name):
     for name_, seconds in summary.time_at_level_s.items():
         np.testing.assert_allclose(seconds, offline_summary.time_at_level_s[name_])
     assert summary.worst_depth_m == offline_summary.worst_depth_m    # as each verdict named it
+    crawler = name.startswith("t170")           # the gears' kind, from their contact patches
+    for source in (run, reference):
+        assert source.info.get("tracks", ()) == (run.gear_names if crawler else ())
+        assert source.info.get("tires", ()) == (() if crawler else run.gear_names)
     assert all(math.isfinite(d) for d in summary.worst_depth_m.values())
     # with GNSS, the map node's field map is the offline run's (no warning says otherwise)
     assert (run.field_map is None) == ("/vehicle/fix" not in in_bag)
@@ -354,6 +358,7 @@ def test_the_lifted_front_axle_leaves_no_gap_and_the_rear_at_high_risk(fast_repl
     assert summarize(run).gaps == ()
     assert (run.risk_level[lifted, rear] == 2).all()   # the rear at HIGH throughout
     assert (run.risk_level[lifted, front] == 0).all()  # a lifted wheel: no risk, no stress
+    assert run.info["tires"] == run.gear_names and "tracks" not in run.info   # by the patches
 
 
 def test_the_faults_show_in_the_summary_and_on_diagnostics(fast_replay):

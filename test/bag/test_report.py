@@ -228,6 +228,26 @@ def test_verdicts_say_risk_and_high_risk_and_what_the_superposed_stress_adds():
         "high risk at 0.20-0.40 m."
 
 
+def test_a_gear_is_a_tire_or_a_track_as_its_patches_said_and_by_its_name_only_without():
+    peaks = {"left": [200, 150, 120, 90, 80, 60, 55], "right": [200, 150, 120, 90, 80, 60, 55],
+             "vehicle": [300, 250, 200, 150, 120, 100, 60]}
+    summary = hand_summary({"overall": [0, 0, 10, 0], "left": [0, 0, 10, 0],
+                            "right": [0, 0, 10, 0]},
+                           {"overall": 2, "left": 2, "right": 2}, peaks)
+    assert verdict_lines(summary)[0].startswith("Tires put the subsoil at high risk")
+    assert "seed 000 Tables 2-4" in report._gauge_title(summary)
+    crawler = replace(summary, info={**summary.info, "tracks": ("left", "right")})
+    assert verdict_lines(crawler)[0].startswith("Tracks put the subsoil at high risk")
+    assert "seed 001 Table 1" in report._gauge_title(crawler)
+    # a wheel whose name says track is a tire when its patches say so
+    named = {"rear_track": peaks["left"], "vehicle": peaks["vehicle"]}
+    wheel = hand_summary({"overall": [0, 0, 10, 0], "rear_track": [0, 0, 10, 0]},
+                         {"overall": 2, "rear_track": 2}, named)
+    assert verdict_lines(wheel)[0].startswith("Rear track puts")      # by its name alone
+    wheel = replace(wheel, info={**wheel.info, "tires": ("rear_track",)})
+    assert verdict_lines(wheel)[0].startswith("Rear track tire puts")
+
+
 @pytest.fixture
 def figures(monkeypatch):
     """Keep the figures the report draws open instead of saving them (name -> Figure)."""
