@@ -12,6 +12,8 @@ since the last flush, or, within the microseconds of that one write, leaves a fi
 """
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
 import struct
 import zlib
@@ -87,8 +89,15 @@ class McapFile:
                                                         name=name))
         self._data_end = 0
         """Where the data section ends: the next chunk, or the summary, starts here (bytes)."""
+        self._tail = b""
+        """What follows the data section on disk: DataEnd, summary, footer, magic (bytes)."""
         self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
-        self._write(head.end())
+        try:
+            self._write(head.end())
+        except OSError:
+            os.close(self._fd)
+            self.path.unlink(missing_ok=True)
+            raise
 
     def add_schema(self, name: str, encoding: str, data: bytes) -> int:
         """Register a schema (it goes into the next chunk); return its id."""
@@ -151,20 +160,46 @@ class McapFile:
             chunk_length=length, message_index_offsets=offsets,
             message_index_length=out.count - length, compression=self.compression,
             compressed_size=len(data), uncompressed_size=len(raw)))
+        try:
+            self._write(out.end())
+        except OSError:                  # the chunk waits for the next flush
+            self._chunk_indexes.pop()
+            self._chunk.write(raw)
+            raise
         self._chunk_index, self._chunk_span = {}, [2**64 - 1, 0]
-        self._write(out.end())
+
+    @property
+    def pending_messages(self) -> int:
+        """Messages in the chunk in progress."""
+        return sum(len(records) for records in self._chunk_index.values())
 
     def close(self) -> None:
-        """Flush and close the file."""
-        self.flush()
-        os.close(self._fd)
+        """Flush and close the file (closed also when the flush raises OSError)."""
+        try:
+            self.flush()
+        finally:
+            os.close(self._fd)
 
     def _write(self, data: bytes) -> None:
-        """Write ``data`` at the end of the data section, then the summary, in one write."""
+        """Write ``data`` at the end of the data section, then the summary, in one write.
+
+        Raises
+        ------
+        OSError
+            The write failed or fell short (a full disk, a file-size limit). The file's
+            last complete tail (summary, footer) is put back where it was, as far as the disk
+            lets, so that the file reads as after the last write that succeeded.
+        """
         start = self._data_end + len(data)
         tail = self._summary(start)
-        os.pwrite(self._fd, data + tail, self._data_end)
-        self._data_end = start
+        try:
+            _write_all(self._fd, data + tail, self._data_end)
+        except OSError:
+            with contextlib.suppress(OSError):      # it fits where it lay before
+                _write_all(self._fd, self._tail, self._data_end)
+                os.ftruncate(self._fd, self._data_end + len(self._tail))
+            raise
+        self._data_end, self._tail = start, tail
 
     def _summary(self, data_end: int) -> bytes:
         """Return DataEnd, summary, summary offsets, footer and magic for a data end (bytes)."""
@@ -200,3 +235,13 @@ class McapFile:
         Footer(summary_start=summary_start, summary_offset_start=offsets_start,
                summary_crc=crc).write(out)
         return summary + out.end() + MAGIC
+
+
+def _write_all(fd: int, data: bytes, offset: int) -> None:
+    """Write all of ``data`` at ``offset`` of ``fd``; OSError when the disk takes no more."""
+    view = memoryview(data)
+    while view:
+        written = os.pwrite(fd, view, offset)
+        if written == 0:
+            raise OSError(errno.ENOSPC, f"no byte of {len(view)} written at {offset}")
+        view, offset = view[written:], offset + written

@@ -21,6 +21,7 @@ is logged at 0.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import math
@@ -52,6 +53,7 @@ from soilcomp_ros.bag.common import (
     qos_from_values,
     starts_with_header,
 )
+from soilcomp_ros.bag.integrity import check_mcap
 from soilcomp_ros.bag.mcap_file import CHUNK_BYTES, COMPRESSIONS, McapFile
 from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
 
@@ -147,6 +149,9 @@ class BagWriter:
         self._schemas: dict[str, int] = {}
         self._waiting_since: dict[str, int] = {}
         """Per topic, the log time (ns) of its oldest message not yet flushed."""
+        self.write_error: OSError | None = None
+        """Why the last flush failed; None when it succeeded."""
+        self._retry_at = 0.0
         write_metadata(self.path, self.topics.values(), self.files)
 
     def add_topic(self, info: TopicInfo) -> None:
@@ -155,7 +160,8 @@ class BagWriter:
 
     def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int = 0) -> None:
         """Append one serialized message of a declared ``topic`` (times in ns)."""
-        if self._file is not None and log_time_ns >= self.files[-1].start_ns + self._split_ns:
+        if self._file is not None and log_time_ns >= self.files[-1].start_ns + self._split_ns \
+                and self._may_flush():
             self.roll()
         if self._file is None:
             self._open_file()
@@ -165,9 +171,13 @@ class BagWriter:
         self._file.add_message(channel, log_time_ns, data, publish_time_ns or log_time_ns)
         self.files[-1].add(topic, log_time_ns)
         since = self._waiting_since.setdefault(topic, log_time_ns)
-        if self._file.chunk_bytes >= CHUNK_BYTES or \
-                self._flush_ns is not None and log_time_ns - since >= self._flush_ns:
+        if (self._file.chunk_bytes >= CHUNK_BYTES or self._flush_ns is not None
+                and log_time_ns - since >= self._flush_ns) and self._may_flush():
             self.flush()
+
+    def _may_flush(self) -> bool:
+        """Whether a flush may be tried now: not within FLUSH_S of one that failed."""
+        return self.write_error is None or time.monotonic() >= self._retry_at
 
     def _add_channel(self, info: TopicInfo) -> int:
         schema = self._schemas.get(info.msgtype)
@@ -184,30 +194,63 @@ class BagWriter:
         self.files.append(FileInfo(name))
         self._channels, self._schemas = {}, {}
 
-    def flush(self) -> None:
-        """Write what waits to the open file and rewrite metadata.yaml (nothing waiting: no-op).
+    def flush(self) -> bool:
+        """Write what waits to the open file and rewrite metadata.yaml; return whether it did.
 
         metadata.yaml is staged before the file's write and put in place right after it, so
-        that the two disagree for no more than the microseconds between.
+        that the two disagree for no more than the microseconds between. When the disk takes
+        no more (OSError: full, a size limit), an error is logged once, the file and
+        metadata.yaml stay as after the last flush that succeeded, the messages wait in
+        memory, and the next flush (not sooner than FLUSH_S later) tries again.
         """
         if self._file is None or not self._file.pending:
-            return
-        staged = stage_metadata(self.path, self.topics.values(), self.files)
-        self._file.flush()
-        os.replace(staged, self.path / METADATA)
+            return True
+        staged = self.path / (METADATA + ".tmp")
+        try:
+            staged = stage_metadata(self.path, self.topics.values(), self.files)
+            self._file.flush()
+            os.replace(staged, self.path / METADATA)
+        except OSError as err:
+            staged.unlink(missing_ok=True)
+            if self.write_error is None:
+                LOG.error("cannot write %s: %s; its %d message(s) since wait in memory and are "
+                          "written once it can", self._file.path, err,
+                          self._file.pending_messages)
+            self.write_error, self._retry_at = err, time.monotonic() + FLUSH_S
+            return False
+        if self.write_error is not None:
+            LOG.warning("%s written again", self._file.path)
+            self.write_error = None
         self._waiting_since.clear()
+        return True
 
     def roll(self) -> None:
-        """Close the open file (flushed) and rewrite metadata.yaml; the next message opens one."""
-        if self._file is None:
+        """Close the open file (flushed) and rewrite metadata.yaml; the next message opens one.
+
+        A file that cannot be flushed stays open (its messages wait in memory).
+        """
+        if self._file is None or not self.flush():
             return
-        self.flush()
         self._file.close()
         self._file = None
 
     def close(self) -> None:
-        """Close the bag: the last file and metadata.yaml."""
+        """Close the bag: the last file and metadata.yaml.
+
+        Raises
+        ------
+        BagError
+            The last messages cannot be written (the disk takes no more): the bag holds
+            what was written before, and the error says how many are missing.
+        """
         self.roll()
+        if self._file is not None:
+            file, self._file = self._file, None
+            lost = file.pending_messages
+            with contextlib.suppress(OSError):
+                file.close()
+            raise BagError(f"cannot write {file.path}: {self.write_error}: its last {lost} "
+                           "message(s) are not in the bag, which holds those written before")
 
     @property
     def counts(self) -> dict[str, int]:
@@ -375,13 +418,19 @@ def salvage_mcap(path: Path) -> int:
     for msg in sorted(messages, key=lambda m: m.log_time):
         out.add_message(ids[msg.channel_id], msg.log_time, msg.data, msg.publish_time,
                         msg.sequence)
+        if out.chunk_bytes >= CHUNK_BYTES:
+            out.flush()
     out.close()
     os.replace(tmp, path)
     return len(messages)
 
 
 def reindex(bag) -> dict[str, int]:
-    """Repair a bag left by a killed recorder: salvage unreadable MCAP files, rebuild metadata.
+    """Repair a bag left by a killed recorder: salvage broken MCAP files, rebuild metadata.
+
+    A file is rewritten only when its structure or a checksum is broken
+    (:func:`~soilcomp_ros.bag.integrity.check_mcap`); a whole file that cannot be read for
+    another reason (a message definition other than the installed one) is left untouched.
 
     Parameters
     ----------
@@ -396,7 +445,7 @@ def reindex(bag) -> dict[str, int]:
     Raises
     ------
     BagReadError
-        The directory holds no MCAP file.
+        The directory holds no MCAP file, or a whole one cannot be read (said why).
     """
     bag = Path(bag)
     paths = sorted(bag.glob("*.mcap"), key=_split_index)
@@ -406,9 +455,14 @@ def reindex(bag) -> dict[str, int]:
     for path in paths:
         try:
             reader = open_bag(path)
-        except BagReadError:
-            salvage_mcap(path)
-            reader = open_bag(path)
+        except BagReadError as refused:
+            try:
+                check_mcap(path)
+            except BagReadError:                # cut short or corrupt: its records saved
+                salvage_mcap(path)
+                reader = open_bag(path)
+            else:                               # whole, refused for another reason: untouched
+                raise refused from None
         try:
             info = FileInfo(path.name)
             for conn in reader.connections:
@@ -723,7 +777,11 @@ def main(argv=None) -> int:
         code = err.exit_code
     finally:
         if recorder is not None:
-            recorder.close()
+            try:
+                recorder.close()
+            except BagError as err:             # the disk took no more
+                LOG.error("%s", err)
+                code = err.exit_code
             _print_counts(recorder.counts)
         node.destroy_node()
         rclpy.try_shutdown()

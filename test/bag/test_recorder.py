@@ -112,7 +112,9 @@ def test_killed_recorder_in_a_fast_run_loses_at_most_a_second(node, recorder, tm
     print(f"SIGKILL lost {len(sent) - kept} of {len(sent)} messages: {lost_s:.2f} s of their "
           f"stamps, published in the last {lost_wall_s:.2f} s")
     assert lost_s <= 1.0 and lost_wall_s <= 1.0
-    assert reindex(out) == {"/kill/gauge": kept}     # nothing to salvage
+    files = {path: path.read_bytes() for path in out.glob("*.mcap")}
+    assert reindex(out) == {"/kill/gauge": kept}
+    assert {path: path.read_bytes() for path in out.glob("*.mcap")} == files  # none salvaged
 
 
 def test_namespace_selects_the_topics_under_it(node, recorder, tmp_path):
@@ -210,14 +212,113 @@ def test_an_mcap_file_is_whole_after_each_flush_and_between(tmp_path):
             assert reader.message_count == (8 if cut < len(whole) - 100 else 12)
 
 
-def gauge_data(stamp_ns=0):
+def _fill_the_disk(bag, results) -> None:
+    """Write a bag while a file-size limit (RLIMIT_FSIZE) plays a full disk; report to results.
+
+    Run in a process of its own: the limit is the process's.
+    """
+    try:
+        results.put(_fill_the_disk_report(bag))
+    except Exception as err:  # noqa: BLE001  (the parent asserts on it)
+        results.put({"crash": repr(err)})
+
+
+def _fill_the_disk_report(bag) -> dict:
+    import resource
+    import signal
+
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)      # the write fails instead (EFBIG)
+    _, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    writer = BagWriter(bag, flush_s=None)
+    writer.add_topic(gauge_topic())
+
+    def write(first, n):
+        for i in range(first, first + n):
+            writer.write("/g", START_NS + i * NS // 10, gauge_data(START_NS + i * NS // 10))
+
+    def on_disk():
+        with closing(open_bag(bag)) as reader:          # CRCs, metadata.yaml and all
+            return sum(1 for _ in reader.messages())
+
+    write(0, 20)
+    report = {"first": writer.flush()}
+    resource.setrlimit(resource.RLIMIT_FSIZE, ((bag / "full_0.mcap").stat().st_size + 200,
+                                               hard))
+    write(20, 20)
+    report.update(full=writer.flush(), again=writer.flush(), error=str(writer.write_error),
+                  on_disk_when_full=on_disk())
+    resource.setrlimit(resource.RLIMIT_FSIZE, (hard, hard))          # room again
+    report.update(freed=writer.flush(), on_disk_when_freed=on_disk())
+    resource.setrlimit(resource.RLIMIT_FSIZE, ((bag / "full_0.mcap").stat().st_size + 200,
+                                               hard))
+    write(40, 5)
+    try:
+        writer.close()
+    except BagError as err:
+        report["close"] = str(err)
+    report["on_disk_at_close"] = on_disk()
+    return report
+
+
+def test_a_full_disk_keeps_the_bag_whole_and_the_messages_until_there_is_room(tmp_path):
+    import multiprocessing
+
+    context = multiprocessing.get_context("fork")
+    results = context.Queue()
+    child = context.Process(target=_fill_the_disk, args=(tmp_path / "full", results))
+    child.start()
+    report = results.get(timeout=60)
+    child.join(timeout=10)
+    assert "crash" not in report, report
+    assert report["first"] and not report["full"] and not report["again"]
+    assert "File too large" in report["error"]
+    assert report["on_disk_when_full"] == 20      # whole, as after the last flush that worked
+    assert report["freed"] and report["on_disk_when_freed"] == 40   # none lost meanwhile
+    assert "its last 5 message(s) are not in the bag" in report["close"]
+    assert report["on_disk_at_close"] == 40
+    assert check_recording(tmp_path / "full").metadata["message_count"] == 40
+
+
+def test_reindex_salvages_a_broken_file_in_chunks_and_leaves_a_whole_one_alone(tmp_path):
+    from soilcomp_ros.bag.mcap_file import CHUNK_BYTES
+
+    bag = tmp_path / "cut"
+    writer = BagWriter(bag, flush_s=None)
+    writer.add_topic(gauge_topic())
+    big = gauge_data(n=4000)                        # about 130 kB a message
+    count = 3 * CHUNK_BYTES // len(big) + 1
+    for i in range(count):
+        writer.write("/g", START_NS + i * NS // 10, big)
+    writer.close()
+    path = bag / "cut_0.mcap"
+    path.write_bytes(path.read_bytes()[:-30])        # the footer cut off
+    assert reindex(bag) == {"/g": count}
+    with open(path, "rb") as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    assert len(chunks) >= 3 and max(c.uncompressed_size for c in chunks) < 2 * CHUNK_BYTES
+    # a whole bag that the installed definitions refuse is not rewritten
+    other = tmp_path / "other"
+    writer = BagWriter(other)
+    info = gauge_topic()
+    own, rule, dependencies = info.msgdef.partition("\n" + "=" * 80)
+    writer.add_topic(TopicInfo("/g", GAUGE, f"{own}\nfloat64 extra{rule}{dependencies}",
+                               info.rihs01, [RELIABLE_QOS]))
+    writer.write("/g", START_NS, gauge_data())
+    writer.close()
+    before = (other / "other_0.mcap").read_bytes()
+    with pytest.raises(BagReadError, match="differs"):
+        reindex(other)
+    assert (other / "other_0.mcap").read_bytes() == before
+
+
+def gauge_data(stamp_ns=0, n=1):
     return bytes(STORE.serialize_cdr(STORE.types[GAUGE](
         header=STORE.types["std_msgs/msg/Header"](
             stamp=STORE.types["builtin_interfaces/msg/Time"](sec=stamp_ns // NS,
                                                              nanosec=stamp_ns % NS),
             frame_id=""),
-        gauge_ids=["g"], depths=np.array([0.2]), lateral_offsets=np.zeros(1),
-        stress=np.ones(1), frequency=np.zeros(1), temperature=np.zeros(1)), GAUGE))
+        gauge_ids=["g"] * n, depths=np.full(n, 0.2), lateral_offsets=np.zeros(n),
+        stress=np.ones(n), frequency=np.zeros(n), temperature=np.zeros(n)), GAUGE))
 
 
 def test_message_writer_takes_the_message_and_its_info(tmp_path):
