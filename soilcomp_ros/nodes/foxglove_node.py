@@ -68,8 +68,8 @@ MAP_VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 """soilcomp/risk_map: the map node's last map also for a view started later."""
 VEHICLE = "vehicle"
 """Name of the profile of every running gear superposed (StressProfiles.msg)."""
-PENDING_PROFILES = 20
-"""Stress profiles kept for the verdict of their stamp (the comparator's lag, in samples)."""
+PENDING_SAMPLES = 20
+"""Samples whose profiles or verdict wait for the other (the comparator's lag, in samples)."""
 
 _NUMBERS = {"type": "array", "items": {"type": ["number", "null"]}}
 _PROFILE = {"type": "object", "properties": {
@@ -156,7 +156,19 @@ class FoxgloveNode(Node):
                                                 context=self.channels_context)
         except RuntimeError as err:           # foxglove's error: the port is taken, ...
             raise OSError(f"no Foxglove WebSocket server on {address}:{port}: {err}") from err
-        self.pending: dict[int, bytes] = {}
+        self.pending: dict[int, dict[str, bytes]] = {}
+        try:
+            self._serve(foxglove)
+        except Exception:
+            self.server.stop()                  # no server left listening without its node
+            raise
+        self.diagnostics = Diagnostics(self)
+        self.diagnostics.add("server", self._server_status)
+        self.get_logger().info(f"Foxglove WebSocket server on ws://"
+                               f"{self.params['server_address']}:{self.server.port}")
+
+    def _serve(self, foxglove) -> None:
+        """Make the channels: soilcomp/stress_depth, and one per served topic, subscribed."""
         self.depth_channel = foxglove.Channel(
             self.resolve_topic_name(STRESS_DEPTH), schema=STRESS_DEPTH_SCHEMA,
             context=self.channels_context)
@@ -168,46 +180,43 @@ class FoxgloveNode(Node):
                 schema=foxglove.Schema(name=kind, encoding="ros2msg", data=definition.encode()))
             self.create_subscription(message_class(kind, STORE), name,
                                      self._forward(name, channel), view_qos(name), raw=True)
-        self.diagnostics = Diagnostics(self)
-        self.diagnostics.add("server", self._server_status)
-        self.get_logger().info(f"Foxglove WebSocket server on ws://"
-                               f"{self.params['server_address']}:{self.server.port}")
 
     def _forward(self, name: str, channel):
         """Return the raw subscription callback of ``name``: log to ``channel``, and more."""
-        also = {"soilcomp/stress_profiles": self._keep_profiles,
-                "soilcomp/risk": self._log_stress_depth}.get(name)
+        kind = {"soilcomp/stress_profiles": "profiles", "soilcomp/risk": "risk"}.get(name)
 
         def forward(data: bytes) -> None:
             channel.log(data, log_time=self._log_time())
-            if also is not None:
-                also(data)
+            if kind is not None:
+                self._pair(kind, data)
         return forward
 
     def _log_time(self) -> int | None:
         """Return the node clock (ns); None (the server's wall clock) before it runs."""
         return self.get_clock().now().nanoseconds or None
 
-    def _keep_profiles(self, data: bytes) -> None:
-        """Keep a sample's profiles for its verdict, while soilcomp/stress_depth is watched."""
+    def _pair(self, kind: str, data: bytes) -> None:
+        """Keep a sample's profiles or verdict (``kind``) until the other of its stamp arrives.
+
+        The two come on two topics, in either order: the second of a stamp logs its
+        soilcomp/stress_depth, and drops the samples before it still waiting (their other
+        half would have come first). Nothing is kept while nobody watches the channel.
+        """
         if not self.depth_channel.has_sinks():
             self.pending.clear()
             return
-        self.pending[header_stamp_ns(data)] = data
-        while len(self.pending) > PENDING_PROFILES:
-            del self.pending[min(self.pending)]
-
-    def _log_stress_depth(self, data: bytes) -> None:
-        """Log stress against depth of a verdict, from the profiles of its stamp."""
         stamp = header_stamp_ns(data)
-        profiles = self.pending.pop(stamp, None)
-        for older in [s for s in self.pending if s < stamp]:
-            del self.pending[older]
-        if profiles is None:
+        pair = self.pending.setdefault(stamp, {})
+        pair[kind] = data
+        while len(self.pending) > PENDING_SAMPLES:
+            del self.pending[min(self.pending)]
+        if len(pair) < 2:
             return
+        for done in [s for s in self.pending if s <= stamp]:
+            del self.pending[done]
         try:
-            message = stress_depth(deserialize_message(profiles, StressProfiles),
-                                   deserialize_message(data, CompactionRisk))
+            message = stress_depth(deserialize_message(pair["profiles"], StressProfiles),
+                                   deserialize_message(pair["risk"], CompactionRisk))
         except ValueError as err:
             self.get_logger().warning(f"{STRESS_DEPTH}: {err}", throttle_duration_sec=10.0)
             return

@@ -4,6 +4,7 @@ The client speaks foxglove.websocket.v1 as the Foxglove app does: it gets the ch
 advertisements, subscribes to soilcomp/risk and soilcomp/stress_depth, and decodes the
 messages of verdicts (and their stress profiles) this test publishes.
 """
+import itertools
 import json
 import struct
 import time
@@ -114,14 +115,19 @@ def test_a_client_gets_the_channels_and_the_verdicts(view):
         ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": 1, "channelId": risk["id"]},
             {"id": 2, "channelId": channels[f"/{STRESS_DEPTH}"]["id"]}]}))
-        received = {}
+        received, depth_of = {}, {}      # depth_of: which came first -> its depth message
         deadline = time.monotonic() + 10.0
-        while len(received) < 2:
-            assert time.monotonic() < deadline, f"only {sorted(received)} arrived"
+        for attempt in itertools.count():
+            if len(received) == 2 and len(depth_of) == 2:
+                break
+            assert time.monotonic() < deadline, f"only {sorted(received)} {sorted(depth_of)}"
             ns = harness.now_ns()
-            harness.publish("/soilcomp/stress_profiles", profiles(ns))
-            time.sleep(0.05)
-            harness.publish("/soilcomp/risk", verdict(ns, f"sample {ns}"))
+            first = ("profiles", "risk")[attempt % 2]
+            messages = {"profiles": ("/soilcomp/stress_profiles", profiles(ns)),
+                        "risk": ("/soilcomp/risk", verdict(ns, f"sample {ns}"))}
+            for kind in (first, *(k for k in messages if k != first)):   # either order
+                harness.publish(*messages[kind])
+                time.sleep(0.05)
             end = time.monotonic() + 0.3
             while time.monotonic() < end:
                 try:
@@ -131,6 +137,9 @@ def test_a_client_gets_the_channels_and_the_verdicts(view):
                 if isinstance(frame, bytes) and frame[0] == MESSAGE_DATA:
                     subscription, _ = struct.unpack_from("<IQ", frame, 1)
                     received[subscription] = frame[13:]
+                    if subscription == 2 and json.loads(frame[13:])["stamp"] == {
+                            "sec": ns // 10**9, "nsec": ns % 10**9}:
+                        depth_of[first] = frame[13:]
     out = deserialize_message(received[1], CompactionRisk)
     assert out.overall.reason.startswith("sample ") and out.overall.worst_ratio == 1.5
     assert [g.name for g in out.gears] == ["rear"]
