@@ -6,6 +6,7 @@ Messages are decoded by rosbags.
 """
 from __future__ import annotations
 
+import itertools
 import sys
 
 from soilcomp_ros.bag.common import (
@@ -111,7 +112,7 @@ def messages(reader, found: dict, path, store, counts, progress: bool | None = N
     bar = _progress(sum(c.msgcount for c in conns), progress)
     raws, topic = iter(reader.messages(connections=conns, start=start_ns)), None
     try:
-        while True:
+        for read in itertools.count(1):
             try:
                 conn, _, raw = next(raws)
             except StopIteration:
@@ -120,8 +121,10 @@ def messages(reader, found: dict, path, store, counts, progress: bool | None = N
                 raise
             except Exception as err:  # rosbags raises many kinds on corrupt records
                 after = f", after one of {topic}" if topic else ""
-                raise BagReadError(f"bag {path} is corrupt: cannot read message "
-                                   f"{sum(counts.values()) + 1}{after}: "
+                start = f" (counted from log time {start_ns / 1e9:.3f} s)" \
+                    if start_ns is not None else ""
+                raise BagReadError(f"bag {path} is corrupt: cannot read message {read}"
+                                   f"{start}{after}: "
                                    f"{' '.join(str(err).split())}") from err
             bar.update(1)
             topic = names[conn.topic]

@@ -160,7 +160,7 @@ def verdict_lines(summary: RunSummary) -> list[str]:
 
     E.g. "Rear tires put the subsoil at high risk at 0.30-0.45 m for 100 % of the run.",
     "Front tires: no risk."; the depths are those at and below risk_min_depth where the peak
-    sigma_z reaches the level's bound; the share is of the time with a verdict. A gear is a
+    sigma_z reaches the level's bound; the share is of the whole run. A gear is a
     tire or a track as its contact patches say (by its name when no patch said). When the
     gears' superposed stress is worse than every gear alone, a line says so.
     """
@@ -441,10 +441,11 @@ def plot_depth_profile(run: Run, summary: RunSummary, path: Path) -> Path:
             shaded.add(level)
             ax.fill_betweenx(d, lower * KPA, np.minimum(upper * KPA, xmax), lw=0,
                              color=LEVEL_COLOURS[level], alpha=BAND_ALPHA, label=label)
-    ax.axhspan(0.0, min_depth, color=LEVEL_COLOURS[NOT_ASSESSED], alpha=0.35, lw=0,
-               label=f"not assessed (above risk_min_depth {min_depth:.2f} m)")
-    ax.text(0.99 * xmax, min_depth / 2, "not assessed", ha="right", va="center", fontsize=9,
-            color="0.25")
+    if min_depth > 0.0:
+        ax.axhspan(0.0, min_depth, color=LEVEL_COLOURS[NOT_ASSESSED], alpha=0.35, lw=0,
+                   label=f"not assessed (above risk_min_depth {min_depth:.2f} m)")
+        ax.text(0.99 * xmax, min_depth / 2, "not assessed", ha="right", va="center",
+                fontsize=9, color="0.25")
     colours = plt.get_cmap("tab10")
     curves = {n: p for n, p in summary.peak_stress_pa.items() if n != "vehicle"}
     if "vehicle" in summary.peak_stress_pa:     # a wide halo: a gear curve on it stays seen
@@ -684,7 +685,8 @@ def write_report(run: Run, summary: RunSummary, out_dir) -> list[Path]:
     list of Path
         Files written: depth_profile.png, risk_timeline.png (with verdicts), field_map.png
         (with a field map), gauge_stress.png (with gauges), loads.png (with loads), the
-        map's GeoJSON and GeoTIFF (with a field map), summary.txt, report.html.
+        map's GeoJSON and GeoTIFF (with a field map), summary.txt, report.html. A plot the
+        run has none for is removed from ``out_dir`` (an earlier report's).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -693,6 +695,9 @@ def write_report(run: Run, summary: RunSummary, out_dir) -> list[Path]:
             plot_field_map(run, out / FILES["map"]),
             plot_gauges(run, out / FILES["gauges"]),
             plot_loads(run, out / FILES["loads"])]
+    for name, p in zip(("depth", "risk", "map", "gauges", "loads"), pngs, strict=True):
+        if p is None:                       # none in this run: not an earlier run's either
+            (out / FILES[name]).unlink(missing_ok=True)
     pngs = [p for p in pngs if p is not None]
     maps = []
     if run.field_map is not None and run.field_map.bounds is not None:

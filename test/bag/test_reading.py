@@ -17,7 +17,7 @@ TOPICS = {"imu": "sensor_msgs/msg/Imu", "speed": "geometry_msgs/msg/TwistStamped
           "hitch": "geometry_msgs/msg/WrenchStamped", "tire": "sensor_msgs/msg/FluidPressure",
           "heading": "geometry_msgs/msg/QuaternionStamped"}
 FRAMES = ["", "a", "ab", "abc", "abcd", "abcdefg", "abcdefgh", "imu_link", "räder_vl"]
-"""frame_id lengths 0-9 bytes, so that the first float64 lands on every padding."""
+"""frame_id lengths 0-9 bytes: the float64s after it come after every CDR padding (0-7)."""
 
 
 def vec(rng):

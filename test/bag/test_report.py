@@ -105,11 +105,14 @@ def test_report_files_of_an_offline_run(tmp_path, input_bag, layout):  # noqa: F
 
 
 def test_report_without_gauges_or_verdicts(tmp_path):
+    write_report(hand_run(), summarize(hand_run()), tmp_path)     # an earlier report, whole
+    assert (tmp_path / FILES["gauges"]).exists() and (tmp_path / FILES["risk"]).exists()
     run = replace(hand_run(), gauges={}, risk_t_s=np.zeros(0),
                   risk_level=np.zeros((0, 3), np.int8), risk_ratio=np.zeros((0, 3)))
     paths = write_report(run, summarize(run), tmp_path)
     assert [p.name for p in paths] == [FILES[k] for k in ("depth", "loads", "text", "html")]
     assert png_size(paths[0])[0] > 600
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in paths)
 
 
 @pytest.mark.parametrize("name", ["html", "text"])
@@ -288,6 +291,12 @@ def test_the_depth_profile_shows_every_curve_whole_and_greys_the_layer_not_asses
     assert {"no risk (class band)", "risk (class band)", "high risk (class band)"} <= \
         set(legend)
     assert _outside(fig, ax)
+    # judged from the surface down: no layer is greyed as not assessed
+    surface = replace(summary, info={**summary.info, "risk_min_depth_m": 0.0})
+    report.plot_depth_profile(run, surface, tmp_path / "surface.png")
+    ax = figures["surface.png"].axes[0]
+    assert not any("not assessed" in t.get_text()
+                   for t in [*ax.get_legend().get_texts(), *ax.texts])
 
 
 def test_the_risk_plot_runs_along_the_distance_travelled(figures, tmp_path, input_bag,  # noqa: F811
