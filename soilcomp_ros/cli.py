@@ -41,7 +41,10 @@ def _monitor(args) -> int:
     print(f"soilcomp monitor: started {', '.join(s.name or s.executable for s in specs)} "
           f"(Ctrl-C stops)", file=sys.stderr)
     if args.foxglove:
-        print(f"soilcomp monitor: {foxglove_view(extra)}", file=sys.stderr)
+        layout = None if namespace == "/" else (  # the packaged one is the root namespace's
+            f"from python -m soilcomp_ros.nodes.foxglove_layout --namespace {namespace} "
+            "--vehicle-config FILE -o layout.json")
+        print(f"soilcomp monitor: {foxglove_view(extra, layout)}", file=sys.stderr)
     try:
         if args.bridges:
             _bring_up_bridges(namespace)
@@ -100,7 +103,8 @@ def _foxglove_argument(parser: argparse.ArgumentParser) -> None:
                         help="also serve the graph's topics to Foxglove (foxglove_node: a "
                              "WebSocket on 127.0.0.1:8765; config/params/foxglove.yaml or "
                              "--params-file set address and port; layout "
-                             "config/foxglove/soilcomp.json)")
+                             "config/foxglove/soilcomp.json, or python -m "
+                             "soilcomp_ros.nodes.foxglove_layout for a namespace and vehicle)")
 
 
 def _discovery_argument(parser: argparse.ArgumentParser) -> None:

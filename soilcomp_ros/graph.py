@@ -91,13 +91,18 @@ def executable_path(executable: str) -> Path:
     return path
 
 
-def foxglove_view(params_files=()) -> str:
-    """Return where the Foxglove node serves (its parameter file, then ``params_files``)."""
+def foxglove_view(params_files=(), layout=None) -> str:
+    """Return where the Foxglove node serves (its parameter file, then ``params_files``).
+
+    ``layout`` says where the layout is (default config/foxglove/soilcomp.json, that of a
+    graph in the root namespace).
+    """
     from soilcomp_ros.pipeline.params import foxglove_url
 
     files = [*load_graph(["foxglove"])[0].parameters, *params_files]
+    layout = layout or config_dir() / "foxglove" / "soilcomp.json"
     return (f"Foxglove live view on {foxglove_url(files)} (Foxglove: open connection, "
-            f"Foxglove WebSocket; layout {config_dir() / 'foxglove' / 'soilcomp.json'})")
+            f"Foxglove WebSocket; layout {layout})")
 
 
 CHAIN_NODES = ("dynamics", "stress", "comparator", "map", "advisor")

@@ -50,6 +50,9 @@ a replay must hold."""
 RECORDED_TOPICS = (*OUTPUT_TOPICS, *UNCOUNTED_OUTPUTS, DIAGNOSTICS)
 FIELD_MAP_FILE = "field_map.npz"
 """The map node's field map of the replay, in the output directory (written at its shutdown)."""
+FOXGLOVE_LAYOUT = "foxglove_layout.json"
+"""The Foxglove layout of the replay's graph (its namespace and vehicle), in the output
+directory (with ``--foxglove``)."""
 PARAMETERS_FILE = "parameters.yaml"
 """What the replay sets beyond config/params/monitor.yaml (the scenario's parameters,
 ``lossless``), in the output directory: the nodes read it after monitor.yaml."""
@@ -462,10 +465,14 @@ def replay_bag(bag: Path, out_dir: Path, *, rate: float = 1.0, fast: bool = Fals
     print(f"soilcomp replay: {shown_path(bag)} through the live graph "
           f"({'as fast as possible' if fast else f'rate {rate:g}'}): starting the graph",
           file=sys.stderr)
-    if foxglove:
-        print(f"soilcomp replay: {foxglove_view([params_file] if params_file else [])}",
-              file=sys.stderr)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if foxglove:                         # the layout of this namespace and vehicle
+        from soilcomp_ros.nodes.foxglove_layout import layout_json
+
+        layout = out_dir / FOXGLOVE_LAYOUT
+        layout.write_text(layout_json(namespace, reference.gear_names))
+        print(f"soilcomp replay: {foxglove_view([params_file] if params_file else [], layout)}",
+              file=sys.stderr)
     result = replay(bag, out_dir, reference.output_counts(), scenario_params(scenario),
                     rate=rate, fast=fast, start_offset_s=start_offset_s, progress=progress,
                     namespace=namespace, timeout_s=timeout_s, one_process=one_process,

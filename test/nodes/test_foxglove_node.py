@@ -20,6 +20,7 @@ from soilcomp_ros.graph import load_graph, node_command, overrides_file, start_p
 from soilcomp_ros.msg import CompactionRisk, RiskAssessment, StressProfile, StressProfiles
 from soilcomp_ros.nodes.common import OK
 from soilcomp_ros.nodes.foxglove_layout import layout_json
+from soilcomp_ros.nodes.foxglove_layout import main as layout_main
 from soilcomp_ros.nodes.foxglove_node import (
     SERVED_TOPICS,
     STRESS_DEPTH,
@@ -178,6 +179,41 @@ def test_the_packaged_layout_is_the_one_the_code_builds_and_names_served_topics(
              json.dumps(json.loads(path.read_text())).replace('"', " ").split()
              if word.startswith("/soilcomp") or word.startswith("/diagnostics")}
     assert named and named <= served, named - served
+
+
+def test_a_layout_for_a_namespace_and_a_vehicle_names_its_topics_and_gears(tmp_path, capsys):
+    out = tmp_path / "tractor1.json"
+    assert layout_main(["--namespace", "/tractor1/", "--vehicle-config",
+                        "vehicles/t170_crawler.yaml", "-o", str(out)]) == 0
+    text = out.read_text()
+    words = json.dumps(json.loads(text)).replace('"', " ").split()
+    named = {w.split(".")[0].split("[")[0] for w in words
+             if w.startswith(("/tractor1", "/soilcomp", "/diagnostics"))}
+    served = {f"/tractor1/{t.lstrip('/')}" for t in [*SERVED_TOPICS, STRESS_DEPTH]}
+    assert named and named <= served | {"/diagnostics"}, named - served  # diagnostics: absolute
+    assert "/soilcomp/" not in text.replace("/tractor1/soilcomp/", "")
+    labels = [series["label"] for series in _series(json.loads(text), "Risk level")]
+    assert labels == ["overall", "left_track", "right_track"]     # the vehicle's gears, by name
+    assert "gear 0" not in text
+    assert layout_main(["--vehicle-config", "vehicles/none.yaml"]) == 2
+    assert "none.yaml" in capsys.readouterr().err
+
+
+def _series(layout: dict, title: str) -> list:
+    """Return the series of the panel titled ``title`` in a layout (found anywhere in it)."""
+    found = []
+
+    def walk(item):
+        if isinstance(item, dict):
+            if item.get("title") == title:
+                found.extend(item.get("config", {}).get("paths", []))
+            for value in item.values():
+                walk(value)
+        elif isinstance(item, list):
+            for value in item:
+                walk(value)
+    walk(layout)
+    return found
 
 
 def test_a_sample_without_profiles_or_pc_has_no_depth_message_and_a_bad_grid_is_refused():
