@@ -600,11 +600,12 @@ def plot_field_map(run: Run, path: Path) -> Path | None:
     picture(run.field_map, run.risk_classes, ax)
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     fig.set_size_inches(9, min(9.0, max(2.5, 7.5 * abs(y1 - y0) / abs(x1 - x0) + 1.5)))
-    return _save(fig, path)
+    return _save(fig, path, tight=True)     # the equal aspect leaves a narrow field white space
 
 
-def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=DPI)
+def _save(fig, path: Path, tight: bool = False) -> Path:
+    """Save ``fig`` as PNG to ``path`` and close it; ``tight``: cropped to what is drawn."""
+    fig.savefig(path, dpi=DPI, bbox_inches="tight" if tight else None)
     _pyplot().close(fig)
     return path
 

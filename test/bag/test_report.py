@@ -140,7 +140,7 @@ def test_a_run_with_gnss_reports_its_field_map(gnss_report):
     run, summary, paths = gnss_report
     assert {FILES["map"], "field.geojson", "field.tif"} <= set(paths)
     width, height = png_size(paths[FILES["map"]])
-    assert width > 2 * height                     # one straight pass east: a wide strip
+    assert width > 4 * height    # one straight pass east: a wide strip, no white space above
     text = paths[FILES["text"]].read_text()
     assert "Field map:\nfield map 'field' (EPSG:32653, 0.5 m cells)" in text
     assert "Field: field (EPSG:32653)." in text
