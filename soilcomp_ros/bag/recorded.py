@@ -3,7 +3,7 @@
 The graph's outputs (soilcomp/loads, contact_patches, stress_profiles, risk, gauge_prediction),
 the gauge scans (soil/earth_pressure, from the same bag or the input bag) and the nodes' last
 /diagnostics: the rejected samples per input they count are the same warnings the offline
-analysis gives.
+analysis gives, and their "model" check names the vehicle and the soil.
 """
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import numpy as np
 from soilcomp_ros.bag.common import build_typestore, open_bag
 from soilcomp_ros.bag.reading import MissingTopicError, connections, messages
 from soilcomp_ros.bag.run import INPUT_TOPICS, NOT_ASSESSED, OUTPUT_TOPICS, Run, RunBuilder
+from soilcomp_ros.graph import CHAIN_NODES
 from soilcomp_ros.pipeline.chain import stamp_seconds
 
 DIAGNOSTICS = "/diagnostics"
@@ -68,7 +69,9 @@ def from_recorded(bags, progress: bool | None = None, namespace: str = "/") -> R
                                        skipped=builder.skipped):
                 builder.stamp(stamp_seconds(msg.header))
                 handlers[topic](builder, msg)
-            last_diagnostics.update(_last_input_checks(reader, store, builder.skipped))
+            checks, model = _last_checks(reader, store, builder.skipped)
+            last_diagnostics.update(checks)
+            builder.info.update(model)
     for topic in ("soilcomp/stress_profiles", "soilcomp/risk"):
         if not builder.counts[topic]:
             if not any(builder.counts[t] for t in OUTPUT_TOPICS):
@@ -122,15 +125,17 @@ def _gauges(kind: str):
     return handle
 
 
-def _last_input_checks(reader, store, skipped) -> dict[str, tuple[int, str]]:
-    """Return (rejected, last reason) per input from the last /diagnostics of the nodes.
+def _last_checks(reader, store, skipped) -> tuple[dict[str, tuple[int, str]], dict]:
+    """Return what the nodes' last /diagnostics say: input rejections, vehicle and soil.
 
-    A message that does not decode is counted in ``skipped`` and left out.
+    The rejections are (rejected, last reason) per input (of the nodes of INPUT_CHECKS); the
+    vehicle and soil (``{"vehicle": ..., "soil": ...}``) those of the chain nodes' "model"
+    check. A message that does not decode is counted in ``skipped`` and left out.
     """
     conns = [c for c in reader.connections if c.topic == DIAGNOSTICS and c.msgcount]
-    checks = {}
+    checks, model = {}, {}
     if not conns:                    # rosbags reads every connection when given none
-        return checks
+        return checks, model
     for _, _, raw in reader.messages(connections=conns):
         try:
             array = store.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray")
@@ -139,12 +144,14 @@ def _last_input_checks(reader, store, skipped) -> dict[str, tuple[int, str]]:
             continue
         for status in array.status:
             node, _, check = status.name.rpartition(": ")
+            values = {kv.key: kv.value for kv in status.values}
+            if check == "model" and node.rsplit("/", 1)[-1] in CHAIN_NODES:
+                model.update({k: values[k] for k in ("vehicle", "soil") if k in values})
             if node.rsplit("/", 1)[-1] not in INPUT_CHECKS:
                 continue
-            values = {kv.key: kv.value for kv in status.values}
             if "rejected" in values and "last_rejection" in values:
                 checks[check] = (int(values["rejected"]), values["last_rejection"])
-    return checks
+    return checks, model
 
 
 def warn_gauges(builder: RunBuilder) -> None:

@@ -198,8 +198,8 @@ def about_lines(summary: RunSummary) -> list[str]:
         if math.isfinite(summary.distance_m) else ""
     source = "recording of the live graph" if summary.source == "recorded" \
         else "offline analysis of the sensor inputs"
-    lines = [f"Vehicle: {info.get('vehicle', 'not recorded')}. "
-             f"Soil: {info.get('soil', 'not recorded')}. "
+    unknown = "not recorded (the nodes' /diagnostics name it)"
+    lines = [f"Vehicle: {info.get('vehicle', unknown)}. Soil: {info.get('soil', unknown)}. "
              f"Field: {summary.field or 'no field map (no GNSS positions)'}.",
              f"Date: {date}, {_number(summary.duration_s)} s{travelled}.",
              f"Bag: {', '.join(shown_path(b) for b in summary.bags)} ({source})."]

@@ -53,6 +53,7 @@ class ModelNode(Node):
             JumpThreshold(min_forward=None, min_backward=CLOCK_RESET, on_clock_change=True),
             post_callback=self._clock_jumped)
         self.diagnostics.add("clock", self._clock_status)
+        self.diagnostics.add("model", self._model_status)
 
     def sample_time(self) -> float | None:
         """Return the node clock (sim time under use_sim_time) in s; None before it runs."""
@@ -72,6 +73,11 @@ class ModelNode(Node):
             message, self._last_reset = self._last_reset, ""
             return Status(WARN, message, values)
         return Status(OK, "clock running forward", values)
+
+    def _model_status(self) -> Status:
+        """Return the vehicle and soil the node computes for (a recording names them so)."""
+        vehicle, soil = self.model.vehicle.name, self.model.soil.name
+        return Status(OK, f"{vehicle} on {soil}", {"vehicle": vehicle, "soil": soil})
 
     def reset(self) -> None:
         """Forget every sample (the clock was reset)."""

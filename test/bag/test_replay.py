@@ -359,6 +359,8 @@ def test_the_lifted_front_axle_leaves_no_gap_and_the_rear_at_high_risk(fast_repl
     assert (run.risk_level[lifted, rear] == 2).all()   # the rear at HIGH throughout
     assert (run.risk_level[lifted, front] == 0).all()  # a lifted wheel: no risk, no stress
     assert run.info["tires"] == run.gear_names and "tracks" not in run.info   # by the patches
+    # the vehicle and soil, from the chain nodes' /diagnostics in the recording
+    assert (run.info["vehicle"], run.info["soil"]) == ("seed000_tractor", "black_soil_sandy_loam")
 
 
 def test_the_faults_show_in_the_summary_and_on_diagnostics(fast_replay):

@@ -42,8 +42,8 @@ def test_summary_text_of_the_hand_made_run():
     assert lines[:2] == ["A tire puts the subsoil at risk at 0.50 m for 67 % of the run, at "
                          "high risk for 33 %.", "B tire puts the subsoil at risk for 33 % of "
                          "the run."]
-    assert lines[3] == "Vehicle: not recorded. Soil: not recorded. Field: no field map (no " \
-        "GNSS positions)."
+    assert lines[3] == "Vehicle: not recorded (the nodes' /diagnostics name it). Soil: not " \
+        "recorded (the nodes' /diagnostics name it). Field: no field map (no GNSS positions)."
     assert lines[4] == "Date: 1970-01-01 00:00 UTC, 5.0 s." and lines[5] == \
         "Bag: hand (recording of the live graph)."
     header = next(line for line in lines if line.startswith("depth (m)"))
