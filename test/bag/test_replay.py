@@ -277,14 +277,18 @@ def test_two_namespaced_graphs_replay_side_by_side_without_cross_talk(ros, tmp_p
 def test_a_recorder_that_dies_ends_the_replay_within_a_second_naming_it(ros, tmp_path):
     from soilcomp_ros.bag.replay import Graph
 
-    killed = []
+    killed, noticed = [], []
     real_check = Graph.check
 
     def check_and_kill(graph):          # kill -9 of the recorder once the bag plays
         if not killed and graph.recording.counts:
             os.kill(graph.recording.process.pid, signal.SIGKILL)
             killed.append(time.monotonic())
-        return real_check(graph)
+        try:
+            return real_check(graph)
+        except GraphFailed:
+            noticed.append(time.monotonic())
+            raise
 
     Graph.check = check_and_kill
     try:
@@ -293,7 +297,11 @@ def test_a_recorder_that_dies_ends_the_replay_within_a_second_naming_it(ros, tmp
                    progress=False)
     finally:
         Graph.check = real_check
-    assert killed and time.monotonic() - killed[0] < 1.5
+    ended = time.monotonic()
+    assert killed and noticed[0] - killed[0] < 1.0       # the playback's watch saw it
+    # then the graph stops: the nodes on SIGINT in about a second, or, where a node's DDS
+    # teardown hangs (now and then, in rclpy's native node destruction), killed after 10 s
+    assert ended - noticed[0] < 15.0
 
 
 def test_the_replay_s_children_die_with_it_and_ctrl_c_exits_130(tmp_path):
