@@ -55,6 +55,11 @@ def resolve_config(path: str) -> Path:
     return Path(path) if os.path.isabs(path) else config_dir() / path
 
 
+def command_line_config(value: str) -> Path:
+    """Resolve a config path given on a command line: existing relative to cwd, else config/."""
+    return Path(value).resolve() if Path(value).exists() else resolve_config(value)
+
+
 def load_graph(groups=("monitor",), path=None) -> list:
     """Return the NodeSpecs of ``groups`` from graph.yaml, parameter files resolved.
 

@@ -18,7 +18,7 @@ from soilcomp_ros.bag.common import BagReadError, build_typestore, open_bag
 from soilcomp_ros.bag.reading import MissingTopicError, connections, messages
 from soilcomp_ros.bag.recorded import warn_gauges
 from soilcomp_ros.bag.run import GNSS_TOPICS, INPUT_TOPICS, MOISTURE_TOPICS, Run, RunBuilder
-from soilcomp_ros.graph import CHAIN_NODES, config_dir, resolve_config
+from soilcomp_ros.graph import CHAIN_NODES, command_line_config, config_dir, resolve_config
 from soilcomp_ros.physics.gauge import load_gauge_layout
 from soilcomp_ros.pipeline.advisor import AdviceStage
 from soilcomp_ros.pipeline.chain import OfflineChain, stamp_seconds
@@ -138,11 +138,6 @@ def scenario_params(scenario: dict) -> dict:
     return params
 
 
-def _config_path(value: str) -> Path:
-    """Resolve a command-line config path: existing relative to cwd, else under config/."""
-    return Path(value).resolve() if Path(value).exists() else resolve_config(value)
-
-
 def offline_params(scenario=None, vehicle_config=None, soil_config=None, gauge_layout=None,
                    params_file=None) -> tuple[dict, dict]:
     """Return (node parameters, scenario) for an offline run.
@@ -157,7 +152,7 @@ def offline_params(scenario=None, vehicle_config=None, soil_config=None, gauge_l
     for key, value in (("vehicle_config", vehicle_config), ("soil_config", soil_config),
                        ("gauge_layout", gauge_layout)):
         if value is not None:
-            params[key] = str(_config_path(value)) if value else ""
+            params[key] = str(command_line_config(value)) if value else ""
     return params, info
 
 

@@ -144,12 +144,11 @@ def _last_checks(reader, store, skipped) -> tuple[dict[str, tuple[int, str]], di
             continue
         for status in array.status:
             node, _, check = status.name.rpartition(": ")
+            node = node.rsplit("/", 1)[-1]
             values = {kv.key: kv.value for kv in status.values}
-            if check == "model" and node.rsplit("/", 1)[-1] in CHAIN_NODES:
+            if check == "model" and node in CHAIN_NODES:
                 model.update({k: values[k] for k in ("vehicle", "soil") if k in values})
-            if node.rsplit("/", 1)[-1] not in INPUT_CHECKS:
-                continue
-            if "rejected" in values and "last_rejection" in values:
+            elif node in INPUT_CHECKS and "rejected" in values and "last_rejection" in values:
                 checks[check] = (int(values["rejected"]), values["last_rejection"])
     return checks, model
 

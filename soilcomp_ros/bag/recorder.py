@@ -53,11 +53,12 @@ from soilcomp_ros.bag.common import (
     qos_from_values,
     starts_with_header,
 )
-from soilcomp_ros.bag.integrity import check_mcap
+from soilcomp_ros.bag.integrity import METADATA, check_mcap
 from soilcomp_ros.bag.mcap_file import CHUNK_BYTES, COMPRESSIONS, McapFile
 from soilcomp_ros.graph import TOOLS_ENCLAVE, security_args
 
-METADATA = "metadata.yaml"
+STAGED_METADATA = METADATA + ".tmp"
+"""metadata.yaml written beside it, then renamed over it."""
 ROOT_KEY = "rosbag2_bagfile_information"
 ROS_DISTRO = "jazzy"
 IGNORED_TOPICS = ("/rosout", "/parameter_events")
@@ -205,7 +206,7 @@ class BagWriter:
         """
         if self._file is None or not self._file.pending:
             return True
-        staged = self.path / (METADATA + ".tmp")
+        staged = self.path / STAGED_METADATA
         try:
             staged = stage_metadata(self.path, self.topics.values(), self.files)
             self._file.flush()
@@ -321,7 +322,7 @@ def stage_metadata(path: Path, topics, files) -> Path:
         "custom_data": None,
         "ros_distro": ROS_DISTRO,
     }
-    staged = path / (METADATA + ".tmp")
+    staged = path / STAGED_METADATA
     staged.write_text(_metadata_text(entries), "utf8")
     return staged
 

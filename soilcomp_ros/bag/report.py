@@ -150,9 +150,9 @@ def _is_track(gear: str, summary: RunSummary) -> bool:
     gear no patch told of (none recorded, or only lifted ones) is a track when a word of its
     name is "track".
     """
-    if gear in summary.info.get("tracks", ()) or gear in summary.info.get("tires", ()):
-        return gear in summary.info.get("tracks", ())
-    return "track" in gear.split("_")
+    if gear in summary.info.get("tracks", ()):
+        return True
+    return gear not in summary.info.get("tires", ()) and "track" in gear.split("_")
 
 
 def verdict_lines(summary: RunSummary) -> list[str]:

@@ -662,16 +662,14 @@ def write_field_maps(maps: dict, folder: Path) -> list[Path]:
     return written
 
 
-def write_season(outcomes: list[BagOutcome], out: Path, maps: dict | None = None,
-                 rows: list[SeasonRow] | None = None) -> list[Path]:
+def write_season(outcomes: list[BagOutcome], out: Path, maps: dict,
+                 rows: list[SeasonRow]) -> list[Path]:
     """Write the season's table (text, CSV), samples and merged maps into ``out``.
 
-    ``maps`` and ``rows`` (:func:`field_maps`, :func:`season_rows`): when made already.
+    ``maps`` and ``rows`` are the outcomes' :func:`field_maps` and :func:`season_rows`.
     Returns the paths: season.txt, season.csv, samples.parquet, then ``maps/``'s files.
     """
     out = Path(out)
-    maps = field_maps(outcomes) if maps is None else maps
-    rows = season_rows(outcomes, maps) if rows is None else rows
     table, csv_text = season_table(rows) + "\n", season_csv(rows)
     return [write_atomically(out / FILES["table"], lambda p: p.write_text(table)),
             write_atomically(out / FILES["csv"], lambda p: p.write_text(csv_text)),

@@ -100,12 +100,10 @@ def vehicle_gears(vehicle_config: str) -> tuple[str, ...]:
     ValueError
         (ConfigError) naming the file and key that is wrong.
     """
-    from soilcomp_ros.graph import resolve_config
+    from soilcomp_ros.graph import command_line_config
     from soilcomp_ros.physics.config import load_vehicle
 
-    path = Path(vehicle_config) if Path(vehicle_config).exists() \
-        else resolve_config(vehicle_config)
-    return tuple(load_vehicle(path).gear_names)
+    return tuple(load_vehicle(command_line_config(vehicle_config)).gear_names)
 
 
 def main(argv=None) -> int:

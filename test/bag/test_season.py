@@ -169,7 +169,9 @@ def test_a_task_whose_worker_dies_runs_again(client, tmp_path):
 
 
 def test_parquet_samples_read_back_match_the_summaries(on_cluster, tmp_path):
-    paths = season.write_season(on_cluster, tmp_path / "out")
+    maps = season.field_maps(on_cluster)
+    paths = season.write_season(on_cluster, tmp_path / "out", maps,
+                                season.season_rows(on_cluster, maps))
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == \
         sorted([*season.FILES.values(), "maps"])
     assert (tmp_path / "out" / "season.txt").read_text() == \
